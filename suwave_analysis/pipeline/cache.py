@@ -2,7 +2,8 @@
 
 A step's cache key is the sha256 of: the sha256 of every input it reads (the data file, its sidecar
 ``<stem>.toml`` and every ``campaign.toml`` above it), the overrides, the step's kind, name and settings,
-and the package version. A rerun with the same key reuses the stored result (JSON under
+and the code fingerprint (:func:`.fingerprint.code_fingerprint`: the package version and a hash of the
+package's code, so an edit under an editable install invalidates the cache). A rerun with the same key reuses the stored result (JSON under
 ``<out>/.cache/``) unless ``--force``. Failed steps are never cached, so a rerun retries them.
 """
 

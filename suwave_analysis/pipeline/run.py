@@ -40,6 +40,7 @@ from ..report import catalogue as catalogue_mod
 from ..report.html import render_report
 from ..report.summary import param_rows, summarize
 from .cache import Cache, atomic_write, dumps, hash_key, jsonable
+from .fingerprint import code_fingerprint
 from .schema import PipelineSpec, StepConfig, load_pipeline
 from .steps import Step, registered_steps
 
@@ -338,6 +339,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     t_start = time.perf_counter()
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
+    code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
 
     units = []  # one per data file
     provenance_inputs = []
@@ -354,7 +356,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     for u in units:
         u["name"] = u["path"].stem if stems[u["path"].stem] == 1 else _relname(u["path"], u["root"])
         u["key"] = hash_key("trial", u["sha256"], [h for _, h in u["sidecars"]], overrides, u["name"],
-                            __version__)
+                            code)
     if not units:
         raise PipelineError(f"{spec.path}: inputs {list(spec.input_patterns)}: found no data files, "
                             "expected trial files (sidecars, campaign.toml and README files are not data)")
@@ -395,7 +397,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
                     if step.trial is None or (kinds is not None and cfg.kind not in kinds):
                         continue
                     key = hash_key("step", cfg.kind, cfg.name, dict(cfg.settings), u["key"], figs_on, dpi,
-                                   __version__)
+                                   code)
                     if step.unavailable() is not None:
                         cands.append((cfg, step, key, "unavailable"))
                     elif not force and cache.get("steps", key) is not None:
@@ -461,7 +463,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
                     if _skip_unavailable(step, info, outcomes):
                         continue
                     key = hash_key("pooled", cfg.kind, cfg.name, dict(cfg.settings),
-                                   sorted(units[i]["key"] for i in members), figs_on, dpi, __version__)
+                                   sorted(units[i]["key"] for i in members), figs_on, dpi, code)
                     cached = None if force else cache.get("steps", key)
                     if cached is not None:
                         hits += 1
@@ -523,7 +525,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         "steps": [{k: v for k, v in o.items() if k != "figures"}
                   | {"figures": [f["title"] for f in o.get("figures", [])]} for o in outcomes],
         "failures": failures,
-        "provenance": {"inputs": provenance_inputs, "package_version": __version__,
+        "provenance": {"inputs": provenance_inputs, "package_version": __version__, "code_fingerprint": code,
                        "pipeline_sha256": spec.sha256, "pipeline_file": str(spec.path),
                        "date_utc": started.isoformat(timespec="seconds")},
     }
