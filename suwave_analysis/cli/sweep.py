@@ -12,6 +12,15 @@ from ._common import QuantityType, json_option, parse_set, write_json
 from .simulate import _effect, _plot, _save, _set, build_model
 
 
+# Upper bounds of --points (measured with the base models on a shared 2-core machine). A takeoff point
+# is one latch simulation (1.5-2.5 ms) and ~200 bytes of JSON: 5001 points took 14 s, so 100001 take a
+# few minutes and write ~20 MB. An impact point is a whole drop simulation (1.5-6 ms) and a console
+# row: 1001 points took 6 s, so 10001 take about a minute. Past these an extra digit typed by mistake
+# would keep the shell busy for hours instead of refining anything a plot or a table can show.
+MAX_TAKEOFF_POINTS = 100_001
+MAX_IMPACT_POINTS = 10_001
+
+
 def _show(value: float, unit: str) -> str:
     """``-0.2094 rad`` as ``-12 deg (-0.20944 rad)``; other units as ``0.34 m``."""
     if unit == "rad":
@@ -37,7 +46,8 @@ def command() -> None:
 @click.option("--from", "lo", type=QuantityType(), default="-12deg", show_default=True,
               help="First value (SI, or with a unit).")
 @click.option("--to", "hi", type=QuantityType(), default="0deg", show_default=True, help="Last value.")
-@click.option("--points", type=click.IntRange(min=2), default=121, show_default=True, help="Grid points.")
+@click.option("--points", type=click.IntRange(min=2, max=MAX_TAKEOFF_POINTS), default=121, show_default=True,
+              help="Grid points.")
 @_set
 @_effect
 @json_option
@@ -86,7 +96,7 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
 @command.command("impact")
 @click.option("--velocity-from", "v_lo", type=QuantityType(), default=2.0, show_default=True, help="[m/s]")
 @click.option("--velocity-to", "v_hi", type=QuantityType(), default=10.0, show_default=True, help="[m/s]")
-@click.option("--points", type=click.IntRange(min=1), default=9, show_default=True,
+@click.option("--points", type=click.IntRange(min=1, max=MAX_IMPACT_POINTS), default=9, show_default=True,
               help="Velocities (1: --velocity-from only).")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True)
 @_set
