@@ -54,7 +54,7 @@ from ..units import G, RHO_WATER
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
 from .impact_checks import first_event_end, fit_warnings
-from .trials import as_trials, failure_dict
+from .trials import as_trials, failure_dict, name_table
 
 __all__ = ["Drop", "ImpactFitReport", "fit_impact", "prepare_drops", "drop_from_arrays", "paper_coefficients",
            "first_event_end",
@@ -572,13 +572,10 @@ class ImpactFitReport:
     def __str__(self) -> str:
         from .report import format_value
 
-        names = _short_names([d.name for d in self.drops])
-        w = max([28] + [len(n) for n in names])
-        lines = [f"{'drop':<{w}} {'v0 [m/s]':>9} {'peak [m/s²]':>12} {'t_peak [s]':>10} {'x_max [m]':>10} "
-                 f"{'C_B':>7} {'C_V':>8}"]
-        for d, n in zip(self.drops, names):
-            lines.append(f"{n:<{w}} {d.v0_mps:>9.3f} {d.peak_decel_mps2:>12.2f} {d.t_peak_s:>10.4f} "
-                         f"{d.x_max_m:>10.4f} {d.C_B_paper:>7.3f} {d.C_V_paper:>8.2f}")
+        rows = [(d.name, f"{d.v0_mps:>9.3f} {d.peak_decel_mps2:>12.2f} {d.t_peak_s:>10.4f} "
+                         f"{d.x_max_m:>10.4f} {d.C_B_paper:>7.3f} {d.C_V_paper:>8.2f}") for d in self.drops]
+        lines = name_table("drop", f"{'v0 [m/s]':>9} {'peak [m/s²]':>12} {'t_peak [s]':>10} {'x_max [m]':>10} "
+                                   f"{'C_B':>7} {'C_V':>8}", rows)
         for m, src in self.masses():
             lines.append(f"mass: {m:g} kg ({src})")
         if self.result is not None:
@@ -594,18 +591,6 @@ class ImpactFitReport:
         for msg in self.warnings:
             lines.append(f"WARNING: {msg}")
         return "\n".join(lines)
-
-
-def _short_names(names: list[str], limit: int = 40) -> list[str]:
-    """Drop names for a table: whole when short, else the part that tells them apart (``.../SR451002``)."""
-    out = []
-    for n in names:
-        if len(n) <= limit:
-            out.append(n)
-            continue
-        tail = n.rsplit("/", 1)[-1]
-        out.append(("…/" + tail) if len(tail) + 2 <= limit else "…" + n[-(limit - 1):])
-    return out
 
 
 def _paper_summary(drops: list[Drop]) -> dict[str, float | None]:

@@ -49,7 +49,7 @@ from ..signals.resample import resample, uniform_time_base
 from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
-from .trials import as_trials, failure_dict
+from .trials import as_trials, failure_dict, name_table
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S"]
 
@@ -210,20 +210,18 @@ class ThrustFitReport:
         return pd.DataFrame(rows)
 
     def __str__(self) -> str:
-        lines = [f"{'file':<28} {'step':>4} {'T_ss [N]':>18} {'tau [s]':>20} {'t0 [s]':>20} {'rms [N]':>8}"]
         from .report import format_value
 
-        for s in self.logs:
-            f = s.fit
-            lines.append(f"{Path(s.file).name[:28]:<28} {s.step:>4} "
-                         f"{format_value(f.values['T_ss'], f.stderr['T_ss']):>18} "
-                         f"{format_value(f.values['tau'], f.stderr['tau']):>20} "
-                         f"{format_value(f.values['t0'], f.stderr['t0']):>20} {s.rms_N:>8.4f}")
+        def cells(step: Any, v: FitResult, rms: float) -> str:
+            return (f"{step:>4} {format_value(v.values['T_ss'], v.stderr['T_ss']):>18} "
+                    f"{format_value(v.values['tau'], v.stderr['tau']):>20} "
+                    f"{format_value(v.values['t0'], v.stderr['t0']):>20} {rms:>8.4f}")
+
+        rows = [(Path(s.file).name, cells(s.step, s.fit, s.rms_N)) for s in self.logs]
         if self.pooled is not None:
-            p = self.pooled
-            lines.append(f"{'pooled':<28} {len(self.logs):>4} {format_value(p.values['T_ss'], p.stderr['T_ss']):>18} "
-                         f"{format_value(p.values['tau'], p.stderr['tau']):>20} "
-                         f"{format_value(p.values['t0'], p.stderr['t0']):>20} {p.rmse:>8.4f}")
+            rows.append(("pooled", cells(len(self.logs), self.pooled, self.pooled.rmse)))
+        lines = name_table("file", f"{'step':>4} {'T_ss [N]':>18} {'tau [s]':>20} {'t0 [s]':>20} {'rms [N]':>8}",
+                           rows)
         for f, e in self.failures:
             lines.append(f"FAILED {f}: {e}")
         for msg in self.warnings:

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from os import PathLike
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Sequence
 
 from ..errors import FitError, SuwaveError
 
-__all__ = ["as_trials", "failure_dict", "nothing_fitted_reason"]
+__all__ = ["as_trials", "failure_dict", "nothing_fitted_reason", "name_table"]
+
+NAME_MIN_WIDTH = 28  #: narrowest name column of a console table [characters]
+NAME_MAX_WIDTH = 64  #: widest; a longer name gets a line of its own [characters]
 
 
 def failure_dict(file: str, error: BaseException) -> dict[str, str]:
@@ -85,3 +88,27 @@ def nothing_fitted_reason(kind: str, n_trials: int, failures: list[Any], skipped
     if n_trials == 0:
         return "no data files found in the given paths"
     return "no trial gave a result"
+
+
+def name_table(title: str, header: str, rows: Sequence[tuple[str, str]], min_width: int = NAME_MIN_WIDTH,
+               max_width: int = NAME_MAX_WIDTH) -> list[str]:
+    """Lines of a console table whose first column names a trial, every name shown whole.
+
+    Parameters
+    ----------
+    title, header : str
+        Heading of the name column, and the rest of the heading line.
+    rows : sequence of (name, cells)
+        A trial's name and the rest of its line, already formatted.
+    min_width, max_width : int
+        The name column is as wide as the longest name within ``max_width`` (at least ``min_width``);
+        a longer name is printed on a line of its own and its cells follow under an empty name.
+    """
+    w = max([min_width, len(title)] + [len(n) for n, _ in rows if len(n) <= max_width])
+    lines = [f"{title:<{w}} {header}"]
+    for name, cells in rows:
+        if len(name) > w:
+            lines.append(name)
+            name = ""
+        lines.append(f"{name:<{w}} {cells}")
+    return lines
