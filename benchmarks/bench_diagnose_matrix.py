@@ -92,6 +92,34 @@ class MountResonance23(Effect):
         return result.replace(specific_force_mps2=f + p["g"] * (resonator2(result.t_s, f, 23.0, 0.05) - f))
 
 
+class WettedViscousDrag(Effect):
+    """TEST-ONLY: a laminar drag growing with the wetted length, F = -c x v while the nose is wet.
+
+    Not in the catalogue and not a term of the discovery library (which has x, v, x |v| v, ...)."""
+
+    name = "wetted_viscous"
+    kinds = ("impact",)
+    PARAMS = (Parameter("c", 20.0, "N*s/m^2", 0.0, 1e3, doc="laminar drag per wetted length and speed"),)
+
+    def forces(self, state: Any, p: Mapping[str, float]) -> float:
+        return -p["c"] * state.x * state.v if state.x > 0.0 else 0.0
+
+
+class InflowOvershoot(Effect):
+    """TEST-ONLY: dynamic inflow, the thrust overshoots after the step before the wake settles,
+    dT = a T_ss (s / tau_i) e^(1 - s/tau_i) for s = t - t0 >= 0 (peak a T_ss at s = tau_i)."""
+
+    name = "inflow_overshoot"
+    kinds = ("thrust",)
+    PARAMS = (Parameter("a", 0.08, "1", 0.0, 1.0, doc="overshoot as a fraction of the steady thrust"),
+              Parameter("tau_i", 0.15, "s", 0.01, 2.0, vary=False, doc="time of the overshoot peak"))
+
+    def forces(self, state: Any, p: Mapping[str, float]) -> Any:
+        v = state.params
+        s = np.maximum(np.asarray(state.t, float) - v["t0"], 0.0) / p["tau_i"]
+        return p["a"] * v["T_ss"] * s * np.exp(1.0 - s)
+
+
 # ------------------------------------------------------------------------------ the matrix
 #: kind -> catalogue effect -> typical strength {param: value}; each campaign scales it by U(0.6, 1.4)
 TYPICAL: dict[str, dict[str, dict[str, float]]] = {
@@ -108,8 +136,8 @@ TYPICAL: dict[str, dict[str, dict[str, float]]] = {
 }
 #: kind -> (test-only effect class, typical strength, substring the discovered term's depends_on must hold)
 NON_CATALOGUE: dict[str, list[tuple[type, dict[str, float], str]]] = {
-    "thrust": [(StandResonance23, {"g": 0.3}, "resonance 2")],
-    "impact": [(MountResonance23, {"g": 0.4}, "resonance 2")],
+    "thrust": [(StandResonance23, {"g": 0.3}, "resonance 2"), (InflowOvershoot, {"a": 0.08}, "lag")],
+    "impact": [(MountResonance23, {"g": 0.4}, "resonance 2"), (WettedViscousDrag, {"c": 4.0}, "v")],
     "takeoff": [(QuadraticHingeDamping, {"c": 1e-4}, "qB_dot"), (ThrustImmersion, {"a": 0.3}, "L_I")],
 }
 N_TRIALS = {"thrust": 3, "impact": 6, "takeoff": 3}
@@ -121,7 +149,7 @@ FIT = {"thrust": ["T_ss", "tau"], "impact": ["C_B", "C_V"], "takeoff": []}
 VARIATION: dict[str, dict[str, Any]] = {"thrust": {"write_t_command": True}, "impact": {}, "takeoff": {}}
 #: which catalogue names count as naming the signal of a non-catalogue effect
 SIGNAL_NAMES = {"resonance 2": ("loadcell_resonance", "mount_resonance"), "qB_dot": ("hinge_viscous", "hinge_coulomb"),
-                "L_I": ("thrust_near_water",)}
+                "L_I": ("thrust_near_water",), "v": ("skin_friction",), "lag": ()}
 
 
 @dataclass
@@ -180,9 +208,10 @@ def run_case(case: Case, workdir: Path) -> dict[str, Any]:
     else:
         right = case.expect in named
     after = dd["ladder"][-1]["rmse"]
-    # the achievable floor: the true model (hidden effect at its truth) refitted with the nuisance
+    # the achievable floor: the true model (hidden effect at its truth, catalogue or test-only) refitted
+    # with the nuisance parameters
     floor = dd["noise_rms"]
-    if case.hidden is not None and case.expect is not None:
+    if case.hidden is not None:
         from suwave_analysis.synth.campaign import resolve_effect
 
         eff = resolve_effect(case.hidden, case.kind)
@@ -212,6 +241,7 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         ident = [r for r in eff if r.get("truth_floor") and r.get("rmse_base", 0) > 1.05 * r["truth_floor"]]
         cat = [r for r in found if r["after_over_floor"] == r["after_over_floor"] and r["label"] in
                TYPICAL.get(r["kind"], {})]
+        nc = [r for r in noncat if r["right"] and r["after_over_floor"] == r["after_over_floor"]]
         out[kind] = {
             "campaigns_with_effect": len(eff), "named_right": len(found),
             "non_catalogue": len(noncat), "non_catalogue_right": sum(1 for r in noncat if r["right"]),
@@ -220,6 +250,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "clean": len(clean), "false_positives": sum(1 for r in clean if not r["right"]),
             "median_after_over_truth_floor": float(np.median([r["after_over_floor"] for r in cat])) if cat else None,
             "max_after_over_truth_floor": float(np.max([r["after_over_floor"] for r in cat])) if cat else None,
+            "max_after_over_truth_floor_non_catalogue": float(np.max([r["after_over_floor"] for r in nc])) if nc else None,
+            "max_after_over_noise": max((r["after_over_noise"] for r in found if "after_over_noise" in r), default=None),
             "median_seconds": float(np.median([r["seconds"] for r in rs])) if rs else None,
             "max_seconds": float(np.max([r["seconds"] for r in rs])) if rs else None,
         }

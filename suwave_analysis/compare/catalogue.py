@@ -44,6 +44,8 @@ class Candidate:
         Resonance-like parameters (a frequency: the fit sticks near its start) -> ``(low, high)``
         range over which the refit tries :data:`MULTISTART_N` geometrically spread starts, keeping
         the best (declared by ``diagnose_multistart`` on the effect class or the seed hints).
+    frequency : tuple of str
+        The multistart parameters that are frequencies [Hz] (also started at the residual's peaks).
     """
 
     name: str
@@ -54,13 +56,20 @@ class Candidate:
     start: Mapping[str, float] = field(default_factory=dict)
     category: str = ""
     multistart: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    frequency: tuple[str, ...] = ()
 
-    def multistart_values(self) -> list[dict[str, float]]:
-        """The extra start points of a resonance-like candidate (empty for the others)."""
+    def multistart_values(self, peaks_hz: Sequence[float] = ()) -> list[dict[str, float]]:
+        """The extra start points of a resonance-like candidate (empty for the others).
+
+        ``peaks_hz``: spectral peaks of the baseline residual [Hz]; a frequency parameter (unit Hz) is
+        also started at each peak inside its range (a ringing mode shows at its own frequency).
+        """
         out = []
         for k, (lo, hi) in self.multistart.items():
             for i in range(MULTISTART_N):
                 out.append({k: float(lo * (hi / lo) ** ((i + 0.5) / MULTISTART_N))})
+            if k in self.frequency:
+                out += [{k: float(f)} for f in peaks_hz if lo <= f <= hi]
         return out
 
     def effects(self) -> tuple[Any, ...]:
@@ -144,8 +153,9 @@ def candidate_from_effect(name: str, cls: Any) -> Candidate:
             hi = min(float(rng[1]), float(getattr(p, "upper", rng[1])))
             if hi > lo:
                 multistart[by_short[s]] = (lo, hi)
+    frequency = tuple(k for k in multistart if str(getattr(params[k], "unit", "")) == "Hz")
     return Candidate(name=name, description=desc, make=lambda: (cls(),), free=free, null=null, start=start,
-                     category=category, multistart=multistart)
+                     category=category, multistart=multistart, frequency=frequency)
 
 
 def candidates_for(kind: str, *, only: Sequence[str] | None = None, exclude: Sequence[str] = ()) -> list[Candidate]:

@@ -32,278 +32,28 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ..errors import FitError, ModelError, SuwaveError
 from .catalogue import Candidate, candidates_for
+from .diagnose_discovery import discovered_rungs
 from .discover import DiscoveryResult
-from .ladder import Ladder, LadderStep, build_ladder
+from .hypothesis import (HypothesisFit, Thresholds, _problem_params, effective_sample_size,  # noqa: F401
+                         fit_hypothesis)
+from .ladder import Ladder, build_ladder
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
            "fit_hypothesis", "run_diagnosis", "diagnose"]
 
 
+#: function evaluations of the short fit from each extra start of a resonance-like candidate
+MULTISTART_NFEV = 12
+
 #: model parameters freed in every hypothesis unless the caller says otherwise (those a user fits anyway)
 DEFAULT_FIT: dict[str, list[str]] = {"thrust": ["T_ss", "tau", "t0"], "impact": ["C_B", "C_V"], "takeoff": []}
-
-
-# ------------------------------------------------------------------------------------ statistics
-def _series_neff(r: np.ndarray, max_lag: int | None = None) -> float:
-    """Effective size of one series from its autocorrelation (Geyer's initial positive sequence)."""
-    r = r[np.isfinite(r)]
-    n = r.size
-    if n < 8:
-        return float(n)
-    x = r - r.mean()
-    var = float(np.dot(x, x)) / n
-    if var == 0.0:
-        return float(n)
-    max_lag = min(n - 2, max_lag or n // 2)
-    m = 1 << int(np.ceil(np.log2(2 * n)))
-    f = np.fft.rfft(x, m)
-    acov = np.fft.irfft(f * np.conj(f), m)[: max_lag + 1] / n
-    rho = acov / var
-    # pair sums Gamma_k = rho_{2k} + rho_{2k+1} must stay positive; truncate at the first that is not
-    tau = -1.0
-    for k in range(0, max_lag // 2):
-        g = rho[2 * k] + rho[2 * k + 1]
-        if g <= 0:
-            break
-        tau += 2.0 * g
-    tau = max(tau, 1.0 / n)
-    return float(min(n, max(1.0, n / tau)))
-
-
-def effective_sample_size(residual: np.ndarray, segments: Sequence[slice] | None = None) -> float:
-    """Effective number of independent samples of a residual made of one or more series.
-
-    Parameters
-    ----------
-    residual : ndarray
-        Stacked residual (NaN samples ignored).
-    segments : sequence of slice, optional
-        The continuous series (trial x channel) in the stack; default: the whole residual is one.
-
-    Returns
-    -------
-    float
-        ``sum n_i / tau_i`` with ``tau_i = 1 + 2 sum rho_k`` the integrated autocorrelation time.
-    """
-    r = np.asarray(residual, float)
-    segs = segments or [slice(0, r.size)]
-    return float(sum(_series_neff(r[s]) for s in segs))
-
-
-@dataclass(frozen=True)
-class Thresholds:
-    """Decision thresholds of a verdict (defaults calibrated on the acceptance matrix, see docs)."""
-
-    delta_bic: float = -10.0          #: a candidate must lower BIC (n_eff) by more than this
-    baseline_excess: float = 1.1      #: baseline rmse must exceed this multiple of the noise floor
-    min_gain: float = 0.05            #: drop of residual mean square, in noise variances per sample
-    min_z: float = 3.0                #: |strength - null| / stderr_eff at least this
-    explained_ratio: float = 1.2      #: "explained" when rmse after <= this multiple of the noise
-    tie_bic: float = 6.0              #: candidates closer than this are reported as not separable
-    tie_fraction: float = 0.02        #: ... or closer than this fraction of the best delta BIC
-    ladder_delta_bic: float = -10.0   #: a ladder step must pay at least this
-
-
-# ------------------------------------------------------------------------------------ fitting
-@dataclass
-class HypothesisFit:
-    """The fit of one hypothesis (baseline or baseline + effects)."""
-
-    label: str
-    values: dict[str, float]
-    free: list[str]
-    stderr: dict[str, float]
-    residual: np.ndarray
-    rss: float
-    n: int
-    n_eff: float
-    success: bool
-    message: str
-    nfev: int
-    seconds: float
-    scale: float = 1.0
-    jac: np.ndarray | None = None
-
-    @property
-    def k(self) -> int:
-        return len(self.free)
-
-    @property
-    def rms(self) -> float:
-        """Weighted residual rms (1.0 = the noise floor)."""
-        return math.sqrt(self.rss / self.n) if self.n else float("nan")
-
-    @property
-    def rmse(self) -> float:
-        """Residual rms in the measured channel's SI unit."""
-        return self.rms * self.scale
-
-    def bic(self, n_eff: float | None = None) -> float:
-        ne = self.n_eff if n_eff is None else n_eff
-        return ne * math.log(self.rss / self.n) + self.k * math.log(ne)
-
-    def aicc(self, n_eff: float | None = None) -> float:
-        ne = self.n_eff if n_eff is None else n_eff
-        k = self.k
-        corr = 2.0 * k * (k + 1) / (ne - k - 1) if ne - k - 1 > 0 else float("inf")
-        return ne * math.log(self.rss / self.n) + 2.0 * k + corr
-
-
-def _param_fields(p: Any) -> tuple[float, float, float, bool]:
-    if isinstance(p, (int, float)):
-        return float(p), -np.inf, np.inf, True
-    return (float(p.value), float(getattr(p, "lower", -np.inf)), float(getattr(p, "upper", np.inf)),
-            bool(getattr(p, "vary", True)))
-
-
-def _problem_params(problem: Any) -> dict[str, tuple[float, float, float, bool]]:
-    params = problem.params() if callable(getattr(problem, "params", None)) else problem.params
-    return {name: _param_fields(p) for name, p in params.items()}
-
-
-def _residual_scale(problem: Any) -> float:
-    s = getattr(problem, "residual_scale", None)
-    if s is None:
-        s = getattr(problem, "noise_rms", None)
-    try:
-        s = float(np.nanmean(np.asarray(s, float))) if s is not None else 1.0
-    except (TypeError, ValueError):
-        s = 1.0
-    return s if math.isfinite(s) and s > 0 else 1.0
-
-
-def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | None = None,
-                   free: Sequence[str] | None = None, max_nfev: int = 200, tol: float = 1e-8) -> HypothesisFit:
-    """Least-squares fit of a problem's free parameters, with n_eff-corrected standard errors.
-
-    Parameters
-    ----------
-    problem : object
-        ``params`` and ``residual(values)`` (see the module docstring).
-    label : str
-        Name of the hypothesis, for reports.
-    start : mapping, optional
-        Warm start (values of any parameters; others start at their defaults). Values outside the
-        bounds are moved just inside them.
-    free : sequence of str, optional
-        Names to vary (default: those with ``vary=True``).
-    tol : float
-        ``ftol`` and ``xtol`` of the solver (candidate refits use 1e-6: their RSS matters to a few
-        digits only, and each iteration costs simulations).
-    """
-    t0 = time.perf_counter()
-    spec = _problem_params(problem)
-    values = {k: v[0] for k, v in spec.items()}
-    for k, v in (start or {}).items():
-        if k in values:
-            values[k] = float(v)
-    names = [k for k in (free if free is not None else [k for k, v in spec.items() if v[3]]) if k in spec]
-    lo = np.array([spec[k][1] for k in names], float)
-    hi = np.array([spec[k][2] for k in names], float)
-    x0 = np.array([values[k] for k in names], float)
-    span = np.where(np.isfinite(hi - lo), hi - lo, np.maximum(np.abs(x0), 1.0))
-    x0 = np.clip(x0, lo + 1e-9 * span, hi - 1e-9 * span)
-
-    def full(x: np.ndarray) -> dict[str, float]:
-        d = dict(values)
-        d.update(zip(names, map(float, x)))
-        return d
-
-    def fun(x: np.ndarray) -> np.ndarray:
-        r = np.asarray(problem.residual(full(x)), float)
-        return np.where(np.isfinite(r), r, 0.0)
-
-    segments = getattr(problem, "segments", None)
-    scale = _residual_scale(problem)
-    sparsity = _sparsity(problem, names)
-    try:
-        if names:
-            opts: dict[str, Any] = {"jac_sparsity": sparsity} if sparsity is not None else {}
-            sol = least_squares(fun, x0, bounds=(lo, hi), x_scale="jac", max_nfev=max_nfev, method="trf",
-                                ftol=tol, xtol=tol, **opts)
-            jac = sol.jac.toarray() if hasattr(sol.jac, "toarray") else np.asarray(sol.jac)
-            x, ok, msg, nfev = sol.x, bool(sol.success), str(sol.message), int(sol.nfev)
-            r = sol.fun
-        else:
-            x, jac, ok, msg, nfev = x0, np.zeros((0, 0)), True, "nothing to fit", 1
-            r = fun(x0)
-    except SuwaveError:
-        raise
-    except (ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        raise FitError(f"{label}: fit failed: {exc}") from exc
-    raw = np.asarray(problem.residual(full(x)), float)
-    n = int(np.isfinite(raw).sum())
-    sigma = getattr(problem, "residual_sigma", None)
-    if sigma is not None and np.shape(sigma) == raw.shape and n:
-        ok_r = np.isfinite(raw)
-        rmse_si = float(np.sqrt(np.mean((raw[ok_r] * np.asarray(sigma)[ok_r]) ** 2)))
-        rms_w = float(np.sqrt(np.mean(raw[ok_r] ** 2)))
-        scale = rmse_si / rms_w if rms_w > 0 else scale
-    rss = float(np.sum(r ** 2))
-    n_eff = effective_sample_size(np.where(np.isfinite(raw), raw, np.nan), segments)
-    stderr: dict[str, float] = {}
-    if names and n > len(names):
-        stderr = _stderr(jac, rss / (n - len(names)), max(1.0, n / max(n_eff, 1.0)), names)
-    return HypothesisFit(label=label, values=full(x), free=list(names), stderr=stderr, residual=raw,
-                         rss=max(rss, 1e-300), n=n, n_eff=n_eff, success=ok, message=msg, nfev=nfev,
-                         seconds=time.perf_counter() - t0, scale=scale, jac=jac if names else None)
-
-
-def _stderr(jac: np.ndarray, s2: float, inflate: float, names: Sequence[str]) -> dict[str, float]:
-    """Standard errors from ``s2 (J^T J)^-1`` inflated by ``n / n_eff``; inf for unidentifiable parameters.
-
-    The Jacobian's columns are normalised first; a parameter with a sizeable component along a
-    singular direction (relative singular value < 1e-7: two parameters that do the same thing, such as
-    a dead time and the onset ``t0``) gets an infinite standard error instead of pinv's small one.
-    """
-    try:
-        norms = np.linalg.norm(jac, axis=0)
-        safe = np.where(norms > 0, norms, 1.0)
-        J = jac / safe
-        _, sv, vt = np.linalg.svd(J, full_matrices=False)
-        if sv.size == 0 or sv[0] == 0:
-            return {k: float("inf") for k in names}
-        good = sv > 1e-7 * sv[0]
-        cov_n = (vt[good].T / sv[good] ** 2) @ vt[good]
-        bad = np.zeros(len(names), bool)
-        for row in vt[~good]:
-            bad |= np.abs(row) > 0.1
-        bad |= norms == 0
-        var = np.diag(cov_n) / safe ** 2 * s2 * inflate
-        return {k: (float("inf") if bad[i] else float(np.sqrt(max(var[i], 0.0)))) for i, k in enumerate(names)}
-    except np.linalg.LinAlgError:
-        return {k: float("nan") for k in names}
-
-
-def _sparsity(problem: Any, names: Sequence[str]) -> Any:
-    """Jacobian sparsity from ``problem.param_rows(name)`` (rows a parameter moves), or None."""
-    rows_of = getattr(problem, "param_rows", None)
-    if rows_of is None or not names:
-        return None
-    n = int(getattr(problem, "residual_sigma", np.zeros(0)).size) or None
-    if n is None:
-        return None
-    from scipy.sparse import lil_matrix
-
-    rows = [rows_of(k) for k in names]
-    if all(r is None for r in rows):
-        return None
-    mat = lil_matrix((n, len(names)), dtype=np.int8)
-    for j, rr in enumerate(rows):
-        if rr is None:
-            mat[:, j] = 1
-        else:
-            for a, b in rr:
-                mat[a:b, j] = 1
-    return mat.tocsr()
 
 
 # ------------------------------------------------------------------------------------ results
@@ -528,68 +278,45 @@ def score_test(base: HypothesisFit, problem: Any, cand: Candidate, start: Mappin
     return ne * math.log(rss / base.rss) + k * math.log(ne), math.sqrt(rss / max(base.n, 1))
 
 
-def _discovered_rung(build: Callable[[tuple], Any], base: HypothesisFit, ladder: Ladder,
-                     results: Sequence[CandidateResult], disc: DiscoveryResult, th: Thresholds, max_nfev: int,
-                     unit: str) -> str:
-    """Add the top discovered term back to the model and refit it: the rung "base + discovered: <term>".
+def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free: list[str], base: HypothesisFit,
+                   th: Thresholds, peaks: Sequence[float], slow: bool, max_nfev: int) -> HypothesisFit:
+    """Refit one candidate from its best start.
 
-    The term's effect (``Discovered.effect``, a library force with coefficient ``"<name>.c"``) is
-    composed onto the ladder's best model, its coefficient freed (started at the regression's value)
-    together with that rung's free parameters, and the ladder's rule applied against that rung:
-    ``delta_bic < ladder_delta_bic``, a drop of the residual mean square of at least ``min_gain``
-    noise variances per sample and ``|c| / stderr >= min_z``. The refit numbers go into the
-    discovered entry; the rung is appended to the ladder only when it pays. Returns the sentence for
-    the explanation (empty when the refit fails).
+    Two-point start: the effect's typical value instead of its null when it already fits better. A
+    fast candidate that did not move from its null (or has none, e.g. a frequency) is tried once
+    more from its typical value. A resonance-like candidate (``Candidate.multistart``: the fit sticks
+    near its start frequency) gets a short fit (:data:`MULTISTART_NFEV`) from each of its starts (null,
+    typical, spread and spectral-peak ones) and the best is continued to convergence.
     """
-    top = disc.terms[0]
-    eff = top.effect
-    cname = f"{eff.name}.c"
-    prev = ladder.best
-    by_name = {c.candidate.name: c.candidate for c in results}
-    try:
-        effects = tuple(e for n in prev.effects for e in by_name[n].effects()) + (eff,)
-        prob = build(effects)
-        spec = _problem_params(prob)
-        if cname not in spec:
-            return ""
-        _, lo, hi, _ = spec[cname]
-        c0 = float(np.clip(top.coefficient, lo, hi)) if math.isfinite(top.coefficient) else 0.0
-        start = {**base.values, **{k: v["value"] for k, v in prev.params.items()}}
-        free = [k for k in prev.params if k in spec] + [cname]
-    except (SuwaveError, KeyError):
-        return ""
-    # several starts: the regression's coefficient is a first-order estimate that a strongly
-    # nonlinear term can overshoot into another basin (or get the sign of); a tenth of it either way
-    # and the rung below (c = 0) too; the best fit is kept
-    fit: HypothesisFit | None = None
-    for c_start in dict.fromkeys((c0, 0.1 * c0, -0.1 * c0, 0.0)):
+    spec = _problem_params(prob)
+    typical = {k: spec[k][0] for k in cand.free if k in spec}
+    if any(typical[k] != start.get(k) for k in typical):
+        r_typ = np.asarray(prob.residual({**start, **typical}), float)
+        if np.isfinite(r_typ).all() and float(np.dot(r_typ, r_typ)) < base.rss:
+            start = {**start, **typical}
+
+    def attempt(at: Mapping[str, float], nfev: int) -> HypothesisFit | None:
         try:
-            again = fit_hypothesis(prob, f"{prev.model} + discovered: {top.term}", start={**start, cname: c_start},
-                                   free=free, max_nfev=max_nfev, tol=1e-6)
+            return fit_hypothesis(prob, cand.name, start=at, free=free, max_nfev=nfev, tol=1e-6)
         except SuwaveError:
-            continue
-        if fit is None or again.rss < fit.rss:
+            return None
+
+    extras = cand.multistart_values(peaks)
+    if extras:
+        pool = [start, {**start, **typical}] + [{**start, **e} for e in extras]
+        short = [f for f in (attempt(at, MULTISTART_NFEV) for at in pool) if f is not None]
+        if not short:
+            raise FitError(f"{cand.name}: no start of the multi-start refit could be fitted")
+        best = min(short, key=lambda f: f.rss)
+        return attempt(best.values, max_nfev) or best
+    fit = fit_hypothesis(prob, cand.name, start=start, free=free, max_nfev=max_nfev, tol=1e-6)
+    no_null = any(cand.null.get(k) is None for k in cand.free)
+    if not slow and (no_null or (base.rss - fit.rss) / max(fit.n, 1) < th.min_gain) \
+            and any(abs(typical[k] - start.get(k, typical[k])) > 0 for k in typical):
+        again = attempt({**start, **typical}, max_nfev)
+        if again is not None and again.rss < fit.rss:
             fit = again
-    if fit is None:
-        return ""
-    ne = max(fit.n_eff, 1.0)
-    prev_rss = prev.rms_over_noise ** 2 * fit.n
-    d = ne * math.log(fit.rss / prev_rss) + (fit.k - len(prev.params)) * math.log(ne)
-    gain = (prev_rss - fit.rss) / max(fit.n, 1)
-    c, se = fit.values[cname], fit.stderr.get(cname, float("nan"))
-    z = abs(c) / se if se and math.isfinite(se) and se > 0 else 0.0
-    sig = bool(d < th.ladder_delta_bic and gain >= th.min_gain and z >= th.min_z and fit.success)
-    disc.terms[0] = replace(top, rmse_refit=fit.rmse, delta_bic=d, coefficient_refit=c, coefficient_stderr=se,
-                            significant=sig)
-    label = f"discovered: {top.term}"
-    if not sig:
-        return (f" Refitted with the discovered term ({label}) the error is {fit.rmse:.4g} {unit}"
-                f" (delta BIC {d:.1f}): it does not pay.")
-    params = {k: {"value": fit.values[k], "stderr": fit.stderr.get(k, float("nan"))} for k in fit.free}
-    ladder.steps.append(LadderStep(prev.effects + (label,), fit.rmse, fit.rms, fit.bic(ne), fit.aicc(ne), d,
-                                   fit.n_eff, params))
-    return (f" Adding the discovered term {top.term} and refitting lowers the error from {prev.rmse:.4g} to "
-            f"{fit.rmse:.4g} {unit} (delta BIC {d:.1f}, c = {c:.4g} +- {se:.2g} {top.unit}).")
+    return fit
 
 
 def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate], *, model: str,
@@ -609,8 +336,9 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     model : str
         Model kind, for the report.
     discover : callable, optional
-        ``discover(baseline_fit, baseline_problem) -> DiscoveryResult``; run when no significant
-        candidate brings the error down to ``explained_ratio`` times the noise floor.
+        ``discover(fit, problem) -> DiscoveryResult`` at ``fit.values``; run when no significant
+        candidate brings the error down to ``explained_ratio`` times the noise floor, on the residual
+        of the ladder's best model (the baseline when no effect paid).
     findings : callable, optional
         ``findings(fit, problem) -> list of dict`` of per-phase errors (compare.locate), reported for
         the baseline.
@@ -636,6 +364,12 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     results: list[CandidateResult] = []
     problems: dict[str, Any] = {}
     screen_on = len(candidates) > 4 if screen is None else bool(screen)
+    # frequency parameters also start at the baseline residual's spectral peaks
+    peaks_of = getattr(base_problem, "residual_peaks", None)
+    try:
+        peaks = list(peaks_of(base.values)) if callable(peaks_of) and any(c.frequency for c in candidates) else []
+    except (SuwaveError, ValueError, ArithmeticError):
+        peaks = []
     plans: list[tuple[Candidate, Any, list[str], dict[str, float], float, float]] = []
     for cand in candidates:
         try:
@@ -646,7 +380,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
             null_start = {k: v for k, v in cand.null.items() if v is not None}
             start = {**base.values, **null_start, **cand.start}
             lin_bic, lin_rmse = score_test(base, prob, cand, start) if screen_on else (-math.inf, math.nan)
-            for extra in (cand.multistart_values() if screen_on else []):
+            for extra in (cand.multistart_values(peaks) if screen_on else []):
                 # a resonance screened at one frequency only says nothing about the others
                 lb, lr = score_test(base, prob, cand, {**start, **extra})
                 if lb < lin_bic:
@@ -678,37 +412,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
             continue
         slow_done += int(slow)
         try:
-            # two-point start: the effect's typical value instead of its null when it already fits better
-            spec = _problem_params(prob)
-            typical = {k: spec[k][0] for k in cand.free if k in spec}
-            if any(typical[k] != start.get(k) for k in typical):
-                r_typ = np.asarray(prob.residual({**start, **typical}), float)
-                if np.isfinite(r_typ).all() and float(np.dot(r_typ, r_typ)) < base.rss:
-                    start = {**start, **typical}
-            fit = fit_hypothesis(prob, cand.name, start=start, free=free, max_nfev=max_nfev, tol=1e-6)
-            no_null = any(cand.null.get(k) is None for k in cand.free)
-            if not slow and (no_null or (base.rss - fit.rss) / max(fit.n, 1) < th.min_gain):
-                # a fast candidate that did not move from its null (or has none, e.g. a frequency):
-                # try once more from its typical value and keep the better fit
-                spec = _problem_params(prob)
-                typical = {k: spec[k][0] for k in cand.free if k in spec}
-                if any(abs(typical[k] - start.get(k, typical[k])) > 0 for k in typical):
-                    try:
-                        again = fit_hypothesis(prob, cand.name, start={**start, **typical}, free=free,
-                                               max_nfev=max_nfev, tol=1e-6)
-                        if again.rss < fit.rss:
-                            fit = again
-                    except SuwaveError:
-                        pass  # the first fit stands
-            for extra in cand.multistart_values():
-                # resonance-like parameter: the fit sticks near its start frequency; keep the best start
-                try:
-                    again = fit_hypothesis(prob, cand.name, start={**start, **extra}, free=free,
-                                           max_nfev=max_nfev, tol=1e-6)
-                except SuwaveError:
-                    continue
-                if again.rss < fit.rss:
-                    fit = again
+            fit = _fit_candidate(prob, cand, start, free, base, th, peaks, slow, max_nfev)
         except SuwaveError as exc:
             results.append(CandidateResult(cand, None, float("nan"), float("nan"), float("nan"), 0.0, 0.0,
                                            False, ["could not be fitted"], error=str(exc)))
@@ -773,16 +477,26 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
         disc = None
         if discover is not None and base.rms > th.baseline_excess:
             try:
-                disc = discover(base, base_problem)
+                disc, more, sup = discovered_rungs(build, base, base_problem, ladder, results, discover, th,
+                                                   max_nfev=max_nfev, unit=unit)
             except (SuwaveError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
                 # non-fatal, but visible: the explanation and the JSON's "discovery_error" say why
                 discovery_error = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SuwaveError) else str(exc)
                 words += f" (discovery failed: {discovery_error})"
-        if disc is not None and disc.terms and verdict is None:
-            top = disc.terms[0]
-            words += f" The residual is best explained by {top.words} (term {top.term}, depends on {top.depends_on})."
-        if disc is not None and disc.terms and disc.terms[0].effect is not None:
-            words += _discovered_rung(build, base, ladder, results, disc, th, max_nfev, unit)
+            else:
+                if sup is not None:
+                    # a discovered term alone beats every catalogue explanation: no catalogue effect is missing
+                    words = (f"no catalogue effect explains the residual as well as a discovered term: {sup.words} "
+                             f"(term {sup.term}, depends on {sup.depends_on}). The best catalogue effect, {verdict}, "
+                             f"lowers the error from {base.rmse:.4g} to {sig[0].fit.rmse:.4g} {unit} (noise floor "
+                             f"{noise:.4g}).")
+                    conf = float(1.0 / (1.0 + math.exp(min(0.5 * sup.delta_bic_alone, 50.0))))
+                    verdict, tied = None, []
+                elif disc.terms and verdict is None:
+                    top = disc.terms[0]
+                    words += (f" The residual is best explained by {top.words} (term {top.term}, depends on "
+                              f"{top.depends_on}).")
+                words += more
     else:
         disc = None
     found = findings(base, base_problem) if findings is not None else []

@@ -22,7 +22,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..errors import FitError
-from .discover import DiscoveryResult, Term, discover_terms, signal_library
+from .discover import DiscoveryResult
+from .discover_direct import direct_discovery, residual_peaks
 from .locate import locate
 
 __all__ = ["ProblemView", "comparison_builder"]
@@ -47,6 +48,13 @@ class ProblemView:
 
     def residual(self, values: Mapping[str, float]) -> np.ndarray:
         return self.problem.residual(values)
+
+    def residual_peaks(self, values: Mapping[str, float]) -> list[float]:
+        """Spectral peaks [Hz] the trials' residuals share (starts for frequency parameters)."""
+        series = [(np.asarray(t, float), -np.asarray(r, float), None, sigma)
+                  for chans in self.problem.channel_residuals(values).values()
+                  for t, r, sigma, _ in chans.values()]
+        return residual_peaks(series) if series else []
 
     def param_rows(self, name: str) -> list[tuple[int, int]] | None:
         """Residual rows a parameter can move (None: all), from the ``"<trial>:<name>"`` convention."""
@@ -77,73 +85,25 @@ def _rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
     return out
 
 
-def _reference_time(problem: Any, values: Mapping[str, float], trial: str) -> float:
-    from .problem import NUISANCE_SEP
+def _interior_jacobian(fit: Any, view: ProblemView) -> np.ndarray | None:
+    """The fit's Jacobian columns of the parameters strictly inside their bounds.
 
-    for key in ("t_cmd", "t_entry"):
-        name = f"{trial}{NUISANCE_SEP}{key}"
-        if name in values:
-            return float(values[name])
-    m = next(m for m in problem.measurements if m.name == trial)
-    return float(m.window[0])
+    A parameter on a bound cannot absorb more of a term in that direction (the residual is not
+    orthogonal to its column there), so discovery does not project the library off it.
+    """
+    jac = getattr(fit, "jac", None)
+    if jac is None or not np.size(jac):
+        return None
+    from .hypothesis import _problem_params
 
-
-def _direct_discovery(kind: str, view: ProblemView, values: Mapping[str, float]) -> DiscoveryResult:
-    """Stack every trial's measured-minus-predicted residual and its library, then sparse-regress."""
-    problem = view.problem
-    res = problem.channel_residuals(values)
-    sigs = problem.signals(values)
-    ys, cols_all, terms_all = [], {}, {}
-    per_trial = []
-    for trial, chans in res.items():
-        df = sigs[trial]
-        t_ref = _reference_time(problem, values, trial)
-        for ch, (t, r, sigma, unit) in chans.items():
-            t = np.asarray(t, float)
-            s = t - t_ref
-            if kind == "thrust":
-                sig = {"T": np.asarray(df["T"], float)}
-            else:
-                x = np.asarray(df["x"], float) if "x" in df else np.zeros_like(t)
-                v = np.asarray(df["v"], float) if "v" in df else np.zeros_like(t)
-                a = np.asarray(df["a_dec"], float) if "a_dec" in df else np.zeros_like(t)
-                sig = {"x": np.nan_to_num(x), "v": np.nan_to_num(v), "a_dec": np.nan_to_num(a),
-                       "pred": np.nan_to_num(a)}
-            per_trial.append((s, -np.asarray(r, float), sig, sigma))
-    # resonances: the strongest peaks of the pooled (longest) residual
-    longest = max(per_trial, key=lambda p: p[0].size)
-    from .discover import spectral_peaks
-
-    ok = np.isfinite(longest[1])
-    peaks = spectral_peaks(longest[0][ok], longest[1][ok])
-    for s, y, sig, sigma in per_trial:
-        cols, terms = signal_library(kind, s, sig)
-        on = s >= 0.0
-        for f in peaks:
-            g = f"res{f:.1f}"
-            words = f"a resonance at {f:.1f} Hz (structure, mount or stand)"
-            for tau_d, tag in ((0.15, "decaying"), (np.inf, "steady")):
-                env = np.where(on, np.exp(-np.maximum(s, 0.0) / tau_d), 0.0)
-                for fn, name in ((np.sin, "sin"), (np.cos, "cos")):
-                    key = f"{name}_{tag}_{g}"
-                    cols[key] = env * fn(2 * np.pi * f * np.maximum(s, 0.0))
-                    terms[key] = Term(f"{name}(2 pi {f:.1f} Hz t){' e^(-t/0.15 s)' if tag == 'decaying' else ''}",
-                                      f"resonance {f:.1f} Hz", words, "", g)
-        ys.append(y / sigma)
-        for k, c in cols.items():
-            cols_all.setdefault(k, []).append(np.asarray(c, float) / sigma)
-        terms_all.update(terms)
-    y = np.concatenate(ys)
-    cols = {k: np.concatenate(v) for k, v in cols_all.items() if len(v) == len(ys)}
-    out = discover_terms(y, cols, terms_all)
-    # back to the measured unit for the report
-    scale = view.noise_rms
-    out.rmse_before *= scale
-    out.rmse_after *= scale
-    for i, d in enumerate(out.terms):
-        out.terms[i] = type(d)(d.term, d.depends_on, d.words, d.coefficient * scale, d.unit, d.stability,
-                               d.rmse * scale, d.explained)
-    return out
+    spec = _problem_params(view)
+    keep = []
+    for j, name in enumerate(fit.free):
+        _, lo, hi, _ = spec.get(name, (0.0, -np.inf, np.inf, True))
+        v = fit.values.get(name, 0.0)
+        tol = 1e-6 * (hi - lo) if np.isfinite(hi - lo) else 1e-9 * max(abs(v), 1.0)
+        keep.append(lo + tol < v < hi - tol)
+    return np.asarray(jac)[:, np.asarray(keep, bool)] if any(keep) else None
 
 
 def _findings(view: ProblemView, values: Mapping[str, float]) -> list[dict[str, Any]]:
@@ -198,10 +158,10 @@ def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[An
 
     def discover(base_fit: Any, view: ProblemView) -> DiscoveryResult | None:
         if kind in ("thrust", "impact"):
-            return _direct_discovery(kind, view, base_fit.values)
+            return direct_discovery(kind, view, base_fit.values, _interior_jacobian(base_fit, view))
         from .discover_takeoff import takeoff_discovery
 
-        return takeoff_discovery(view, base_fit.values, model)
+        return takeoff_discovery(view, base_fit.values, view.problem.model, jac=_interior_jacobian(base_fit, view))
 
     def findings(base_fit: Any, view: ProblemView) -> list[dict[str, Any]]:
         try:

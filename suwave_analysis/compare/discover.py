@@ -83,13 +83,16 @@ class Discovered:
     coefficient_refit: float = float("nan")   #: the refitted coefficient
     coefficient_stderr: float = float("nan")  #: its n_eff-corrected standard error
     significant: bool | None = None           #: the ladder's rule (None: not refitted)
+    rmse_alone: float = float("nan")          #: rmse of base + this term alone (no catalogue effects)
+    delta_bic_alone: float = float("nan")     #: BIC of base + this term minus that of the ladder's model
 
     def to_dict(self) -> dict[str, Any]:
         return {"term": self.term, "depends_on": self.depends_on, "description": self.words,
                 "coefficient": self.coefficient, "unit": self.unit, "stability": self.stability,
                 "rmse": self.rmse, "explained_fraction": self.explained, "rmse_refit": self.rmse_refit,
                 "delta_bic": self.delta_bic, "coefficient_refit": self.coefficient_refit,
-                "coefficient_stderr": self.coefficient_stderr, "significant": self.significant}
+                "coefficient_stderr": self.coefficient_stderr, "significant": self.significant,
+                "rmse_alone": self.rmse_alone, "delta_bic_alone": self.delta_bic_alone}
 
 
 @dataclass
@@ -226,7 +229,8 @@ def stability_selection(X: np.ndarray, y: np.ndarray, threshold: float, *, n_res
 
 def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], terms: Mapping[str, Term], *,
                    stability_min: float = 0.7, min_explained: float = 0.02, folds: int = 5,
-                   n_resamples: int = 40, seed: int = 0, max_terms: int = 3) -> DiscoveryResult:
+                   n_resamples: int = 40, seed: int = 0, max_terms: int = 3,
+                   fitted: np.ndarray | None = None) -> DiscoveryResult:
     """Sparse regression of a residual on a library; the selected, stable terms, best first.
 
     Parameters
@@ -244,6 +248,12 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
         Minimum fraction of the residual's mean square a kept term must explain on its own.
     max_terms : int
         At most this many terms are reported.
+    fitted : ndarray, shape (n, k), optional
+        Jacobian of the residual with respect to the parameters the model already fits (the
+        baseline's, aligned with ``residual``). Every library column is projected onto their
+        orthogonal complement first: what a term adds beyond what the fitted parameters (C_B, C_V, a
+        bias, a time offset...) would absorb when it is refitted with them (the score-test view of
+        the regression). Columns that the fitted parameters absorb entirely are dropped.
 
     Returns
     -------
@@ -258,8 +268,16 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
     y, X = y[ok], X[ok]
     if y.size < 10:
         raise FitError(f"discovery: only {y.size} usable residual samples, expected at least 10")
+    raw_scale = np.sqrt(np.mean(X ** 2, axis=0))
+    if fitted is not None and np.size(fitted):
+        J = np.asarray(fitted, float)[ok]
+        J = J[:, np.linalg.norm(J, axis=0) > 0]
+        if J.size:  # orthonormal basis of the fitted directions (rank-revealing: SVD)
+            U, S, _ = np.linalg.svd(J / np.linalg.norm(J, axis=0), full_matrices=False)
+            U = U[:, S > 1e-8 * S[0]]
+            X = X - U @ (U.T @ X)
     scale = np.sqrt(np.mean(X ** 2, axis=0))
-    usable = scale > 0
+    usable = scale > 1e-6 * np.maximum(raw_scale, 1e-300)
     X = X[:, usable] / scale[usable]
     names = [k for k, u in zip(names, usable) if u]
     scale = scale[usable]
@@ -308,23 +326,21 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
     ck_f, *_ = np.linalg.lstsq(Xk, y, rcond=None)
     res.rmse_after = float(np.sqrt(np.mean((y - Xk @ ck_f) ** 2)))
     ck = {j: float(c) for j, c in zip(final, ck_f)}
-    order = final
     seen_groups: set[str] = set()
-    for j in order:
+    for n_in, j in enumerate(final, start=1):
         i = keep[j]
-        name = names[i]
-        info = terms[name]
-        if contrib[j] < min_explained:
-            continue
+        info = terms[names[i]]
         if info.group and info.group in seen_groups:
             continue
         if info.group:
             seen_groups.add(info.group)
-        single = X[:, i] * ck[j]
+        # the term's rmse: the residual left by the terms up to and including it (forward order)
+        Xi = Xk[:, :n_in]
+        ci, *_ = np.linalg.lstsq(Xi, y, rcond=None)
         res.terms.append(Discovered(
             term=info.name, depends_on=info.depends_on, words=info.words,
             coefficient=float(ck[j] / scale[i]), unit=info.unit, stability=float(freq[i]),
-            rmse=float(np.sqrt(np.mean((y - single) ** 2))), explained=float(contrib[j]),
+            rmse=float(np.sqrt(np.mean((y - Xi @ ci) ** 2))), explained=float(contrib[j]),
         ))
         if len(res.terms) >= max_terms:
             break
@@ -400,6 +416,8 @@ _WORDS: dict[str, dict[str, _Spec]] = {
         "x2": _Spec("x", "a force proportional to the square of the depth (displaced volume)"),
         "v": _Spec("v", "a force proportional to the entry velocity (linear damping)"),
         "absv_v": _Spec("v", "a drag force proportional to |v| v"),
+        "x_v": _Spec("x*v", "a drag proportional to the wetted length (~x) times velocity (laminar friction)"),
+        "x2_v": _Spec("x^2*v", "a drag proportional to the wetted area (~x^2) times velocity (viscous)"),
         "x_absv_v": _Spec("x*v^2", "a force proportional to the frontal area (~x) times velocity squared"),
         "x2_absv_v": _Spec("x^2*v^2", "a force proportional to the wetted area (~x^2) times velocity squared"),
         "a_pred": _Spec("a_dec", "a force proportional to the deceleration (added mass / gain error)"),
@@ -428,7 +446,7 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
     ----------
     kind : {"impact", "thrust"}
     t_s : ndarray
-        Measurement times [s] (time from the trial's reference event).
+        Times [s] from the trial's reference event (entry, command): the drift terms grow from it.
     signals : mapping
         Model signals at ``t_s``. Impact: ``x`` [m], ``v`` [m/s], ``pred`` (predicted measured
         channel, m/s^2), optional ``a_dec``. Thrust: ``T`` [N] (predicted thrust), optional ``pred``.
@@ -448,23 +466,24 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
         a = np.asarray(signals.get("a_dec", pred), float)
         wet = x > 0
         cols = {
-            "const": np.ones_like(t), "t": t - t[0],
+            "const": np.ones_like(t), "t": t,
             "x": np.where(wet, x, 0.0), "x2": np.where(wet, x ** 2, 0.0),
             "v": np.where(wet, v, 0.0), "absv_v": np.where(wet, np.abs(v) * v, 0.0),
+            "x_v": np.where(wet, x * v, 0.0), "x2_v": np.where(wet, x ** 2 * v, 0.0),
             "x_absv_v": np.where(wet, x * np.abs(v) * v, 0.0),
             "x2_absv_v": np.where(wet, x ** 2 * np.abs(v) * v, 0.0),
             "a_pred": np.where(wet, a, 0.0), "x_a_pred": np.where(wet, x * a, 0.0),
             "d_pred": _deriv(t, pred),
         }
         units = {"const": "m/s^2", "t": "m/s^3", "x": "1/s^2", "x2": "1/(m s^2)", "v": "1/s",
-                 "absv_v": "1/m", "x_absv_v": "1/m^2", "x2_absv_v": "1/m^3", "a_pred": "1",
+                 "absv_v": "1/m", "x_v": "1/(m s)", "x2_v": "1/(m^2 s)", "x_absv_v": "1/m^2", "x2_absv_v": "1/m^3", "a_pred": "1",
                  "x_a_pred": "1/m", "d_pred": "s"}
     elif kind == "thrust":
         T = np.asarray(signals["T"], float)
         on = T > 0
         t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
         cols = {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2,
-                "dT": _deriv(t, T), "d2T": _deriv(t, _deriv(t, T)), "t": t - t[0]}
+                "dT": _deriv(t, T), "d2T": _deriv(t, _deriv(t, T)), "t": t}
         units = {"const": "N", "T": "1", "t_T": "1/s", "T2": "1/N", "dT": "s", "d2T": "s^2", "t": "N/s"}
     else:
         raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")

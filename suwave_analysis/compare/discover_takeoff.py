@@ -15,10 +15,13 @@ from dataclasses import replace
 from typing import Any, Callable, ClassVar, Mapping
 
 import numpy as np
+from numba import njit
 
 from ..errors import FitError, SuwaveError
 from ..models.effects.base import Effect
 from ..models.params import Parameter
+from ..models import _kernels as K
+from ..models.effects.takeoff_extra import _add_body_force
 from .discover import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TAKEOFF_TERMS", "takeoff_discovery"]
@@ -43,6 +46,8 @@ class LibraryForce(Effect):
         c = p["c"]
         if c == 0.0:
             return None
+        if self.coord < 0:  # a force at a point of the body: phi returns its generalised forces
+            return c * np.asarray(type(self).phi(state), float)
         Q = np.zeros(5)
         if self.coord == 3 and state.latched:
             return None
@@ -51,7 +56,7 @@ class LibraryForce(Effect):
 
 
 def _term(key: str, coord: int, phi: Callable[[Any], float], unit: str = "1") -> type[LibraryForce]:
-    bound = 1e3 * _step(coord, key)
+    bound = _BOUND.get(key, 1e3 * _step(coord, key))
     params = (Parameter("c", 0.0, unit or "1", -bound, bound, doc="coefficient of the library term"),)
     attrs: dict[str, Any] = {"phi": staticmethod(phi), "coord": coord, "name": f"lib_{key}", "PARAMS": params}
     if key in _JIT:  # the compiled path (docs/models.md): ~100x faster than the Python hook
@@ -111,7 +116,35 @@ def _jit_xd_abs(t, z, aux, p, P, latched, Q, M):
     Q[0] += P[0] * abs(z[5]) * z[5]
 
 
+@njit(cache=True)
+def _jit_thrust_line(dT, z, aux, p, Q):
+    th = aux[0]
+    ang = th + p[K.QC]
+    _add_body_force(p[K.L_BM] * math.cos(th), p[K.L_BM] * math.sin(th), dT * math.cos(ang), dT * math.sin(ang), Q)
+
+
+def _jit_T_line(t, z, aux, p, P, latched, Q, M):
+    _jit_thrust_line(P[0] * aux[4], z, aux, p, Q)
+
+
+def _jit_T_LI_line(t, z, aux, p, P, latched, Q, M):
+    _jit_thrust_line(P[0] * aux[4] * aux[1], z, aux, p, Q)
+
+
+def _jit_T_yd_line(t, z, aux, p, P, latched, Q, M):
+    _jit_thrust_line(P[0] * aux[4] * z[6], z, aux, p, Q)
+
+
+def _thrust_line(state: Any, dT: float) -> np.ndarray:
+    """Generalised forces of a thrust change ``dT`` [N] along the thrust line at B_M."""
+    v = state.params
+    xb, _ = state.unit("B")
+    ang = state.thetaB + v["qC"]
+    return state.point_force(dT * np.array([math.cos(ang), math.sin(ang)]), v["L_BM"] * xb, "B")
+
+
 _JIT: dict[str, Callable[..., None]] = {
+    "T_line": _jit_T_line, "T_LI_line": _jit_T_LI_line, "T_yd_line": _jit_T_yd_line,
     "qBd": _jit_qBd, "qBd_abs": _jit_qBd_abs, "sgn_qBd": _jit_sgn_qBd, "qB": _jit_qB, "T_qB": _jit_T_qB,
     "T_LI": _jit_T_LI, "qWd": _jit_qWd, "LI_y": _jit_LI_y, "LI_yd": _jit_LI_yd, "yd_abs": _jit_yd_abs,
     "xd_abs": _jit_xd_abs,
@@ -139,6 +172,17 @@ TAKEOFF_TERMS: dict[str, tuple[int, Callable[[Any], float], Term]] = {
     "T_qB": (3, lambda s: s.T, Term("Q_qB = c T", "T", "a hinge torque proportional to the thrust", "m")),
     "T_LI": (3, lambda s: s.T * s.L_I, Term("Q_qB = c T L_I", "T*L_I",
                                            "a thrust effect that depends on the immersion depth", "1")),
+    # thrust changes along the thrust line (every coordinate the thrust drives, not one)
+    "T_line": (-1, lambda s: _thrust_line(s, s.T), Term("dT = c T along the thrust line", "T",
+                                                        "a thrust gain error (more or less thrust than modelled)",
+                                                        "1")),
+    "T_LI_line": (-1, lambda s: _thrust_line(s, s.T * s.L_I),
+                  Term("dT = c T L_I along the thrust line", "T*L_I",
+                       "a thrust that changes with the immersed length (propeller or inlet near the water)",
+                       "1/m")),
+    "T_yd_line": (-1, lambda s: _thrust_line(s, s.T * s.qd[1]),
+                  Term("dT = c T y_dot along the thrust line", "T*y_dot",
+                       "a thrust that changes with the climb rate (inflow)", "s/m")),
     "LI_y": (1, lambda s: s.L_I, Term("Q_y = c L_I", "L_I", "a vertical force proportional to the immersed length",
                                     "N/m")),
     "LI_yd": (1, lambda s: s.L_I * s.qd[1], Term("Q_y = c L_I y_dot", "L_I*y_dot",
@@ -151,7 +195,8 @@ TAKEOFF_TERMS: dict[str, tuple[int, Callable[[Any], float], Term]] = {
 
 
 def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
-                      terms: Mapping[str, tuple[int, Callable[[Any], float], Term]] | None = None) -> DiscoveryResult:
+                      terms: Mapping[str, tuple[int, Callable[[Any], float], Term]] | None = None,
+                      jac: np.ndarray | None = None) -> DiscoveryResult:
     """Sensitivity-library discovery at the baseline fit (one extra simulation per term and trial).
 
     Parameters
@@ -162,6 +207,9 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         Baseline fitted values.
     model : Model
         The baseline model (each term is added to it).
+    jac : ndarray, optional
+        Jacobian of the weighted residual for the fitted parameters: the library is projected off it
+        (:func:`~suwave_analysis.compare.discover.discover_terms`).
     """
     from .diagnose_adapters import _rebind
     from .problem import ComparisonProblem
@@ -199,7 +247,8 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     ok = np.isfinite(y)
     for k in cols:
         ok &= np.isfinite(cols[k])
-    out = discover_terms(y[ok], {k: c[ok] for k, c in cols.items()}, meta)
+    fitted = np.asarray(jac, float)[ok] if jac is not None and np.shape(jac)[:1] == y.shape else None
+    out = discover_terms(y[ok], {k: c[ok] for k, c in cols.items()}, meta, fitted=fitted)
     scale = view.noise_rms
     out.rmse_before *= scale
     out.rmse_after *= scale
@@ -213,4 +262,9 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
 def _step(coord: int, key: str) -> float:
     """A coefficient giving a clearly visible but still linear change of the motion."""
     return {"qBd": 2e-4, "qBd_abs": 2e-5, "sgn_qBd": 5e-4, "qB": 1e-3, "qWd": 2e-4, "T_qB": 1e-4,
-            "T_LI": 1e-3, "LI_y": 0.5, "LI_yd": 1.0, "yd_abs": 0.01, "xd_abs": 0.01}.get(key, 1e-3)
+            "T_LI": 1e-3, "LI_y": 0.5, "LI_yd": 1.0, "yd_abs": 0.01, "xd_abs": 0.01,
+            "T_line": 0.01, "T_LI_line": 0.1, "T_yd_line": 0.005}.get(key, 1e-3)
+
+
+#: thrust-line terms: a physical bound (the thrust at most doubled or cancelled) instead of 1e3 probes
+_BOUND = {"T_line": 1.0, "T_LI_line": 10.0, "T_yd_line": 0.5}

@@ -11,7 +11,7 @@ import pytest
 
 from suwave_analysis.compare.catalogue import Candidate
 from suwave_analysis.compare.diagnose import run_diagnosis
-from suwave_analysis.compare.discover_takeoff import TAKEOFF_TERMS, LibraryForce, _step, _term
+from suwave_analysis.compare.discover_takeoff import _BOUND, TAKEOFF_TERMS, LibraryForce, _step, _term
 from suwave_analysis.errors import FitError
 from suwave_analysis.models.params import Parameter, Parameters
 
@@ -30,7 +30,8 @@ def trials():
 def test_library_bounds_scale_with_the_term():
     for key, (coord, phi, info) in TAKEOFF_TERMS.items():
         p = _term(key, coord, phi, info.unit)().params()[f"lib_{key}.c"]
-        assert p.upper == pytest.approx(1e3 * _step(coord, key)) and p.lower == -p.upper
+        expected = _BOUND.get(key, 1e3 * _step(coord, key))  # thrust-line terms: a physical bound
+        assert p.upper == pytest.approx(expected) and p.lower == -p.upper
         assert p.unit == info.unit
 
 
