@@ -134,11 +134,18 @@ TYPICAL: dict[str, dict[str, dict[str, float]]] = {
                 "hinge_spring": {"k_h": 0.005}, "wing_suction": {"c_s": 10.0}, "surface_drag": {"c_w": 0.5},
                 "thrust_near_water": {"eps": -0.15}, "body_drag_air": {"CdA": 0.05}},
 }
-#: kind -> (test-only effect class, typical strength, substring the discovered term's depends_on must hold)
-NON_CATALOGUE: dict[str, list[tuple[type, dict[str, float], str]]] = {
-    "thrust": [(StandResonance23, {"g": 0.3}, "resonance 2"), (InflowOvershoot, {"a": 0.08}, "lag")],
-    "impact": [(MountResonance23, {"g": 0.4}, "resonance 2"), (WettedViscousDrag, {"c": 4.0}, "v")],
-    "takeoff": [(QuadraticHingeDamping, {"c": 1e-4}, "qB_dot"), (ThrustImmersion, {"a": 0.3}, "L_I")],
+#: kind -> (test-only effect class, typical strength, substrings one of which the top discovered term's
+#: depends_on must hold, catalogue effects of the same signature that also count as naming it). The
+#: 23 Hz resonances are catalogue physics (a mount or stand mode) far from the catalogue's typical
+#: frequency; the other four are in no catalogue.
+NON_CATALOGUE: dict[str, list[tuple[type, dict[str, float], tuple[str, ...], tuple[str, ...]]]] = {
+    "thrust": [(StandResonance23, {"g": 0.3}, ("resonance 2",), ("loadcell_resonance",)),
+               # an overshoot decaying as the wake builds up is the signature prop_wash models
+               (InflowOvershoot, {"a": 0.08}, ("lag", "d2T"), ("prop_wash",))],
+    "impact": [(MountResonance23, {"g": 0.4}, ("resonance 2",), ("mount_resonance",)),
+               (WettedViscousDrag, {"c": 4.0}, ("x*v",), ())],
+    "takeoff": [(QuadraticHingeDamping, {"c": 1e-4}, ("qB_dot",), ("hinge_viscous", "hinge_coulomb")),
+                (ThrustImmersion, {"a": 0.3}, ("L_I",), ("thrust_near_water",))],
 }
 N_TRIALS = {"thrust": 3, "impact": 6, "takeoff": 3}
 #: the thrust matrix holds t0 at its nominal value: with t0 free a dead time (and a deadband, which
@@ -147,9 +154,6 @@ FIT = {"thrust": ["T_ss", "tau"], "impact": ["C_B", "C_V"], "takeoff": []}
 #: the stand logs carry the command time in their sidecars: with a free command time per log, any
 #: global delay is absorbed by the three command times and cannot be called missing
 VARIATION: dict[str, dict[str, Any]] = {"thrust": {"write_t_command": True}, "impact": {}, "takeoff": {}}
-#: which catalogue names count as naming the signal of a non-catalogue effect
-SIGNAL_NAMES = {"resonance 2": ("loadcell_resonance", "mount_resonance"), "qB_dot": ("hinge_viscous", "hinge_coulomb"),
-                "L_I": ("thrust_near_water",), "v": ("skin_friction",), "lag": ()}
 
 
 @dataclass
@@ -159,7 +163,8 @@ class Case:
     hidden: Any
     truth: dict[str, float] = field(default_factory=dict)
     expect: str | None = None        # catalogue name, or None for clean
-    expect_signal: str | None = None  # for non-catalogue effects
+    expect_signal: tuple[str, ...] = ()  # for non-catalogue effects: accepted depends_on substrings
+    expect_names: tuple[str, ...] = ()   # ... and catalogue effects of the same signature
     seed: int = 0
 
 
@@ -177,10 +182,11 @@ def cases(kinds: list[str], seeds: int, quick: bool = False) -> list[Case]:
                 if name in ("loadcell_resonance", "mount_resonance"):
                     params[("f_n")] = (40.0 if kind == "thrust" else 80.0) * float(rng.uniform(0.92, 1.08))
                 out.append(Case(kind, name, (name, params), params, expect=name, seed=200 + 17 * s))
-            for cls, typ, signal in NON_CATALOGUE[kind]:
+            for cls, typ, signal, names in NON_CATALOGUE[kind]:
                 scale = float(rng.uniform(0.7, 1.3))
                 params = {k: v * scale for k, v in typ.items()}
-                out.append(Case(kind, cls.name, cls(**params), params, expect_signal=signal, seed=300 + 11 * s))
+                out.append(Case(kind, cls.name, cls(**params), params, expect_signal=signal, expect_names=names,
+                                seed=300 + 11 * s))
     return out
 
 
@@ -201,8 +207,8 @@ def run_case(case: Case, workdir: Path) -> dict[str, Any]:
     verdict = dd["verdict"]["missing_effect"]
     named = {verdict, *dd["verdict"]["tied_with"]} - {None}
     top = dd["discovered"][0]["depends_on"] if dd["discovered"] else None
-    if case.expect_signal is not None:
-        right = (top is not None and case.expect_signal in top) or bool(named & set(SIGNAL_NAMES[case.expect_signal]))
+    if case.expect_signal:
+        right = (top is not None and any(sig in top for sig in case.expect_signal)) or bool(named & set(case.expect_names))
     elif case.expect is None:
         right = verdict is None
     else:

@@ -25,7 +25,10 @@ THRUST = [
     M.Case("thrust", "slew_limit", ("slew_limit", {"t_ramp": 0.06}), expect="slew_limit", seed=904),
     M.Case("thrust", "loadcell_lowpass", ("loadcell_lowpass", {"tau_s": 0.011}), expect="loadcell_lowpass",
            seed=905),
-    M.Case("thrust", "stand_23hz", M.StandResonance23(g=0.4), expect_signal="resonance 2", seed=906),
+    M.Case("thrust", "stand_23hz", M.StandResonance23(g=0.4), expect_signal=("resonance 2",),
+           expect_names=("loadcell_resonance",), seed=906),
+    M.Case("thrust", "inflow_overshoot", M.InflowOvershoot(a=0.08), expect_signal=("lag", "d2T"),
+           expect_names=("prop_wash",), seed=907),
 ]
 
 
@@ -34,7 +37,7 @@ THRUST = [
 def test_thrust_matrix(case, workdir):
     row = M.run_case(case, workdir)
     assert row["right"], row
-    if case.expect is not None:
+    if case.hidden is not None:  # the error after the named (or discovered) effect, against the truth refitted
         assert row["after_over_floor"] <= 1.2, row
     assert row["seconds"] < 60.0
 
