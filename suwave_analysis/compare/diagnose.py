@@ -401,8 +401,9 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     for cand, prob, free, start, lin_bic, lin_rmse in plans:
         slow = is_slow(cand)
         # refit in order of promise; once a refitted candidate explains the data to the noise floor,
-        # a slow candidate whose linearised evidence is under a tenth of it is not refitted
-        explained = (slow and best_done is not None and best_done.fit.rms <= 1.01
+        # a costly candidate (slow dynamics, or a multi-start resonance) whose linearised evidence is
+        # under a tenth of it is not refitted
+        explained = ((slow or bool(cand.multistart)) and best_done is not None and best_done.fit.rms <= 1.01
                      and best_done.fit.n_eff >= 0.8 * best_done.fit.n and lin_bic > best_done.delta_bic / 10.0)
         if screen_on and ((slow and slow_done >= refit_top) or not lin_bic < 0.0 or explained):
             why = (f"screened out by the score test (linearised delta BIC {lin_bic:.1f}"
