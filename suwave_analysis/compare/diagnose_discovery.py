@@ -153,7 +153,8 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
     depth : int
         At most this many discovery rounds.
     tries : int
-        Discovered terms refitted per round (best linear evidence first); the best refit is the rung.
+        Discovered terms refitted per round (best linear evidence first), with the library terms
+        collinear with the first (``DiscoveryResult.alternatives``); the best refit is the rung.
 
     Returns
     -------
@@ -172,8 +173,11 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
     words = ""
 
     def record(term: Discovered) -> None:
-        i = next(i for i, t in enumerate(report.terms) if t.term == term.term)
-        report.terms[i] = term
+        i = next((i for i, t in enumerate(report.terms) if t.term == term.term), None)
+        if i is None:
+            report.terms.append(term)  # an alternative the refit looked at
+        else:
+            report.terms[i] = term
 
     for round_ in range(depth):
         point, problem, effects = _ladder_point(build, base, base_problem, ladder, effects_of)
@@ -189,7 +193,9 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
             known = {t.term for t in report.terms}
             report.terms += [t for t in disc.terms if t.term not in known]
         prev = ladder.best
-        candidates = [t for t in disc.terms if t.effect is not None][:tries]
+        # the best terms, and the library terms collinear with the first (only a refit tells them apart)
+        candidates = [t for t in disc.terms if t.effect is not None][:tries] + \
+            [t for t in disc.alternatives if t.effect is not None]
         if round_ == 0 and prev.effects:
             alone = [_alone(build, base, ladder, t, th, max_nfev) for t in candidates]
             candidates = [t for t, _ in alone]
@@ -232,4 +238,6 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
         if fit.rms <= th.explained_ratio:
             break
     assert report is not None
+    # best first: the terms that paid, by their refit's delta BIC, then the others in discovery order
+    report.terms.sort(key=lambda t: (not t.significant, t.delta_bic if t.significant else 0.0))
     return report, words, superseding

@@ -104,6 +104,9 @@ class DiscoveryResult:
     rmse_before: float = float("nan")
     rmse_after: float = float("nan")
     library: list[str] = field(default_factory=list)
+    #: library terms that alone explain nearly as much as the first term (collinear with it: the
+    #: linear regression cannot tell them apart; the diagnosis's nonlinear refit can), best first
+    alternatives: list[Discovered] = field(default_factory=list)
 
     def to_list(self) -> list[dict[str, Any]]:
         return [t.to_dict() for t in self.terms]
@@ -344,7 +347,35 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
         ))
         if len(res.terms) >= max_terms:
             break
+    res.alternatives = _alternatives(X, y, names, terms, scale, res.terms[0], {t.term for t in res.terms})
     return res
+
+
+def _alternatives(X: np.ndarray, y: np.ndarray, names: Sequence[str], terms: Mapping[str, Term],
+                  scale: np.ndarray, top: Discovered, taken: set[str], *,
+                  ratio: float = 0.8, n_max: int = 3) -> list[Discovered]:
+    """Library terms that alone explain at least ``ratio`` of what the first term explains alone."""
+    total = float(np.dot(y, y))
+    alone = {}
+    for i, k in enumerate(names):
+        c = X[:, i]
+        cc = float(np.dot(c, c))
+        if cc > 0:
+            alone[k] = (float(np.dot(c, y)) ** 2 / cc / total, float(np.dot(c, y)) / cc / scale[i])
+    top_key = next((k for k in names if terms[k].name == top.term), None)
+    if top_key is None or top_key not in alone:
+        return []
+    out = []
+    for k, (r2, coef) in sorted(alone.items(), key=lambda kv: -kv[1][0]):
+        info = terms[k]
+        if k == top_key or info.name in taken or (info.group and info.group == terms[top_key].group):
+            continue
+        if r2 < ratio * alone[top_key][0] or len(out) >= n_max:
+            break
+        out.append(Discovered(term=info.name, depends_on=info.depends_on, words=info.words, coefficient=coef,
+                              unit=info.unit, stability=float("nan"),
+                              rmse=float(np.sqrt(max(total * (1.0 - r2), 0.0) / len(y))), explained=r2))
+    return out
 
 
 # ------------------------------------------------------------------------------------ libraries

@@ -286,18 +286,19 @@ def direct_discovery(kind: str, view: Any, values: Mapping[str, float],
     out.rmse_before *= scale
     out.rmse_after *= scale
     key_of = {info.name: k for k, info in terms_all.items()}
-    terms = []
-    for d in out.terms:
+
+    def with_effect(d: Any) -> Any:
         key = key_of[d.term]
         if key.startswith("mode_"):
-            f = float(key.split("_")[1][3:])
-            eff = sensor_mode(kind, f, zeta=float(key.rsplit("_z", 1)[1]))()
+            eff = sensor_mode(kind, float(key.split("_")[1][3:]), zeta=float(key.rsplit("_z", 1)[1]))()
         elif key.startswith(("sin_", "cos_")):
             eff = None  # a steady disturbance is named, not refitted as a model term
         elif kind == "impact" and key in FORCE_TERMS:
             eff = wet_force_term(key, d.coefficient, d.unit)
         else:
             eff = direct_term(kind, key, d.coefficient, d.unit)()
-        terms.append(replace(d, rmse=d.rmse * scale, effect=eff))
-    out.terms = terms
+        return replace(d, rmse=d.rmse * scale, effect=eff)
+
+    out.terms = [with_effect(d) for d in out.terms]
+    out.alternatives = [with_effect(d) for d in out.alternatives]
     return out

@@ -254,8 +254,8 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     out.rmse_after *= scale
     # each named term carries its effect (a fresh LibraryForce) so the diagnosis can refit it
     effect_of = {info.name: classes[key] for key, info in meta.items()}
-    out.terms = [replace(d, rmse=d.rmse * scale, effect=effect_of[d.term]() if d.term in effect_of else None)
-                 for d in out.terms]
+    out.terms, out.alternatives = ([replace(d, rmse=d.rmse * scale, effect=effect_of[d.term]() if d.term in effect_of
+                                            else None) for d in terms] for terms in (out.terms, out.alternatives))
     return out
 
 
