@@ -39,8 +39,12 @@ def _print(d: dict[str, Any]) -> None:
             click.echo(f"   {c['effect']:<20} screened: linearised dBIC {_g(c['screen_delta_bic'], 4)}"
                        + (f"  ({c['error']})" if c.get("error") else ""))
     for t in d["discovered"]:
-        click.echo(f" discovered: {t['term']} (depends on {t['depends_on']}): {t['description']}; "
-                   f"coefficient {_g(t['coefficient'])} {t['unit']}, stability {_g(t['stability'], 2)}")
+        unit = f" {t['unit']}" if t["unit"] not in ("", "1") else ""
+        refit = (f"refitted {_g(t['coefficient_refit'])} +/- {_g(t['coefficient_stderr'], 2)}{unit}, rmse "
+                 f"{_g(t['rmse_refit'])}{' (pays)' if t['significant'] else ' (does not pay)'}"
+                 if t["significant"] is not None else f"coefficient {_g(t['coefficient'])}{unit} (first order)")
+        click.echo(f" discovered: {t['term']} (depends on {t['depends_on']}): {t['description']}; {refit}, "
+                   f"stability {_g(t['stability'], 2)}")
     click.echo("ladder:")
     for s in d["ladder"]:
         click.echo(f"   {s['model']:<50} rmse {_g(s['rmse']):>9}  BIC {_g(s['bic'], 6):>9}")

@@ -18,10 +18,10 @@ import numpy as np
 from numba import njit
 
 from ..errors import FitError, SuwaveError
-from ..models.effects.base import Effect
-from ..models.params import Parameter
 from ..models import _kernels as K
+from ..models.effects.base import Effect
 from ..models.effects.takeoff_extra import _add_body_force
+from ..models.params import Parameter
 from .discover import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TAKEOFF_TERMS", "takeoff_discovery"]
@@ -117,22 +117,23 @@ def _jit_xd_abs(t, z, aux, p, P, latched, Q, M):
 
 
 @njit(cache=True)
-def _jit_thrust_line(dT, z, aux, p, Q):
+def _jit_thrust_line(dT, aux, p, Q):
+    """Add a thrust change dT [N] along the thrust line at B_M = L_BM xB."""
     th = aux[0]
     ang = th + p[K.QC]
     _add_body_force(p[K.L_BM] * math.cos(th), p[K.L_BM] * math.sin(th), dT * math.cos(ang), dT * math.sin(ang), Q)
 
 
 def _jit_T_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4], z, aux, p, Q)
+    _jit_thrust_line(P[0] * aux[4], aux, p, Q)
 
 
 def _jit_T_LI_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4] * aux[1], z, aux, p, Q)
+    _jit_thrust_line(P[0] * aux[4] * aux[1], aux, p, Q)
 
 
 def _jit_T_yd_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4] * z[6], z, aux, p, Q)
+    _jit_thrust_line(P[0] * aux[4] * z[6], aux, p, Q)
 
 
 def _thrust_line(state: Any, dT: float) -> np.ndarray:

@@ -7,6 +7,7 @@ and returns a :class:`matplotlib.figure.Figure` (Agg canvas, no pyplot state).
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +28,7 @@ def ladder_figure(report: Any) -> Figure:
     fig = Figure(figsize=(7.0, 3.6), constrained_layout=True)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    labels = ["base"] + ["+ " + s["effects"][-1] for s in steps[1:]]
+    labels = ["base"] + [textwrap.fill("+ " + s["effects"][-1], 24) for s in steps[1:]]
     vals = [s["rmse"] for s in steps]
     bars = ax.bar(range(len(vals)), vals, color=["0.6"] + ["tab:blue"] * (len(vals) - 1))
     ax.axhline(d["noise_rms"], color="tab:red", ls="--", lw=1, label="noise floor")
@@ -36,7 +37,10 @@ def ladder_figure(report: Any) -> Figure:
                     ha="center", va="bottom", fontsize=8)
     ax.set_xticks(range(len(vals)), labels, rotation=15)
     ax.set_ylabel(f"rmse [{d.get('unit', '')}]")
-    ax.set_title(f"{d['model']}: the ladder (verdict: {d['verdict']['missing_effect'] or 'no missing effect'})")
+    paid = [t for t in d.get("discovered", []) if t.get("significant")]
+    verdict = d["verdict"]["missing_effect"] or (f"no catalogue effect; discovered {paid[0]['term']}" if paid
+                                                  else "no missing effect")
+    ax.set_title(textwrap.shorten(f"{d['model']}: the ladder (verdict: {verdict})", 90))
     ax.legend(loc="upper right", fontsize=8)
     return fig
 
