@@ -184,9 +184,14 @@ class ComparisonProblem:
 
         A command-time offset and a model's onset latency ``t0`` (or a dead-time effect) shift the
         prediction identically: fitting both leaves the Jacobian singular. The nuisance gives way (it is
-        held at its estimate and its source says why).
+        held at its estimate and its source says why). Over several trials the degeneracy is one
+        direction only (the shared parameter against all the offsets together), so the nuisance is held
+        in one trial, the one where it is known best (narrowest range), and stays free in the others:
+        a coarsely sampled log's command time keeps its own uncertainty (none is held when one trial
+        holds it already, e.g. from a sidecar).
         """
         defaults = self.model_params.valuesdict()
+        degenerate: dict[tuple[str, str], list[tuple[float, Any, str]]] = {}
         for m in self.measurements:
             free = [n for n, p in m.nuisance.items() if p.vary]
             if not free:
@@ -211,9 +216,17 @@ class ComparisonProblem:
                 for k, ck in cols_m.items():
                     den = float(np.linalg.norm(cn) * np.linalg.norm(ck))
                     if den > 0 and abs(float(cn @ ck)) / den > tol:
-                        m.nuisance.replace(replace(m.nuisance[n], vary=False))
-                        m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: same effect as fitted {k}"
+                        p = m.nuisance[n]
+                        degenerate.setdefault((n, k), []).append((float(p.upper - p.lower), m, n))
                         break
+        # a trial where the nuisance is held already (a sidecar's command time) pins the direction
+        pinned = {n for m in self.measurements for n, p in m.nuisance.items() if not p.vary}
+        for (n0, k), found in degenerate.items():
+            if n0 in pinned:
+                continue
+            _, m, n = min(found, key=lambda f: f[0])
+            m.nuisance.replace(replace(m.nuisance[n], vary=False))
+            m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: same effect as fitted {k}"
 
     # ------------------------------------------------------------------ values
     def initial_values(self) -> dict[str, float]:

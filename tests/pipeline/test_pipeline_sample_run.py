@@ -69,6 +69,9 @@ def test_the_sample_report_tells_the_takeoff_story(sample_run) -> None:
     verdict = [v for v in doc["summary"]["missing_effects"] if v["kind"] == "takeoff"][0]
     assert verdict["missing_effect"] == "wing_aero"  # sample_logs/README.md: the hidden effect
     assert verdict["rmse_after"] < verdict["rmse_before"]
+    # the drops and stand logs were simulated with the base models: nothing is missing there
+    others = {v["kind"]: v["missing_effect"] for v in doc["summary"]["missing_effects"] if v["kind"] != "takeoff"}
+    assert others == {"impact": None, "thrust": None}, others
 
 
 def test_a_rerun_comes_from_the_cache(sample_run, tmp_path: Path) -> None:

@@ -193,7 +193,7 @@ class MountResonance(Effect):
     equation = "f_m = f + g (H_2(f_n, zeta) f - f)"
     PARAMS = (Parameter("g", 1.0, "1", -0.5, 3.0, doc="fraction of the mount's motion the sensor sees"),
               Parameter("f_n", 80.0, "Hz", 10.0, 250.0, doc="natural frequency of the sensor mount"),
-              Parameter("zeta", 0.08, "1", 0.005, 1.0, doc="damping ratio of the mount"))
+              Parameter("zeta", 0.08, "1", 0.005, 0.3, doc="damping ratio of the mount (a lightly damped mode)"))
     diagnose_free: ClassVar[tuple[str, ...]] = ("g", "f_n")
     null_values: ClassVar[dict[str, float | None]] = {"g": 0.0, "f_n": None}
     #: the fit sticks near its start frequency: spread starts (and the residual's spectral peaks)

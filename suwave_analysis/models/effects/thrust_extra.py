@@ -181,7 +181,7 @@ class LoadCellResonance(Effect):
     equation = "Tm = T + g (H_2(f_n, zeta) T - T)"
     PARAMS = (Parameter("g", 1.0, "1", -0.5, 3.0, doc="fraction of the stand's mode seen by the cell"),
               Parameter("f_n", 40.0, "Hz", 5.0, 200.0, doc="natural frequency of the stand's mode"),
-              Parameter("zeta", 0.05, "1", 0.005, 1.0, doc="damping ratio of the mode"))
+              Parameter("zeta", 0.05, "1", 0.005, 0.3, doc="damping ratio of the mode (a lightly damped mode)"))
     diagnose_free: ClassVar[tuple[str, ...]] = ("g", "f_n")
     null_values: ClassVar[dict[str, float | None]] = {"g": 0.0, "f_n": None}
     #: the fit sticks near its start frequency: spread starts (and the residual's spectral peaks)
