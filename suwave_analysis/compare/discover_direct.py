@@ -71,6 +71,12 @@ class DirectTerm(Effect):
         return result.replace(**{ch: y + c * np.nan_to_num(cols[self.key])})
 
 
+def _bound(c0: float) -> float:
+    """Bounds of a discovered coefficient: ``±1e3`` times the regression's value (never a blanket 1e6
+    when there is one: a probe of the bound range must not break the integration)."""
+    return 1e3 * abs(c0) if np.isfinite(c0) and c0 != 0.0 else 1e6
+
+
 def _wet_force_jit(t, z, aux, p, P, latched, Q, M):
     """P = (c, a, b, k): F = -c m x^a v^b |v|^k while x > 0 (so the deceleration grows by c phi)."""
     x = z[0]
@@ -112,7 +118,7 @@ FORCE_TERMS = {"x": (1, 0, 0), "x2": (2, 0, 0), "v": (0, 1, 0), "absv_v": (0, 1,
 def wet_force_term(key: str, c0: float, unit: str) -> WetForceTerm:
     """The :class:`WetForceTerm` of one impact library key (bounded to ``±1e3 |c0|``)."""
     a, b, k = FORCE_TERMS[key]
-    bound = 1e3 * abs(c0) if np.isfinite(c0) and c0 != 0.0 else 1e6
+    bound = _bound(c0)
     params = (Parameter("c", 0.0, unit or "1", -bound, bound, doc=f"coefficient of the discovered force {key}"),
               *WetForceTerm.PARAMS[1:])
     cls = type(f"WetForceTerm_{key}", (WetForceTerm,), {"PARAMS": params})
@@ -121,7 +127,7 @@ def wet_force_term(key: str, c0: float, unit: str) -> WetForceTerm:
 
 def direct_term(kind: str, key: str, c0: float, unit: str) -> type[DirectTerm]:
     """The :class:`DirectTerm` subclass of one library key, bounded to ``±1e3 |c0|``."""
-    bound = 1e3 * abs(c0) if np.isfinite(c0) and c0 != 0.0 else 1e6
+    bound = _bound(c0)
     params = (Parameter("c", 0.0, unit or "1", -bound, bound, doc=f"coefficient of the discovered term {key}"),)
     return type(f"DirectTerm_{kind}_{key}", (DirectTerm,), {"key": key, "kind": kind, "PARAMS": params})
 
