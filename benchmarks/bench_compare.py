@@ -13,19 +13,11 @@ Run: ``python benchmarks/bench_compare.py`` (or ``python benchmarks/run.py``).
 from __future__ import annotations
 
 import tempfile
-import time
 
 import numpy as np
 from scipy import signal as sps
 
-
-def _best(fn, n: int = 5) -> float:
-    best = float("inf")
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+from _timing import best_of
 
 
 def _problem_bench(kind: str, n_trials: int = 3) -> None:
@@ -59,9 +51,9 @@ def _problem_bench(kind: str, n_trials: int = 3) -> None:
         sims = [lambda m=m: model.simulate(m.base_values, m.nuisance["v0"].value, t_end=m._t_end)
                 for m in prob.measurements]
     miss(); hit()  # warm up (compiled kernels)
-    t_sim = _best(lambda: [s() for s in sims])
-    t_miss, t_hit = _best(miss), _best(hit)
-    t_fit = _best(lambda: ComparisonProblem(trials, kind).fit(), n=1)
+    t_sim = best_of(lambda: [s() for s in sims], 5)
+    t_miss, t_hit = best_of(miss, 5), best_of(hit, 5)
+    t_fit = best_of(lambda: ComparisonProblem(trials, kind).fit(), n=1)
     print(f"{kind}: {prob.n_residuals} residuals; simulate {t_sim * 1e3:.2f} ms; residual miss {t_miss * 1e3:.2f} ms "
           f"(x{t_miss / t_sim:.2f} of simulate), hit {t_hit * 1e3:.3f} ms (x{t_hit / t_sim:.3f}); "
           f"nuisance-only fit incl. set-up {t_fit:.2f} s")
@@ -73,8 +65,8 @@ def _stats_bench() -> None:
 
     rng = np.random.default_rng(0)
     x = np.sin(np.linspace(0, 50, 100_000)) + 0.01 * rng.standard_normal(100_000)
-    t_nf = _best(lambda: noise_floor(x))
-    t_sg = _best(lambda: np.std(x - sps.savgol_filter(x, 21, 3)))
+    t_nf = best_of(lambda: noise_floor(x), 5)
+    t_sg = best_of(lambda: np.std(x - sps.savgol_filter(x, 21, 3)), 5)
     print(f"noise_floor: {t_nf * 1e3:.2f} ms, savgol residual std (scipy) {t_sg * 1e3:.2f} ms, ratio x{t_nf / t_sg:.2f}; "
           f"estimates {noise_floor(x):.5f} vs {np.std(x - sps.savgol_filter(x, 21, 3)):.5f} (true 0.01000)")
     e = rng.standard_normal(100_000)
@@ -84,8 +76,8 @@ def _stats_bench() -> None:
         c = sps.correlate(ec, ec, mode="full", method="fft")[e.size:e.size + 20] / np.sum(ec ** 2)
         return float(e.size * (e.size + 2) * np.sum(c ** 2 / (e.size - np.arange(1, 21))))
 
-    t_lb = _best(lambda: ljung_box(e, lags=20))
-    t_ref = _best(direct)
+    t_lb = best_of(lambda: ljung_box(e, lags=20), 5)
+    t_ref = best_of(direct, 5)
     print(f"ljung_box (20 lags): {t_lb * 1e3:.2f} ms, scipy FFT-correlate reference {t_ref * 1e3:.2f} ms, "
           f"ratio x{t_lb / t_ref:.3f}; Q {ljung_box(e, lags=20).q:.3f} vs {direct():.3f}")
 

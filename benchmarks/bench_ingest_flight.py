@@ -23,23 +23,13 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
-from typing import Any, Callable
+
+from _timing import best_of
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 LOGS = Path(os.environ.get("SUWAVE_REAL_LOGS", ROOT.parent / "shared" / "real_logs"))
-
-
-def best(fn: Callable[[], Any], n: int = 3) -> float:
-    fn()
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def pymavlink_loop(path: Path, to_dict: bool = False) -> int:
@@ -99,10 +89,10 @@ def main() -> None:
     p = LOGS / "dataflash_bin" / "jn89b_00000013.BIN"
     if p.is_file():
         buf = p.read_bytes()
-        t_dec = best(lambda: decode_columns(buf))
-        t_ing = best(lambda: ingest.read(p))
-        t_loop = best(lambda: pymavlink_loop(p))
-        t_dict = best(lambda: pymavlink_loop(p, to_dict=True), n=1)
+        t_dec = best_of(lambda: decode_columns(buf), warmup=True)
+        t_ing = best_of(lambda: ingest.read(p), warmup=True)
+        t_loop = best_of(lambda: pymavlink_loop(p), warmup=True)
+        t_dict = best_of(lambda: pymavlink_loop(p, to_dict=True), n=1, warmup=True)
         row(f"DataFlash {p.name}: columnar decoder vs recv_match", t_dec, t_loop, ">= 10x")
         row(f"DataFlash {p.name}: columnar decoder vs recv_match+to_dict", t_dec, t_dict, "-")
         row(f"DataFlash {p.name}: full ingest (SI tables) vs recv_match", t_ing, t_loop, "-")
@@ -114,14 +104,14 @@ def main() -> None:
         if not p.is_file():
             print(f"skip: {p} absent")
             continue
-        t_ing = best(lambda: ingest.read(p))
-        t_loop = best(lambda: pymavlink_loop(p))
+        t_ing = best_of(lambda: ingest.read(p), warmup=True)
+        t_loop = best_of(lambda: pymavlink_loop(p), warmup=True)
         row(f"tlog {name}: ingest vs mavutil recv_match", t_ing, t_loop, ">= 1x")
         mem[name] = peak_ratio(p)
     p = LOGS / "mcap" / "prismax_demo_joint_states.mcap"
     if p.is_file():
-        t_ing = best(lambda: ingest.read(p))
-        t_ref = best(lambda: mcap_loop(p))
+        t_ing = best_of(lambda: ingest.read(p), warmup=True)
+        t_ref = best_of(lambda: mcap_loop(p), warmup=True)
         row(f"MCAP {p.name}: ingest vs iter_decoded_messages", t_ing, t_ref, ">= 0.9x")
         mem[p.name] = peak_ratio(p)
     else:
@@ -130,8 +120,8 @@ def main() -> None:
     if p.is_file():
         from pyulog import ULog
 
-        t_ing = best(lambda: ingest.read(p))
-        t_ref = best(lambda: ULog(str(p)))
+        t_ing = best_of(lambda: ingest.read(p), warmup=True)
+        t_ref = best_of(lambda: ULog(str(p)), warmup=True)
         row(f"ULog {p.name}: ingest vs pyulog.ULog", t_ing, t_ref, "~1x (pyulog inside)")
         mem[p.name] = peak_ratio(p)
     for name, r in mem.items():

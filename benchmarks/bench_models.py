@@ -18,15 +18,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-
-def _median_time(fn, n: int) -> float:
-    """Best of n runs (like timeit): the machine is shared, the minimum is the least disturbed figure."""
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
+from _timing import best_of  # noqa: E402
 
 
 def main() -> int:
@@ -42,10 +34,10 @@ def main() -> int:
     print(f"first call (import + numba cache load or compile): {t_first:.2f} s")
 
     # ---------------------------------------------------------------- takeoff, one simulation
-    fast = _median_time(model.simulate, 50)
-    latch_only = _median_time(model.latch, 50)
+    fast = best_of(model.simulate, 50)
+    latch_only = best_of(model.latch, 50)
     ref_res = model.simulate(method="reference")
-    ref = _median_time(lambda: model.simulate(method="reference"), 3)
+    ref = best_of(lambda: model.simulate(method="reference"), 3)
     d_angle = abs(ref_res.latch_angle_deg - first.latch_angle_deg)
     print(f"takeoff, full 1.2 s run with 1201 outputs: fast {fast * 1e3:.2f} ms "
           f"(target < 5 ms: {'OK' if fast < 5e-3 else 'MISSED'}), reference solve_ivp {ref * 1e3:.0f} ms, "
@@ -56,8 +48,8 @@ def main() -> int:
 
     # ---------------------------------------------------------------- sweep
     grid = np.radians(np.linspace(-12, 0, 121))
-    sweep_t = _median_time(lambda: takeoff_sweep(model, "qC", grid), 3)
-    rng_t = _median_time(lambda: acceptable_range(model, "qC", grid[0], grid[-1], points=121), 1)
+    sweep_t = best_of(lambda: takeoff_sweep(model, "qC", grid), 3)
+    rng_t = best_of(lambda: acceptable_range(model, "qC", grid[0], grid[-1], points=121), 1)
     rng = acceptable_range(model, "qC", grid[0], grid[-1], points=121)["acceptable_range_deg"]
     ref_sweep = ref * 121 * (latch_only / fast)  # reference cost of the same latch-only runs, estimated
     print(f"121-point qC sweep (serial, one core): {sweep_t:.3f} s (target < 1 s: "
@@ -70,7 +62,7 @@ def main() -> int:
     for name, cls in catalogue("takeoff").items():
         m = model + cls
         m.simulate()
-        tf = _median_time(m.simulate, 20)
+        tf = best_of(m.simulate, 20)
         print(f"  takeoff + {name}: {tf * 1e3:.2f} ms ({m.simulate().method})")
 
     # a user effect written as a compiled ``jit`` hook (tests/data/models/my_effect.py) vs its Python twin
@@ -80,8 +72,8 @@ def main() -> int:
     if here.is_file():
         mj, mp = model + load_effect(f"{here}:HingeFrictionFast"), model + load_effect(f"{here}:HingeFriction")
         rj, rp = mj.simulate(), mp.simulate()
-        tj = _median_time(mj.simulate, 20)
-        tp = _median_time(mp.simulate, 2)
+        tj = best_of(mj.simulate, 20)
+        tp = best_of(mp.simulate, 2)
         print(f"  takeoff + user hinge friction: jit hook {tj * 1e3:.2f} ms ({rj.method}), Python hook "
               f"{tp * 1e3:.0f} ms ({rp.method}), {tp / tj:.0f}x; latch angles differ by "
               f"{abs(rj.latch_angle_deg - rp.latch_angle_deg):.1e} deg")
@@ -89,8 +81,8 @@ def main() -> int:
     # ---------------------------------------------------------------- impact
     imp = ImpactModel()
     imp.simulate(v0=10.0)
-    fi = _median_time(lambda: imp.simulate(v0=10.0), 50)
-    ri = _median_time(lambda: imp.simulate(v0=10.0, method="reference"), 3)
+    fi = best_of(lambda: imp.simulate(v0=10.0), 50)
+    ri = best_of(lambda: imp.simulate(v0=10.0, method="reference"), 3)
     a, b = imp.simulate(v0=10.0), imp.simulate(v0=10.0, method="reference")
     print(f"impact 10 m/s to point C: fast {fi * 1e3:.2f} ms, reference {ri * 1e3:.0f} ms, speed-up {ri / fi:.0f}x; "
           f"peak {a.peak_decel_mps2:.4f} vs {b.peak_decel_mps2:.4f} m/s^2")
@@ -108,10 +100,10 @@ def main() -> int:
         _dopri.integrate_q(0, 0, 0.05, z0, 0.3916, p, te, 0, Y, 1e-8, 1e-10, 4e-3, np.array([-1, 1, -1]),
                            np.array([True, True, True]), np.full(3, np.nan), 2, *jargs)
 
-    bare_t = _median_time(bare, 50)
+    bare_t = best_of(bare, 50)
     n_fev = _dopri.integrate_q(0, 0, 0.05, z0, 0.3916, p, te, 0, Y, 1e-8, 1e-10, 4e-3, np.array([-1, 1, -1]),
                                np.array([True, True, True]), np.full(3, np.nan), 2, *jargs)[5]
-    overhead = _median_time(lambda: model.resolve(None), 50)
+    overhead = best_of(lambda: model.resolve(None), 50)
     print(f"remaining limit: compiled integration to the latch {bare_t * 1e3:.2f} ms for {n_fev} right-hand-side "
           f"evaluations ({bare_t / n_fev * 1e6:.2f} us each: a 5x5 mass matrix and its solve); Python-side "
           f"parameter resolution {overhead * 1e3:.2f} ms per run; the step count is set by max_step = 4 ms "
