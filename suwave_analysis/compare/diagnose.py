@@ -304,6 +304,7 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
     extras = cand.multistart_values(peaks)
     if extras:
         pool = [start, {**start, **typical}] + [{**start, **e} for e in extras]
+        pool = list({tuple(at.get(k) for k in free): at for at in pool}.values())  # no start twice
         short = [f for f in (attempt(at, MULTISTART_NFEV) for at in pool) if f is not None]
         if not short:
             raise FitError(f"{cand.name}: no start of the multi-start refit could be fitted")

@@ -4,7 +4,7 @@ catalogue the diagnosis is given."""
 
 from __future__ import annotations
 
-import math
+import json
 import sys
 from pathlib import Path
 
@@ -77,8 +77,8 @@ def test_discovered_impact_force_is_refitted_in_the_dynamics(tmp_path):
     assert top["depends_on"] == "x*v", [t["term"] for t in d["discovered"]]
     assert d["ladder"][-1]["model"].endswith("discovered: x_v")
     assert d["ladder"][-1]["rms_over_noise"] < 1.1 < d["baseline"]["rmse"] / d["noise_rms"]
-    # F = -c m x v with c = 4 N s/m^2 / m
-    m = 0.584
+    # F = -c m x v with c = 4 N s/m^2 / m (the drops' mass, from the campaign's manifest)
+    m = json.loads((tmp_path / "manifest.json").read_text())["trials"][0]["params"]["m"]
     assert top["coefficient_refit"] == pytest.approx(4.0 / m, rel=0.25)
 
 
