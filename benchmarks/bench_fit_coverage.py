@@ -1,6 +1,6 @@
 """Calibration of the thrust-fit intervals: how often the reported 95 % interval covers the truth.
 
-Fits N (default 200) synthetic base logs of MODEL.md §1.3 (1 kHz, 0.02 N white noise, 0.05 N propeller
+Fits N (default 200) synthetic base logs of docs/model.md §1.3 (1 kHz, 0.02 N white noise, 0.05 N propeller
 vibration at the rotor frequency, tare offset, step at 0.5 s; ``synth.sensors.thrust_stand`` with the
 "realistic" noise preset), each with its own seed, and counts coverage of T_ss, tau and t0 by
 
@@ -107,7 +107,7 @@ def main(n: int = 200, n_boot_logs: int = 20, n_impact: int = 20) -> int:
         t1 = time.perf_counter()
         st = fit_thrust_step(t, T, 0.5)
         t_ours += time.perf_counter() - t1
-        # the reference: scipy curve_fit of the MODEL.md §1.3 procedure only
+        # the reference: scipy curve_fit of the docs/model.md §1.3 procedure only
         t1 = time.perf_counter()
         sel = (t >= 0.2) & (t < 0.5)
         y = signal.sosfiltfilt(sos, T - T[sel].mean())

@@ -1,6 +1,6 @@
 """Benchmark: accelerometer CSV ingest vs ``pandas.read_csv(engine="pyarrow")`` on the same file.
 
-Writes a 1,000,000-row 512 Hz accelerometer CSV (MODEL.md §6 layout: two ``#`` comment lines, header
+Writes a 1,000,000-row 512 Hz accelerometer CSV (docs/model.md §6 layout: two ``#`` comment lines, header
 ``t_s,a_x [g],a_y [g],a_z [g]``) in a temporary directory, then reports, in the same run:
 
 * best-of-3 wall time of ``suwave_analysis.ingest.read`` and of pandas/pyarrow, and the speed ratio

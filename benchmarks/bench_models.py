@@ -107,7 +107,7 @@ def main() -> int:
     print(f"remaining limit: compiled integration to the latch {bare_t * 1e3:.2f} ms for {n_fev} right-hand-side "
           f"evaluations ({bare_t / n_fev * 1e6:.2f} us each: a 5x5 mass matrix and its solve); Python-side "
           f"parameter resolution {overhead * 1e3:.2f} ms per run; the step count is set by max_step = 4 ms "
-          f"and rtol = 1e-8 (MODEL.md §2.10), not by the hardware")
+          f"and rtol = 1e-8 (docs/model.md §2.10), not by the hardware")
     return 0
 
 

@@ -1,7 +1,7 @@
 """Pipeline scale-out: 40 trials with 1 and with 2 local worker processes, and the per-task overhead.
 
 Workload: 40 synthetic thrust-stand logs (``synth.make_campaign``), each fitted by the real per-trial
-thrust step (MODEL.md §1.3, ``fit.thrust.fit_thrust``) through ``run_pipeline`` on a ``LocalCluster``
+thrust step (docs/model.md §1.3, ``fit.thrust.fit_thrust``) through ``run_pipeline`` on a ``LocalCluster``
 with ``n`` processes of one thread (the cluster is started and warmed up before timing, so the figures
 are the run itself; ``--force`` semantics, no cache). The pooled fit is a single task whatever the worker
 count; it is timed separately. Overhead per task = (wall time − time spent inside tasks) / tasks, on the

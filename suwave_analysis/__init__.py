@@ -7,13 +7,13 @@ Data flows one way, and imports point only downward (``tests/test_architecture.p
     errors, units, data          foundation: error hierarchy, SI units, Recording/Table records
     ingest                       one module per file format, a registry, sidecars and campaigns
     signals                      zero-phase filters, resampling, alignment, derivatives, events
-    models (+ models.effects)    pure rhs(t, x, u, params) models of MODEL.md and composable effects
+    models (+ models.effects)    pure rhs(t, x, u, params) models of docs/model.md and composable effects
     fit                          fit problems, least-squares backends, results with uncertainty
     compare                      model vs measurement, where it fails, diagnosis of missing effects
     report, validate             HTML/JSON/figures; CI data and model checks
     pipeline, cli                declarative runs of pipelines/*.toml; the ``suwave`` command
 
-``fit`` sits below ``compare`` (STYLE.md lists it after): diagnosis refits every candidate effect,
+``fit`` sits below ``compare`` (a plain data-flow order would list it after): diagnosis refits every candidate effect,
 so it needs the fitting machinery, never the other way round.
 
 Internal values are SI (m, kg, s, N, rad); units are converted once, at ingest.

@@ -21,7 +21,7 @@ from .errors import SuwaveError
 
 __all__ = ["G", "RHO_WATER", "RHO_AIR", "UnitError", "to_si", "si_unit", "parse_quantity", "normalise_unit"]
 
-G = 9.81  #: gravitational acceleration [m/s^2], as MODEL.md uses it
+G = 9.81  #: gravitational acceleration [m/s^2], as docs/model.md uses it
 RHO_WATER = 1000.0  #: water density [kg/m^3]
 RHO_AIR = 1.225  #: air density [kg/m^3]
 GF_N = 9.80665e-3  #: one gram-force in newtons (standard gravity, as the stand's firmware uses)

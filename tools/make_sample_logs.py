@@ -8,8 +8,8 @@
 
 The campaign (seed :data:`SEED`, realistic noise) holds 3 takeoff trials under motion capture (Vicon Nexus
 CSV, 200 Hz), 8 drops (512 Hz accelerometer CSV, 2-10 m/s) and 3 stand logs (two plain 1 kHz logs and one
-RCbenchmark export), each with a sidecar, plus ``campaign.toml``. The data come from MODEL.md's models with
-ONE hidden effect on the takeoffs, :data:`HIDDEN` (wing aerodynamics, MODEL.md §5 ``wing_aero``): the base
+RCbenchmark export), each with a sidecar, plus ``campaign.toml``. The data come from docs/model.md's models with
+ONE hidden effect on the takeoffs, :data:`HIDDEN` (wing aerodynamics, docs/model.md §5 ``wing_aero``): the base
 takeoff model flies in a vacuum, so a comparison shows it failing after the latch, and the diagnosis should
 name ``wing_aero`` and show the error falling to the noise floor once it is added. Drops and stand logs are
 clean: there the diagnosis must report no missing effect. ``README.md`` (written by this script) documents
@@ -33,7 +33,7 @@ from suwave_analysis.synth import make_campaign  # noqa: E402
 
 SEED = 2017  #: the campaign seed (the paper's year)
 COUNTS = {"takeoff": 3, "impact": 8, "thrust": 3}
-#: the one hidden effect: catalogue name and its true parameters (MODEL.md §5 typical values)
+#: the one hidden effect: catalogue name and its true parameters (docs/model.md §5 typical values)
 HIDDEN = {"takeoff": ("wing_aero", {"A_W": 0.12, "L_AC": 0.17, "C_m0": 0.0})}
 SUMS = "sha256.json"  #: {relative path: sha256} of every generated file (a .json, so the loader skips it)
 GENERATED = ("campaign.toml", "manifest.json", "README.md", SUMS, "takeoff", "impact", "thrust")
@@ -69,13 +69,13 @@ def _readme(man) -> str:
         "script reproduces these files byte for byte, against `sha256.json`). Seed "
         f"{man.seed}, realistic sensor noise (`suwave_analysis.synth.Noise()`).",
         "",
-        "Everything here was simulated with MODEL.md's models, seen through simulated instruments and",
+        "Everything here was simulated with docs/model.md's models, seen through simulated instruments and",
         "written in the real file formats, so the truth is known exactly.",
         "",
         "## The hidden effect (the truth the analysis should find)",
         "",
         f"The **takeoff** trials were simulated with the base takeoff model **plus `{eff['name']}`** "
-        "(MODEL.md §5: flat-plate aerodynamic normal force on the wing at r_A = -L_AC x̂W),",
+        "(docs/model.md §5: flat-plate aerodynamic normal force on the wing at r_A = -L_AC x̂W),",
         "with these true parameters:",
         "",
         "| parameter | value |",

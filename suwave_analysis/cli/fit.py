@@ -1,4 +1,4 @@
-"""``suwave fit``: fit thrust steps (MODEL.md §1.3) or impact coefficients (§3.3) to trials.
+"""``suwave fit``: fit thrust steps (docs/model.md §1.3) or impact coefficients (§3.3) to trials.
 
     suwave fit thrust FILES_OR_CAMPAIGN... [--filter-order 6 --cutoff 8] [--json PATH|-] [--plot PNG]
     suwave fit impact FILES_OR_CAMPAIGN... [--mass 0.584kg --nose wedge|cone|sphere ...] [--json PATH|-] [--plot PNG]
@@ -76,7 +76,7 @@ def _finish(report: Any, json_path: str | None, plot: str | None, figure: Any, w
 
 
 def _check_t0(ctx: Any, param: Any, value: float | None) -> float | None:
-    """--t0-fixed within the documented −0.1 … 0.5 s (MODEL.md §1.3)."""
+    """--t0-fixed within the documented −0.1 … 0.5 s (docs/model.md §1.3)."""
     if value is None:
         return None
     from ..fit.thrust import t0_bounds

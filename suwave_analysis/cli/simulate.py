@@ -51,7 +51,7 @@ def command() -> None:
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write states, derived signals and marker positions (every 1 ms) to CSV.")
 def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
-    """Passive takeoff from the water (MODEL.md §2): outcome, latch time and angle."""
+    """Passive takeoff from the water (docs/model.md §2): outcome, latch time and angle."""
     check_output_samples("--t-end", t_end, 1e-3)  # the 1 ms output grid
     model = build_model("takeoff", effects)
     res = model.simulate(parse_set(sets), t_end=t_end, method=method)
@@ -101,9 +101,9 @@ def impact_summary(res: Any) -> dict[str, Any]:
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write depth, velocity, deceleration and specific force (0.1 ms grid) to CSV.")
 def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, trajectory) -> None:
-    """Nose-first water impact (MODEL.md §3): peak, plateau, depth, root stress (§4)."""
+    """Nose-first water impact (docs/model.md §3): peak, plateau, depth, root stress (§4)."""
     if t_end is not None:
-        check_output_samples("--t-end", t_end, 1e-4)  # the model's 0.1 ms grid (MODEL.md §3.2)
+        check_output_samples("--t-end", t_end, 1e-4)  # the model's 0.1 ms grid (docs/model.md §3.2)
     model = build_model("impact", effects, geometry=geometry)
     res = model.simulate(parse_set(sets), v0=velocity, t_end=t_end, method=method)
     out = impact_summary(res)
@@ -131,7 +131,7 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write the thrust every 1 ms to CSV.")
 def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
-    """Thrust step response (MODEL.md §1)."""
+    """Thrust step response (docs/model.md §1)."""
     import numpy as np
 
     n = check_output_samples("--t-end", t_end, 1e-3)  # the 1 ms output grid

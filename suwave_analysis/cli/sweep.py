@@ -42,7 +42,7 @@ def command() -> None:
 
 
 @command.command("takeoff")
-@click.option("--param", default="qC", show_default=True, help="Parameter to sweep (MODEL.md symbol).")
+@click.option("--param", default="qC", show_default=True, help="Parameter to sweep (docs/model.md symbol).")
 @click.option("--from", "lo", type=QuantityType(), default="-12deg", show_default=True,
               help="First value (SI, or with a unit).")
 @click.option("--to", "hi", type=QuantityType(), default="0deg", show_default=True, help="Last value.")
@@ -104,7 +104,7 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
 @json_option
 @_plot
 def impact(v_lo, v_hi, points, geometry, sets, effects, json_path, plot) -> None:
-    """MODEL.md §3.2's table (peak, plateau, point C, depth, root stress) per entry velocity; Fig. 14.
+    """docs/model.md §3.2's table (peak, plateau, point C, depth, root stress) per entry velocity; Fig. 14.
 
     Like ``sweep takeoff``, the range runs upwards: --velocity-to must be greater than --velocity-from
     (with --points 1 only --velocity-from is used).

@@ -6,7 +6,7 @@ at which the effect *vanishes* (the null of the significance test) and where to 
 
 These come from the effect classes themselves when they declare them (class attributes
 ``diagnose_free``, ``null_values``, ``diagnose_start``: see ``models/effects``), else from the hints
-below for the seed effects of MODEL.md §5, else from the parameters (all ``vary=True`` parameters free,
+below for the seed effects of docs/model.md §5, else from the parameters (all ``vary=True`` parameters free,
 null 0 when 0 lies within the bounds).
 """
 

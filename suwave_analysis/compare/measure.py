@@ -8,7 +8,7 @@ A :class:`Measurement` is one trial (or one drop table of a multi-drop file) see
   starting values estimated from the data and where each came from;
 * ``predict(model_values, nuisance_values)``: the predicted channels at ``t_s``;
 * ``signals(...)``: the model's states, inputs and derived signals at ``t_s`` (for residual regression);
-* ``events(...)`` and ``phases(...)``: event errors and the physical phases of MODEL.md.
+* ``events(...)`` and ``phases(...)``: event errors and the physical phases of docs/model.md.
 
 Subclasses per kind live in ``measure_thrust``, ``measure_impact`` and ``measure_takeoff``;
 :func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a

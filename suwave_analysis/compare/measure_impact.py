@@ -1,4 +1,4 @@
-"""Drop tests: predicted specific force vs the accelerometer along ``decel_axis`` (MODEL.md §3, §6).
+"""Drop tests: predicted specific force vs the accelerometer along ``decel_axis`` (docs/model.md §3, §6).
 
 Channel ``"specific_force"`` [m/s²] = the accelerometer's ``decel_axis`` reading, over the comparison
 window from entry to point C + 30 ms; the fit also uses up to 0.1 s of free fall before entry, which

@@ -1,6 +1,6 @@
-"""Takeoff trials: predicted marker positions vs motion capture (MODEL.md §2, §6).
+"""Takeoff trials: predicted marker positions vs motion capture (docs/model.md §2, §6).
 
-The model's markers (the trial's marker set: MODEL.md §6 defaults plus ``[markers.NAME]`` overrides) are
+The model's markers (the trial's marker set: docs/model.md §6 defaults plus ``[markers.NAME]`` overrides) are
 placed in the N frame from the simulated x, y, qW, qB, then seen in the Vicon lab axes:
 
     X = X0 + cos(yaw) x + sin(yaw) z,   Y = Y0 + sin(yaw) x − cos(yaw) z,   Z = y + water_level + dZ
@@ -25,7 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import FitError
-from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # MODEL.md §6 (body, u, v, z in mm)
+from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # docs/model.md §6 (body, u, v, z in mm)
 from .align import grid_offset, uniform_rate
 from .locate import Phase
 from .measure import Measurement, register_measurement
@@ -35,7 +35,7 @@ __all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "l
 
 AFTER_LATCH_S = 0.2  #: the comparison window ends this long after the latch [s]
 LEAD_S = 0.2  #: still frames before the command used by the fit [s]
-T_MAX_S = 1.2  #: MODEL.md §2.9 integration end [s from the command]
+T_MAX_S = 1.2  #: docs/model.md §2.9 integration end [s from the command]
 GRID_S = 1e-3  #: simulation output grid [s]
 
 
@@ -100,7 +100,7 @@ def marker_tracks(x: np.ndarray, y: np.ndarray, qW: np.ndarray, qB: np.ndarray,
 
     A marker at (u, v, z) on body k (angle θ_W = qW, θ_B = qW + qB) is at
     ``(x, y) + u x̂_k + v ŷ_k`` with ``x̂ = (cos θ, sin θ)``, ``ŷ = (−sin θ, cos θ)``, and at ``z`` along ẑN
-    (MODEL.md §2.1, §6). Pure numpy: this is the comparison's hot path.
+    (docs/model.md §2.1, §6). Pure numpy: this is the comparison's hot path.
     """
     x, y, qW, qB = (np.asarray(a, dtype=float) for a in (x, y, qW, qB))
     cW, sW = np.cos(qW), np.sin(qW)

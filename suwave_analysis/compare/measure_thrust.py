@@ -1,4 +1,4 @@
-"""Thrust stand trials: predicted thrust (plus a tare) vs the load cell (MODEL.md §1, §6).
+"""Thrust stand trials: predicted thrust (plus a tare) vs the load cell (docs/model.md §1, §6).
 
 The noise floor is the standard deviation of everything above 100 Hz for logs sampled above 500 Hz
 (the step model's bandwidth is 1.6 Hz, so load-cell noise and the propeller's vibration at the rotor
@@ -176,7 +176,7 @@ class ThrustMeasurement(Measurement):
         return out
 
     def _filtered_measured(self) -> np.ndarray:
-        """The measured thrust filtered as MODEL.md §1.2 (6th-order Butterworth at 8 Hz, forward-backward)."""
+        """The measured thrust filtered as docs/model.md §1.2 (6th-order Butterworth at 8 Hz, forward-backward)."""
         y = self.channels["thrust"].y
         fs = uniform_rate(self.t_s)
         ok = np.isfinite(y)

@@ -5,7 +5,7 @@
   t-intervals, AIC/AICc/BIC.
 * :func:`bootstrap` (``fit.bootstrap``): moving-block residual bootstrap of a time-series fit and a
   trial-level bootstrap of pooled fits.
-* ``fit.thrust.fit_thrust`` (MODEL.md §1.3) and ``fit.impact.fit_impact`` (§3.3) are imported on use:
+* ``fit.thrust.fit_thrust`` (docs/model.md §1.3) and ``fit.impact.fit_impact`` (§3.3) are imported on use:
   ``from suwave_analysis.fit.thrust import fit_thrust``.
 """
 

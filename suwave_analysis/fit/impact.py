@@ -1,4 +1,4 @@
-"""Water-impact identification (MODEL.md §3.3): C_B and C_V from drop accelerometers.
+"""Water-impact identification (docs/model.md §3.3): C_B and C_V from drop accelerometers.
 
 For every drop (a file, or each drop table of a multi-drop ``.mat``):
 
@@ -79,7 +79,7 @@ def _volume_area(geometry: str, values: Mapping[str, float]):
 
 def paper_coefficients(geometry: str, values: Mapping[str, float], a_C: float, x_C: float, a_A: float, x_A: float,
                        v_A: float) -> tuple[float, float]:
-    """C_B at point C and C_V at the peak A (MODEL.md §3.3; NaN C_V when ``v_A`` is 0)."""
+    """C_B at point C and C_V at the peak A (docs/model.md §3.3; NaN C_V when ``v_A`` is 0)."""
     V_S, A_f = _volume_area(geometry, values)
     m, rho, g = values["m"], values.get("rho", RHO_WATER), values.get("g", G)
     C_B = m * (a_C + g) / (rho * g * float(V_S(x_C)))
@@ -115,7 +115,7 @@ class Drop:
     t_peak_s, peak_decel_mps2, x_peak_m, v_peak_mps : float
         Point A.
     plateau_mps2 : float or None
-        Point B (MODEL.md §3.2), when A comes before C.
+        Point B (docs/model.md §3.2), when A comes before C.
     C_B_paper, C_V_paper : float
         Paper procedure on this drop (C_V NaN when A is C).
     """
@@ -466,7 +466,7 @@ def prepare_drops(trial: Any, defaults: Mapping[str, Any] | None = None, max_dep
     cfg = {k: trial.get(k) for k in ("impact_velocity_mps", "drop_height_m", "mass_kg", "e_m", "phi_deg", "nose",
                                      "cone_half_angle_deg", "nose_radius_m", "accel_range_g")}
     cfg = {k: v for k, v in cfg.items() if v is not None}
-    # the sidecar's mass_kg is always resolved (MODEL.md default 0.584); an explicit default wins over it
+    # the sidecar's mass_kg is always resolved (docs/model.md default 0.584); an explicit default wins over it
     if defaults and "mass_kg" in defaults and getattr(trial, "sources", {}).get("mass_kg", "default") == "default":
         cfg.pop("mass_kg", None)
     msrc = str(getattr(trial, "sources", {}).get("mass_kg", "default"))
@@ -604,7 +604,7 @@ def _paper_summary(drops: list[Drop]) -> dict[str, float | None]:
             "n_C_B": len(cb), "n_C_V": len(cv), "C_B_stderr": se(cb), "C_V_stderr": se(cv)}
 
 
-MASS_DEFAULT_SOURCE = "MODEL.md default: the SUWAVE's mass"
+MASS_DEFAULT_SOURCE = "docs/model.md default: the SUWAVE's mass"
 ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of the global fit [s]
 
 
@@ -727,7 +727,7 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
     warns = fit_warnings(result, paper)
     defaulted = sorted({d.name for d in drops if d.mass_source == MASS_DEFAULT_SOURCE})
     if defaulted and any(d.geometry != "wedge" for d in drops if d.name in defaulted):
-        warns.append(f"mass {drops[0].values['m']:g} kg is the SUWAVE's (MODEL.md default) for a "
+        warns.append(f"mass {drops[0].values['m']:g} kg is the SUWAVE's (docs/model.md default) for a "
                      f"{'/'.join(sorted({d.geometry for d in drops}))} nose: give the body's mass_kg in a sidecar "
                      "or --mass (C_B and C_V scale with it)")
     return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items))

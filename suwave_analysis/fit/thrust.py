@@ -1,4 +1,4 @@
-"""Thrust-step identification (MODEL.md §1.3), per step, per log and pooled.
+"""Thrust-step identification (docs/model.md §1.3), per step, per log and pooled.
 
 For every full-throttle (or partial) step found in a stand log:
 
@@ -17,7 +17,7 @@ For every full-throttle (or partial) step found in a stand log:
    :func:`~suwave_analysis.fit.engine.least_squares_fit`: the residual periodogram weighted by the
    Jacobian's spectrum). The filtered signal's residuals are strongly correlated (a naive Jacobian
    interval on it is several times too narrow) and the filter's non-causal smear around the onset
-   biases τ by ≈ +0.9 ms and t0 by ≈ −0.5 ms on the base log (MODEL.md §1.3: 0.1008 s, 0.0495 s); the
+   biases τ by ≈ +0.9 ms and t0 by ≈ −0.5 ms on the base log (docs/model.md §1.3: 0.1008 s, 0.0495 s); the
    raw fit has neither problem. Propeller vibration sits far above the step's bandwidth, so the
    spectral covariance does not let it widen the intervals (a plain Jacobian or short-window
    Newey–West covariance would), while low-frequency correlated noise does widen them.
@@ -53,7 +53,7 @@ from .trials import as_trials, failure_dict, name_table
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S"]
 
-PRE_TARE_S = 0.3  #: tare window before the command [s] (MODEL.md §1.3)
+PRE_TARE_S = 0.3  #: tare window before the command [s] (docs/model.md §1.3)
 PRE_FIT_S = 0.1  #: the paper's fit starts this long before the command [s]
 _NAMES = ("T_ss", "tau", "t0")
 _JSON = {"T_ss": "T_ss_N", "tau": "tau_s", "t0": "t0_s"}
@@ -76,7 +76,7 @@ class ThrustStepFit:
     fit : FitResult
         Raw tared fit with offset (reported values and intervals; spectral sandwich covariance).
     paper : FitResult
-        The MODEL.md §1.3 fit of the filtered signal.
+        The docs/model.md §1.3 fit of the filtered signal.
     rms_N : float
         RMS residual of the paper fit [N].
     tare_N : float
@@ -192,7 +192,7 @@ class ThrustFitReport:
             "filter": self.filter,
             "t0_free": self.t0_free,
             "method": "values and ci95 from the raw tared signal (offset free, spectral sandwich covariance); "
-                      "paper_procedure = MODEL.md §1.3 fit of the filtered signal",
+                      "paper_procedure = docs/model.md §1.3 fit of the filtered signal",
         }
 
     def to_pandas(self):
@@ -243,7 +243,7 @@ def _specs(T0: float, tau0: float, t00: float, t0_free: bool, t0_fixed: float | 
 
 
 def t0_bounds() -> tuple[float, float]:
-    """The documented range of the onset latency t0 [s] (MODEL.md §1.3: −0.1…0.5 s)."""
+    """The documented range of the onset latency t0 [s] (docs/model.md §1.3: −0.1…0.5 s)."""
     p = thrust_params()["t0"]
     return float(p.lower), float(p.upper)
 
@@ -346,7 +346,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
     filter_order, cutoff_hz : int, float
         The §1.2 filter of the paper procedure (design order; forward-backward doubles it).
     t0_free : bool
-        Fit the onset latency (bounds −0.1…0.5 s) or hold it at ``t0_s`` (default 0.05 s, MODEL.md §1.1).
+        Fit the onset latency (bounds −0.1…0.5 s) or hold it at ``t0_s`` (default 0.05 s, docs/model.md §1.1).
     t_end_s : float, optional
         End of the fit window [s] (default: end of record).
     name : str
@@ -361,7 +361,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
     y = np.asarray(thrust_N, float)
     t_end = float(t[-1]) if t_end_s is None else float(t_end_s)
     notes: list[str] = []
-    # the tare window is 0.3 s (MODEL.md §1.3), or 5 sample periods on a slow stand
+    # the tare window is 0.3 s (docs/model.md §1.3), or 5 sample periods on a slow stand
     pre = max(PRE_TARE_S, 5.0 / sampling_rate(t))
     if pre > PRE_TARE_S:
         notes.append(f"slow log: tare over {pre:.3g} s (5 samples) instead of {PRE_TARE_S} s")
@@ -533,7 +533,7 @@ def _pooled(steps: Sequence[ThrustStepFit], t0_free: bool, t0_s: float | None) -
 def fit_thrust(trials: Iterable[Any] | Any, *, filter_order: int = 6, cutoff_hz: float = 8.0, t0_free: bool = True,
                t0_s: float | None = None, pooled: bool = True, bootstrap: int = 0, seed: int = 0,
                overrides: dict[str, Any] | None = None) -> ThrustFitReport:
-    """Fit the thrust step of every trial (MODEL.md §1.3), per step and pooled.
+    """Fit the thrust step of every trial (docs/model.md §1.3), per step and pooled.
 
     Parameters
     ----------

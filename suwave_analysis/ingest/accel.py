@@ -1,4 +1,4 @@
-"""Accelerometer drop CSVs (MODEL.md §6) and PicoQuake IMU exports.
+"""Accelerometer drop CSVs (docs/model.md §6) and PicoQuake IMU exports.
 
 Layout::
 
@@ -394,7 +394,7 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
 
 
 class AccelCsvIngester:
-    """Accelerometer drop CSV (MODEL.md §6) and PicoQuake exports."""
+    """Accelerometer drop CSV (docs/model.md §6) and PicoQuake exports."""
 
     name = "accel_csv"
     extensions = (".csv", ".txt")

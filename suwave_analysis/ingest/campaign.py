@@ -1,10 +1,10 @@
-"""Campaigns: trial files with their sidecars, resolved into :class:`Trial` records (MODEL.md §6).
+"""Campaigns: trial files with their sidecars, resolved into :class:`Trial` records (docs/model.md §6).
 
 A campaign is a directory of measurement files. A file ``drop01.csv`` may have a sidecar
 ``drop01.toml``; the nearest ``campaign.toml`` in the file's directory or above gives defaults. Every
 key is resolved with the precedence
 
-    overrides (command line)  >  sidecar  >  campaign.toml  >  MODEL.md defaults
+    overrides (command line)  >  sidecar  >  campaign.toml  >  docs/model.md defaults
 
 and :attr:`Trial.sources` records where each resolved key came from. The trial kind comes from that
 chain, else from the parent directory's name (``takeoff/``, ``impact/``, ``thrust/``); with neither the
@@ -237,9 +237,9 @@ class Trial:
     recording : Recording
         The file, read.
     config : mapping
-        Resolved keys (overrides > sidecar > campaign.toml > MODEL.md defaults), ``markers`` included.
+        Resolved keys (overrides > sidecar > campaign.toml > docs/model.md defaults), ``markers`` included.
     vehicle : mapping of str to float
-        Model-parameter overrides by MODEL.md symbol, SI.
+        Model-parameter overrides by docs/model.md symbol, SI.
     notes : str
         Free text.
     sources : mapping of str to str

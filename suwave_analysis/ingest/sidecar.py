@@ -1,4 +1,4 @@
-"""The sidecar / campaign TOML schema of MODEL.md §6.
+"""The sidecar / campaign TOML schema of docs/model.md §6.
 
 A sidecar ``<stem>.toml`` sits beside a measurement file; ``campaign.toml`` at a campaign root gives
 defaults for every trial below it. Both use the keys of :data:`SCHEMA`. :func:`validate` checks a parsed
@@ -25,7 +25,7 @@ __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_t
 
 KINDS = ("takeoff", "impact", "thrust")
 
-#: MODEL.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
+#: docs/model.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
 DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "W1": MappingProxyType({"body": "W", "u_mm": -30.0, "v_mm": 12.0, "z_mm": 0.0}),
     "W2": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": 220.0}),
@@ -35,7 +35,7 @@ DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
     "B3": MappingProxyType({"body": "B", "u_mm": -120.0, "v_mm": 30.0, "z_mm": 15.0}),
 })
 
-#: MODEL.md defaults for keys that have one (everything else is absent unless given)
+#: docs/model.md defaults for keys that have one (everything else is absent unless given)
 DEFAULTS: Mapping[str, Any] = MappingProxyType({
     "motor_angle_deg": -5.12,
     "water_level_mm": 0.0,
@@ -120,7 +120,7 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
 }
 TABLE_KEYS = {
-    "vehicle": "model-parameter overrides by MODEL.md symbol, SI (e.g. T_ss = 8.3)",
+    "vehicle": "model-parameter overrides by docs/model.md symbol, SI (e.g. T_ss = 8.3)",
     "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm",
     "hidden_effect": "truth written by the synthetic generator (never read by the analysis)",
 }

@@ -1,4 +1,4 @@
-"""The embedded physical models of MODEL.md §1–4 and their effects (§5).
+"""The embedded physical models of docs/model.md §1–4 and their effects (§5).
 
 * :mod:`.params`   — :class:`Parameter` / :class:`Parameters` (value, unit, bounds, vary, doc, source)
 * :mod:`.base`     — :class:`Model` (parameters + effects composed with ``+``), :class:`SimulationResult`

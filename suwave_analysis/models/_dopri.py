@@ -42,8 +42,8 @@ SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 N_EVENTS = 3
-QW_OVER = math.radians(170.0)  # over-rotation before a latch (MODEL.md §2.9)
-Y_SUNK = -0.3                  # sunk (MODEL.md §2.9)
+QW_OVER = math.radians(170.0)  # over-rotation before a latch (docs/model.md §2.9)
+Y_SUNK = -0.3                  # sunk (docs/model.md §2.9)
 
 
 @njit(cache=True)

@@ -1,4 +1,4 @@
-"""Right-hand sides of the takeoff and impact models as scalar code (MODEL.md §2 and §3).
+"""Right-hand sides of the takeoff and impact models as scalar code (docs/model.md §2 and §3).
 
 The functions here are plain Python first: the reference path (scipy ``solve_ivp``) calls the
 Python originals (``.py_func``), and the fast path compiles the very same source with numba
@@ -112,7 +112,7 @@ def takeoff_mf(t, z, p, M, f, aux):
     rWy = -p[LX_W] * sW + p[LY_W] * cW
     rBx = -p[LX_B] * cB - p[LY_B] * sB
     rBy = -p[LX_B] * sB + p[LY_B] * cB
-    # immersion of the body segment s in [0, L_BS] (MODEL.md §2.3)
+    # immersion of the body segment s in [0, L_BS] (docs/model.md §2.3)
     yb = y - LBS * sB
     if y < 0.0 and yb < 0.0:
         LI = LBS
@@ -351,7 +351,7 @@ def takeoff_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff):
 
 @njit(cache=True)
 def latch_map(t, z, p, M, f, aux, A, b, sol, efns, eP, n_eff):
-    """Perfectly plastic latch (MODEL.md §2.8): momenta of every coordinate but qB are conserved."""
+    """Perfectly plastic latch (docs/model.md §2.8): momenta of every coordinate but qB are conserved."""
     z[3] = 0.0
     takeoff_mf_all(t, z, p, M, f, aux, 1, efns, eP, n_eff)
     for ii in range(4):

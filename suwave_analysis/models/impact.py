@@ -1,4 +1,4 @@
-"""Water-impact (nose-first dive) model, MODEL.md §3.
+"""Water-impact (nose-first dive) model, docs/model.md §3.
 
 x is the submerged length [m, positive into the water], v = dx/dt, and the deceleration
 a_dec = -d²x/dt² (positive while braking):
@@ -43,7 +43,7 @@ __all__ = ["ImpactModel", "ImpactResult", "ImpactState", "characteristic_points"
 
 GEOMETRIES = ("wedge", "cone", "sphere")
 
-GRID_S = 1e-4      # the 0.1 ms grid of MODEL.md §3.2
+GRID_S = 1e-4      # the 0.1 ms grid of docs/model.md §3.2
 RTOL = 1e-9
 ATOL = 1e-12
 MAX_STEP = 5e-4
@@ -51,16 +51,16 @@ T_GUARD = 5.0      # longest integration when t_end is None [s]
 
 
 def impact_params() -> Parameters:
-    """m, C_B, C_V, e, phi, cone_half_angle, R_nose, rho, g of MODEL.md §3.1 (C_B and C_V vary by default)."""
+    """m, C_B, C_V, e, phi, cone_half_angle, R_nose, rho, g of docs/model.md §3.1 (C_B and C_V vary by default)."""
     return Parameters([
         Parameter("m", 0.584, "kg", 1e-3, 100.0, vary=False, doc="vehicle mass (m_W + m_B, latched)",
                   source="Table I"),
         Parameter("C_B", 0.6, "1", 0.0, 10.0, doc="buoyancy coefficient of the submerged volume", source="paper"),
         Parameter("C_V", 50.0, "kg/m^3", 0.0, 1e4, doc="velocity (drag) coefficient", source="paper"),
         Parameter("e", 0.01605, "m", 1e-4, 0.5, vary=False, doc="wing thickness (wedge)",
-                  source="ASSUMPTION (MODEL.md §3.1)"),
+                  source="ASSUMPTION (docs/model.md §3.1)"),
         Parameter("phi", math.radians(60.0), "rad", 1e-3, math.radians(89.9), vary=False,
-                  doc="wedge half-angle from the dive axis (90° − sweep)", source="ASSUMPTION (MODEL.md §3.1)"),
+                  doc="wedge half-angle from the dive axis (90° − sweep)", source="ASSUMPTION (docs/model.md §3.1)"),
         Parameter("cone_half_angle", math.radians(30.0), "rad", 1e-3, math.radians(89.0), vary=False,
                   doc="half-angle of a conical nose (geometry 'cone')",
                   source="ASSUMPTION (cone geometry; not in the paper)"),
@@ -68,8 +68,8 @@ def impact_params() -> Parameters:
                   doc="radius of a hemispherical nose on a cylinder of the same radius (geometry 'sphere')",
                   source="ASSUMPTION (sphere geometry; not in the paper; 44.45 mm diameter of the "
                          "harrislab-brown/IMpack water-entry impactor)"),
-        Parameter("rho", RHO_WATER, "kg/m^3", 1.0, 2000.0, vary=False, doc="water density", source="MODEL.md"),
-        Parameter("g", G, "m/s^2", 0.0, 20.0, vary=False, doc="gravitational acceleration", source="MODEL.md"),
+        Parameter("rho", RHO_WATER, "kg/m^3", 1.0, 2000.0, vary=False, doc="water density", source="docs/model.md"),
+        Parameter("g", G, "m/s^2", 0.0, 20.0, vary=False, doc="gravitational acceleration", source="docs/model.md"),
     ])
 
 
@@ -148,7 +148,7 @@ def _sphere_hook_compiled() -> Any:
 
 
 def characteristic_points(t: np.ndarray, a_dec: np.ndarray, t_C: float, a_C: float) -> dict[str, Any]:
-    """Points A, B, C of MODEL.md §3.2 from a_dec on the 0.1 ms grid.
+    """Points A, B, C of docs/model.md §3.2 from a_dec on the 0.1 ms grid.
 
     Parameters
     ----------
@@ -236,7 +236,7 @@ class ImpactResult(SimulationResult):
 
 
 class ImpactModel(Model):
-    """Eq. 12 of the paper as MODEL.md §3 writes it, with a wedge, cone or sphere nose, plus effects.
+    """Eq. 12 of the paper as docs/model.md §3 writes it, with a wedge, cone or sphere nose, plus effects.
 
     Parameters
     ----------

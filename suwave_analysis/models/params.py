@@ -37,7 +37,7 @@ class Parameter:
     Parameters
     ----------
     name : str
-        The MODEL.md symbol (``"T_ss"``, ``"qC"``) or ``"<effect>.<name>"`` for an effect's parameter.
+        The docs/model.md symbol (``"T_ss"``, ``"qC"``) or ``"<effect>.<name>"`` for an effect's parameter.
     value : float
         SI value (angles in rad).
     unit : str
@@ -49,7 +49,7 @@ class Parameter:
     doc : str
         One line: what it is.
     source : str
-        Where the value comes from (``"Table I"``, ``"paper"``, ``"ASSUMPTION (MODEL.md §2.2)"``).
+        Where the value comes from (``"Table I"``, ``"paper"``, ``"ASSUMPTION (docs/model.md §2.2)"``).
     """
 
     name: str

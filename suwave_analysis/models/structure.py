@@ -1,4 +1,4 @@
-"""Wing root stress in a dive (MODEL.md §4): the half wing as a foam cantilever.
+"""Wing root stress in a dive (docs/model.md §4): the half wing as a foam cantilever.
 
     M_root = m a_max l / 4,    sigma_root = 3 m a_max l / (2 e c^2)        (in-plane, chordwise)
     sigma_normal = 3 m a_max l / (2 c e^2)                                 (load normal to the wing)
@@ -19,15 +19,15 @@ __all__ = ["structure_params", "root_stress", "RootStress"]
 
 
 def structure_params() -> Parameters:
-    """l, c, e, m and the foam strength of MODEL.md §4."""
+    """l, c, e, m and the foam strength of docs/model.md §4."""
     return Parameters([
         Parameter("m", 0.584, "kg", 1e-3, 100.0, doc="vehicle mass", source="Table I (m_W + m_B)"),
-        Parameter("l", 0.40, "m", 1e-3, 10.0, doc="semi-span (cantilever length)", source="ASSUMPTION (MODEL.md §4)"),
+        Parameter("l", 0.40, "m", 1e-3, 10.0, doc="semi-span (cantilever length)", source="ASSUMPTION (docs/model.md §4)"),
         Parameter("c", 0.20, "m", 1e-3, 10.0, doc="mean chord (in-plane section depth)",
-                  source="ASSUMPTION (MODEL.md §4)"),
-        Parameter("e", 0.01605, "m", 1e-4, 1.0, doc="wing thickness", source="ASSUMPTION (MODEL.md §3.1)"),
+                  source="ASSUMPTION (docs/model.md §4)"),
+        Parameter("e", 0.01605, "m", 1e-4, 1.0, doc="wing thickness", source="ASSUMPTION (docs/model.md §3.1)"),
         Parameter("strength", 0.30e6, "Pa", 1.0, 1e10, doc="foam (EPP/EPS) bending strength",
-                  source="ASSUMPTION (MODEL.md §4)"),
+                  source="ASSUMPTION (docs/model.md §4)"),
     ])
 
 

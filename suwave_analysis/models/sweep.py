@@ -130,7 +130,7 @@ def acceptable_range(model: Any, name: str, lo: float, hi: float, points: int = 
 
 
 def impact_sweep(model: Any, velocities: Sequence[float], params: Any = None) -> pd.DataFrame:
-    """MODEL.md §3.2's table: characteristic points per entry velocity [m/s]."""
+    """docs/model.md §3.2's table: characteristic points per entry velocity [m/s]."""
     from .structure import root_stress
 
     rows = []

@@ -1,4 +1,4 @@
-"""Planar two-body takeoff with a water particle, latch and outcome (MODEL.md §2).
+"""Planar two-body takeoff with a water particle, latch and outcome (docs/model.md §2).
 
 Generalised coordinates q = [x, y, qW, qB] (pivot Wo position, wing pitch, body angle relative to
 the wing) plus, with the ``slosh`` effect, the slosh coordinate s. The state is held at
@@ -32,8 +32,8 @@ __all__ = ["TakeoffModel", "TakeoffResult", "TakeoffState", "takeoff_params", "M
            "classify", "STATE_NAMES"]
 
 STATE_NAMES = ("x", "y", "qW", "qB", "s", "xd", "yd", "qWd", "qBd", "sd")
-Q0 = (0.0, 0.0, 0.0, math.pi / 2)          # MODEL.md §2.7
-RTOL, ATOL, MAX_STEP = 1e-8, 1e-10, 4e-3    # MODEL.md §2.10
+Q0 = (0.0, 0.0, 0.0, math.pi / 2)          # docs/model.md §2.7
+RTOL, ATOL, MAX_STEP = 1e-8, 1e-10, 4e-3    # docs/model.md §2.10
 MAX_OUTPUT_SAMPLES = 1_000_000  #: longest default output grid of simulate (1000 s at 1 ms)
 DEG = math.pi / 180.0
 
@@ -43,18 +43,18 @@ def _p(name, value, unit, lo, hi, doc, source, vary=True):
 
 
 def takeoff_params() -> Parameters:
-    """Every parameter of MODEL.md §1–2 (SI, angles in rad)."""
-    A = "ASSUMPTION (MODEL.md §2.2)"
+    """Every parameter of docs/model.md §1–2 (SI, angles in rad)."""
+    A = "ASSUMPTION (docs/model.md §2.2)"
     out = thrust_params()
     for p in (
         _p("qC", -5.12 * DEG, "rad", -math.pi / 2, math.pi / 2, "motor angle: thrust line = x̂B rotated by qC",
            "Table I"),
         _p("L_WS", 0.34, "m", 0.0, 2.0, "wing-water contact W_S (tip trailing edge) aft of Wo", A),
         _p("h_WS", 0.0, "m", -0.5, 0.5, "W_S offset along ŷW", A),
-        _p("S_B", 0.0025, "m^2", 0.0, 0.1, "body cross-section", "ASSUMPTION (MODEL.md §2.4)"),
+        _p("S_B", 0.0025, "m^2", 0.0, 0.1, "body cross-section", "ASSUMPTION (docs/model.md §2.4)"),
         _p("w_B", 0.05, "m", 0.0, 1.0, "body extent along ẑN (hydrodynamic plate width)",
-           "ASSUMPTION (MODEL.md §2.4)"),
-        _p("w_T", 0.20, "m", 0.0, 2.0, "wetted trailing-edge span of both tips", "ASSUMPTION (MODEL.md §2.4)"),
+           "ASSUMPTION (docs/model.md §2.4)"),
+        _p("w_T", 0.20, "m", 0.0, 2.0, "wetted trailing-edge span of both tips", "ASSUMPTION (docs/model.md §2.4)"),
         _p("L_P", 0.10, "m", 0.0, 1.0, "lifted-water particle P aft of Wo along the body", A),
         _p("eta", 0.7, "1", 0.0, 1.0, "displaced fraction of the immersed volume", "paper"),
         _p("k", 890.0, "N/m", 0.0, 1e6, "wing-water contact stiffness", "Table I"),
@@ -65,20 +65,20 @@ def takeoff_params() -> Parameters:
         _p("Lx_W", 0.202, "m", -1.0, 1.0, "W_CM distance aft of Wo", "Table I"),
         _p("Ly_W", 0.002, "m", -1.0, 1.0, "W_CM signed offset along ŷW", "Table I"),
         _p("Lx_B", 0.049, "m", -1.0, 1.0, "B_CM distance aft of Wo", "Table I"),
-        _p("Ly_B", -0.007, "m", -1.0, 1.0, "B_CM signed offset along ŷB", "Table I (signed, MODEL.md §2.1)"),
-        _p("L_BM", 0.018, "m", -1.0, 1.0, "motor/thrust point B_M ahead of Wo", "Table I (sign: MODEL.md §2.1)"),
+        _p("Ly_B", -0.007, "m", -1.0, 1.0, "B_CM signed offset along ŷB", "Table I (signed, docs/model.md §2.1)"),
+        _p("L_BM", 0.018, "m", -1.0, 1.0, "motor/thrust point B_M ahead of Wo", "Table I (sign: docs/model.md §2.1)"),
         _p("L_BS", 0.16, "m", 1e-3, 2.0, "body length aft of Wo (B_S)", "Table I"),
-        _p("I_W", 0.00284, "kg*m^2", 1e-7, 1.0, "wing inertia about W_CM", "Table I (about W_CM, MODEL.md §2.1)"),
+        _p("I_W", 0.00284, "kg*m^2", 1e-7, 1.0, "wing inertia about W_CM", "Table I (about W_CM, docs/model.md §2.1)"),
         _p("I_B", 0.0021, "kg*m^2", 1e-7, 1.0, "body inertia about Wo (I_B,cm derived)", "Table I"),
-        _p("rho", RHO_WATER, "kg/m^3", 1.0, 2000.0, "water density", "MODEL.md", vary=False),
-        _p("g", G, "m/s^2", 0.0, 20.0, "gravitational acceleration", "MODEL.md", vary=False),
+        _p("rho", RHO_WATER, "kg/m^3", 1.0, 2000.0, "water density", "docs/model.md", vary=False),
+        _p("g", G, "m/s^2", 0.0, 20.0, "gravitational acceleration", "docs/model.md", vary=False),
     ):
         out.add(p)
     return out
 
 
 def classify(latched: bool, latch_angle_deg: float, qW_max_deg: float) -> str:
-    """Outcome of MODEL.md §2.9: success / flip / dive / no_latch."""
+    """Outcome of docs/model.md §2.9: success / flip / dive / no_latch."""
     if latched:
         if latch_angle_deg > 60.0:
             return "flip"
@@ -109,7 +109,7 @@ class Marker:
         return cls(str(d["body"]), float(d["u"]), float(d["v"]), float(d.get("z", 0.0)))
 
 
-#: MODEL.md §6 default marker set (metres), from the one definition of the trial-file conventions
+#: docs/model.md §6 default marker set (metres), from the one definition of the trial-file conventions
 DEFAULT_MARKERS: dict[str, Marker] = {name: Marker.from_mapping(m) for name, m in _SIDECAR_MARKERS.items()}
 
 
@@ -297,7 +297,7 @@ class TakeoffResult(SimulationResult):
         ----------
         marker_set : mapping, optional
             ``name -> Marker`` (or a sidecar table ``{body, u_mm, v_mm, z_mm}``); default
-            :data:`DEFAULT_MARKERS` (MODEL.md §6).
+            :data:`DEFAULT_MARKERS` (docs/model.md §6).
         t : array_like, optional
             Times [s]; default the result's own grid (exact). Other times are interpolated (cubic
             Hermite in q and q̇, separately before and after the latch).
@@ -334,7 +334,7 @@ class TakeoffResult(SimulationResult):
 
 
 class TakeoffModel(Model):
-    """The takeoff model of MODEL.md §2 plus effects.
+    """The takeoff model of docs/model.md §2 plus effects.
 
     Built-in effects with a compiled kernel (``wing_aero``, ``water_inertia``, ``slosh``) and
     parameter-only effects (``dead_time``) run on the fast path; effects with Python dynamics hooks
@@ -353,7 +353,7 @@ class TakeoffModel(Model):
             if eff.kernel is not None:
                 v[f"{eff.kernel}.on"] = 1.0
         p = K.takeoff_vector(v)
-        # L_I0 = L_I(t = 0) at the initial state (MODEL.md §2.5): the body hangs in the water
+        # L_I0 = L_I(t = 0) at the initial state (docs/model.md §2.5): the body hangs in the water
         p[K.L_I0] = _immersion(Q0[1], Q0[2] + Q0[3], v["L_BS"])
         return p
 
@@ -438,7 +438,7 @@ class TakeoffModel(Model):
         ----------
         params : Parameters, mapping of overrides, or None
         t_end : float
-            End time [s from the command] (MODEL.md: 1.2 s).
+            End time [s from the command] (docs/model.md: 1.2 s).
         t_eval : array_like, optional
             Output times [s]; default every 1 ms from 0 to t_end.
         method : {"auto", "fast", "reference"}
@@ -446,9 +446,9 @@ class TakeoffModel(Model):
         stop_at_latch : bool
             Stop at the latch (enough for outcome and latch angle; sweeps use it).
         z0 : array_like, optional
-            Initial state (10 values, ``STATE_NAMES``) instead of MODEL.md §2.7's.
+            Initial state (10 values, ``STATE_NAMES``) instead of docs/model.md §2.7's.
         rtol, atol, max_step : float
-            Integrator settings (MODEL.md §2.10 defaults).
+            Integrator settings (docs/model.md §2.10 defaults).
         """
         values = self.resolve(params)
         p = self.vector(values)

@@ -1,4 +1,4 @@
-"""Thrust step model (MODEL.md §1): a first-order response to a full-throttle step.
+"""Thrust step model (docs/model.md §1): a first-order response to a full-throttle step.
 
     T(t) = 0                                  for t < t0
     T(t) = T_ss (1 - exp(-(t - t0)/tau))      for t >= t0
@@ -50,14 +50,14 @@ def thrust_step(t: Any, T_ss: float, tau: float, t0: float) -> np.ndarray:
 
 
 def thrust_params() -> Parameters:
-    """T_ss, tau, t0 of MODEL.md §1.1 (shared by the thrust and takeoff models)."""
+    """T_ss, tau, t0 of docs/model.md §1.1 (shared by the thrust and takeoff models)."""
     return Parameters([
         Parameter("T_ss", 8.5, "N", 0.0, 100.0, doc="steady-state full-throttle thrust",
-                  source="ASSUMPTION (MODEL.md §1.1)"),
+                  source="ASSUMPTION (docs/model.md §1.1)"),
         Parameter("tau", 0.10, "s", 1e-4, 5.0, doc="first-order spin-up time constant",
-                  source="ASSUMPTION (MODEL.md §1.1)"),
+                  source="ASSUMPTION (docs/model.md §1.1)"),
         Parameter("t0", 0.05, "s", -0.1, 0.5, doc="ESC/motor onset latency after the command",
-                  source="ASSUMPTION (MODEL.md §1.1)"),
+                  source="ASSUMPTION (docs/model.md §1.1)"),
     ])
 
 
@@ -83,7 +83,7 @@ class ThrustResult(SimulationResult):
 
 
 class ThrustModel(Model):
-    """The thrust step of MODEL.md §1 plus effects (``dead_time``, ...).
+    """The thrust step of docs/model.md §1 plus effects (``dead_time``, ...).
 
     >>> m = ThrustModel()
     >>> r = m.simulate(None, np.array([0.0, 0.2]))

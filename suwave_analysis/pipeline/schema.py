@@ -65,7 +65,7 @@ STEP_KEYS: dict[str, dict[str, tuple[Any, str]]] = {
         "options": (dict, "a table of extra keyword arguments"),
     },
 }
-# the impact fit has no filter settings (its signal chain is MODEL.md §3.3's integration)
+# the impact fit has no filter settings (its signal chain is docs/model.md §3.3's integration)
 KIND_STEP_KEYS: dict[tuple[str, str], dict[str, tuple[Any, str]]] = {
     ("impact", "fit"): {k: v for k, v in STEP_KEYS["fit"].items() if k not in ("filter_order", "cutoff_hz",
                                                                                "t0_free")},

@@ -218,10 +218,10 @@ def _diagnose_fn(kind: str) -> StepFn:
 def _register_builtins() -> None:
     register_step(Step("thrust", "fit", trial=_fit_thrust, pooled=_fit_thrust, figures=_thrust_fit_figures,
                        param_exclude=("logs",), requires=("suwave_analysis.fit.thrust",),
-                       doc="MODEL.md §1.3 step fit per log (T_ss, tau, t0) and the pooled fit of all logs"))
+                       doc="docs/model.md §1.3 step fit per log (T_ss, tau, t0) and the pooled fit of all logs"))
     register_step(Step("impact", "fit", trial=_fit_impact, pooled=_fit_impact, figures=_impact_fit_figures,
                        requires=("suwave_analysis.fit.impact",),
-                       doc="MODEL.md §3.3 per drop, and the global least-squares fit of C_B, C_V to all drops"))
+                       doc="docs/model.md §3.3 per drop, and the global least-squares fit of C_B, C_V to all drops"))
     for kind in ("takeoff", "impact", "thrust"):
         register_step(Step(kind, "compare", trial=_compare_fn(kind), figures=_compare_figures,
                            requires=("suwave_analysis.compare",),

@@ -2,7 +2,7 @@
 
 One module per concept:
 
-* :mod:`.filters` -- zero-phase Butterworth (MODEL.md §1.2), :class:`ZeroPhaseButterworth`, :func:`lowpass`.
+* :mod:`.filters` -- zero-phase Butterworth (docs/model.md §1.2), :class:`ZeroPhaseButterworth`, :func:`lowpass`.
 * :mod:`.resample` -- onto a common time base, gaps kept as NaN.
 * :mod:`.align` -- clock offset by cross-correlation with sub-sample refinement.
 * :mod:`.derivatives` -- Savitzky–Golay differentiation.

@@ -1,4 +1,4 @@
-"""Zero-phase Butterworth low-pass filtering (MODEL.md §1.2).
+"""Zero-phase Butterworth low-pass filtering (docs/model.md §1.2).
 
 The paper's "12th-order zero-phase Butterworth, cutoff 8 Hz" is a **6th-order** design run forward
 then backward (``scipy.signal.sosfiltfilt``): zero phase, a 12th-order (240 dB/decade) slope, and a
@@ -138,5 +138,5 @@ class ZeroPhaseButterworth:
 
 
 def lowpass(x: np.ndarray, fs_hz: float, cutoff_hz: float = 8.0, order: int = 6) -> np.ndarray:
-    """Zero-phase Butterworth low-pass of ``x`` sampled at ``fs_hz`` (MODEL.md §1.2 defaults)."""
+    """Zero-phase Butterworth low-pass of ``x`` sampled at ``fs_hz`` (docs/model.md §1.2 defaults)."""
     return ZeroPhaseButterworth(order, cutoff_hz, fs_hz).apply(x)

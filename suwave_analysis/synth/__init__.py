@@ -1,4 +1,4 @@
-"""Synthetic data from a known truth, in the real file formats (MODEL.md §6).
+"""Synthetic data from a known truth, in the real file formats (docs/model.md §6).
 
 * :mod:`.writers` -- Vicon Nexus CSV, drop-accelerometer CSV, RCbenchmark and plain thrust-stand CSV,
   sidecar/campaign TOML, ROS 2 MCAP.

@@ -28,7 +28,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import ModelError, ParameterError
-from ..ingest.sidecar import DEFAULT_MARKERS  # MODEL.md §6 default marker set, defined once
+from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
 from . import sensors, writers
 from .sensors import Noise
 
@@ -37,7 +37,7 @@ __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", 
 
 KINDS = ("takeoff", "impact", "thrust")
 _KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
-G_N = 9.81  #: gravity of the models [m/s^2] (MODEL.md)
+G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
 MCAP_START_NS = 1_700_000_000_000_000_000  #: log time of the first message of a synthetic MCAP [ns]
 
 # --------------------------------------------------------------------------------------------------------------
@@ -246,7 +246,7 @@ def make_campaign(
           sidecar's ``[vehicle]`` unless ``declare_vehicle=False``; ``notes``.
         * takeoff: ``motor_angle_deg`` (-5.12), ``motor_angle_sd_deg`` (0.15), ``rate_hz`` (200),
           ``water_level_mm`` (0), ``t_end_s`` (1.2), ``pre_s`` ((0.3, 0.7) still time before the
-          command), ``write_t_command`` (True), ``markers`` (MODEL.md §6 set), ``subject`` ("SUWAVE"),
+          command), ``write_t_command`` (True), ``markers`` (docs/model.md §6 set), ``subject`` ("SUWAVE"),
           ``takeoff_format`` ("vicon": Nexus CSV; "mcap": ROS 2 PoseStamped of wing and body + body IMU).
         * impact: ``velocities`` (spread over 2-10 m/s), ``rate_hz`` (512), ``decel_axis`` ("+x"),
           ``accel_range_g`` (16), ``write_velocity`` (True), ``mass_kg`` (model's m).

@@ -5,7 +5,7 @@ return what the instrument writes, in SI: sampling on the instrument's clock, no
 clipping, occlusion and dropouts. They know no model and no file format (see :mod:`.writers`), so they can
 be tested on analytic signals. All randomness comes from the ``rng`` argument (a ``numpy.random.Generator``).
 
-Conventions (MODEL.md §6):
+Conventions (docs/model.md §6):
 
 * Vicon lab axes: X = x̂N, Y = −ẑN, Z = ŷN + water level; markers below the water surface (ŷN < 0) are
   not seen by the cameras.

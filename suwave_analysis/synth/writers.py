@@ -7,7 +7,7 @@ Layouts follow the real exports in ``real_logs/`` (see PROVENANCE.md there):
   ``Trajectories`` section (``Trajectories`` / rate / ``,,SUBJ:M1,,,SUBJ:M2`` / ``Frame,Sub Frame,X,Y,Z`` /
   ``,,mm,mm,mm`` / data), CRLF line ends, header rows padded with commas to the full width, six significant
   digits, empty cells for occluded markers.
-* :func:`write_accel_csv` -- the drop-accelerometer CSV of MODEL.md §6 (``#`` metadata lines, one header row
+* :func:`write_accel_csv` -- the drop-accelerometer CSV of docs/model.md §6 (``#`` metadata lines, one header row
   with units, values in g).
 * :func:`write_thrust_rcbenchmark` -- a Tyto Robotics / RCbenchmark 1580 export (UTF-8 BOM, LF, the 21
   named columns and a trailing comma, JavaScript number formatting); :func:`write_thrust_plain` -- the plain
@@ -211,7 +211,7 @@ def write_vicon_nexus(
 
 
 # --------------------------------------------------------------------------------------------------------------
-# accelerometer CSV (MODEL.md §6)
+# accelerometer CSV (docs/model.md §6)
 # --------------------------------------------------------------------------------------------------------------
 def write_accel_csv(
     path: str | PathLike[str],
@@ -433,7 +433,7 @@ def write_toml(path: str | PathLike[str], doc: Mapping[str, Any]) -> Path:
 
 
 def write_sidecar(data_path: str | PathLike[str], config: Mapping[str, Any]) -> Path:
-    """Write the sidecar ``<stem>.toml`` beside ``data_path`` (keys of MODEL.md §6 / apis.md)."""
+    """Write the sidecar ``<stem>.toml`` beside ``data_path`` (keys of docs/model.md §6 / apis.md)."""
     data_path = Path(data_path)
     return write_toml(data_path.with_suffix(".toml"), config)
 

@@ -149,7 +149,7 @@ def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
 def _visible_before(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> None:
     """Markers seen before the command must be seen steadily then (nothing moves yet; flicker = tracking loss).
 
-    Markers never seen before the command are under water by design (MODEL.md §6) and are not held to it.
+    Markers never seen before the command are under water by design (docs/model.md §6) and are not held to it.
     """
     t_cmd = t.config.get("t_command_s")
     end = float(t_cmd) if t_cmd is not None else tab.t_s[0] + 0.3
@@ -163,7 +163,7 @@ def _visible_before(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> Non
         if xs is None:
             continue
         vis = float(np.mean(np.isfinite(xs[still])))
-        if 0 < vis < s["min_visible_before_command"]:  # never seen = under water by design (MODEL.md §6)
+        if 0 < vis < s["min_visible_before_command"]:  # never seen = under water by design (docs/model.md §6)
             e.fail(f"marker {m}: visible in {100 * vis:.0f} % of the frames before the command", value=vis,
                    limit=float(s["min_visible_before_command"]), unit="1", channel=f"{tab.name}/{m}")
 

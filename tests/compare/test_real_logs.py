@@ -17,7 +17,7 @@ pytestmark = pytest.mark.real_logs
 def test_real_thrust_stand_exports_compare_end_to_end(name) -> None:
     """RCbenchmark exports (BOM, trailing commas, a non-monotonic first row) run through compare.
 
-    These are multi-step throttle tests, not the single full-throttle step of MODEL.md §1, so the
+    These are multi-step throttle tests, not the single full-throttle step of docs/model.md §1, so the
     fit is not expected to be good: the test checks that the command is found in the ESC column,
     the noise floor is positive and every metric is finite.
     """

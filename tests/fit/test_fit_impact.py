@@ -1,4 +1,4 @@
-"""Impact fits (MODEL.md §3.3): the paper procedure round trip, recovery of C_B and C_V from noisy
+"""Impact fits (docs/model.md §3.3): the paper procedure round trip, recovery of C_B and C_V from noisy
 512 Hz drops (wedge and cone), the entry-speed sources, and clear failures."""
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def test_paper_procedure_round_trip_on_the_clean_model() -> None:
     assert d.C_B_paper == pytest.approx(0.6, rel=2e-3)
     assert d.C_V_paper == pytest.approx(50.0, rel=5e-3)
     assert d.t_entry_s == pytest.approx(ev["t_entry_s"], abs=1e-4)
-    assert d.peak_decel_mps2 == pytest.approx(116.1, abs=0.2)  # MODEL.md §3.2 table
+    assert d.peak_decel_mps2 == pytest.approx(116.1, abs=0.2)  # docs/model.md §3.2 table
     assert d.x_max_m == pytest.approx(0.600, abs=2e-3)
     assert d.plateau_mps2 == pytest.approx(100.0, abs=0.5)
 

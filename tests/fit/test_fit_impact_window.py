@@ -90,7 +90,7 @@ def test_bound_and_disagreement_are_warnings_in_the_report_and_json() -> None:
     assert js["warnings"] == rep.warnings
     assert any("C_B" in w and "bound" in w for w in rep.warnings)
     assert any("mass 0.584 kg" in w for w in rep.warnings)  # SUWAVE default mass on a cone: said so
-    assert js["mass"] == [{"mass_kg": 0.584, "source": "MODEL.md default: the SUWAVE's mass"}]
+    assert js["mass"] == [{"mass_kg": 0.584, "source": "docs/model.md default: the SUWAVE's mass"}]
     assert "WARNING:" in str(rep) and "mass: 0.584 kg" in str(rep)
 
 

@@ -1,4 +1,4 @@
-"""Thrust-step fits (MODEL.md §1.3): accuracy on the synthetic base log, multi-step logs, pooled fits,
+"""Thrust-step fits (docs/model.md §1.3): accuracy on the synthetic base log, multi-step logs, pooled fits,
 calibrated intervals and clear failures."""
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ TRUTH = {"T_ss": 8.5, "tau": 0.1, "t0": 0.05}
 
 
 def base_log(seed: int, noise: Noise | None = None, duration_s: float = 3.0):
-    """MODEL.md §1.3's synthetic base log: 1 kHz, 0.02 N noise, propeller vibration, step at 0.5 s."""
+    """docs/model.md §1.3's synthetic base log: 1 kHz, 0.02 N noise, propeller vibration, step at 0.5 s."""
     rng = np.random.default_rng(seed)
     return thrust_stand(lambda t: thrust_step(t, 8.5, 0.1, 0.05), noise=noise or Noise(), rng=rng,
                         duration_s=duration_s)
@@ -42,11 +42,11 @@ def test_base_log_meets_the_model_md_tolerances() -> None:
     st = fit_thrust_step(t, T, 0.5)
     v = st.fit.values
     assert abs(v["T_ss"] - 8.5) < 0.005 and abs(v["tau"] - 0.1) < 0.001 and abs(v["t0"] - 0.05) < 0.0005
-    # the paper procedure (filtered) shows the filter's smear: tau ~ +0.9 ms, t0 ~ -0.5 ms (MODEL.md: 0.1008, 0.0495)
+    # the paper procedure (filtered) shows the filter's smear: tau ~ +0.9 ms, t0 ~ -0.5 ms (docs/model.md: 0.1008, 0.0495)
     p = st.paper.values
     assert abs(p["T_ss"] - 8.5) < 0.005
     assert 0.1004 < p["tau"] < 0.1012 and 0.0490 < p["t0"] < 0.0499
-    assert 0.03 < st.rms_N < 0.06  # MODEL.md §1.2: ~0.04 N rms residual from the smear and vibration
+    assert 0.03 < st.rms_N < 0.06  # docs/model.md §1.2: ~0.04 N rms residual from the smear and vibration
     d = st.to_dict()
     assert set(d["T_ss_N"]) == {"value", "stderr", "ci95"} and d["tau_s"]["ci95"][0] < 0.1 < d["tau_s"]["ci95"][1]
 

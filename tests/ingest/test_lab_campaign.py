@@ -175,7 +175,7 @@ def test_one_key_through_every_level(tmp_path):
     (root / "impact").mkdir(parents=True)
     f = root / "impact" / "d.csv"
     f.write_text(ACCEL)
-    assert resolve_config(f).config["mass_kg"] == 0.584  # MODEL.md default
+    assert resolve_config(f).config["mass_kg"] == 0.584  # docs/model.md default
     (root / "campaign.toml").write_text("mass_kg = 0.6\n")
     assert resolve_config(f).config["mass_kg"] == 0.6
     (root / "impact" / "d.toml").write_text("mass_kg = 0.65\n")

@@ -97,7 +97,7 @@ def test_takeoff_fast_path_matches_python_reference(name):
 
 
 def test_takeoff_default_tolerances_and_composition():
-    """Three hooks together (a diagnosis ladder), at MODEL.md's integrator settings."""
+    """Three hooks together (a diagnosis ladder), at docs/model.md's integrator settings."""
     cat = catalogue("takeoff")
     names = ("hinge_coulomb", "wing_suction", "surface_drag")
     vals = {k: v for n in names for k, v in _values("takeoff", n).items()}

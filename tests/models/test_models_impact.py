@@ -1,4 +1,4 @@
-"""Impact model (MODEL.md §3): the §3.2 table to 3 significant digits, cone geometry, effects."""
+"""Impact model (docs/model.md §3): the §3.2 table to 3 significant digits, cone geometry, effects."""
 
 import math
 
@@ -9,7 +9,7 @@ from suwave_analysis.errors import ModelError
 from suwave_analysis.models.effects.added_mass import AddedMass
 from suwave_analysis.models.impact import ImpactModel, characteristic_points
 
-# v, a_peak, t_peak, x_peak, plateau, a_C, x_max  (MODEL.md §3.2)
+# v, a_peak, t_peak, x_peak, plateau, a_C, x_max  (docs/model.md §3.2)
 TABLE = [
     (2, 26.6, 0.2055, 0.360, None, 26.6, 0.360),
     (3, 35.2, 0.1766, 0.401, None, 35.2, 0.401),
@@ -77,7 +77,7 @@ def test_cone_geometry_matches_its_equation():
 
 
 def test_wedge_point_c_identity():
-    """C_B = m (a_C + g) / (rho g K x_C^2) recovers the parameter (MODEL.md §3.3)."""
+    """C_B = m (a_C + g) / (rho g K x_C^2) recovers the parameter (docs/model.md §3.3)."""
     r = ImpactModel().simulate(v0=10.0)
     K = 0.01605 * math.tan(math.radians(60))
     assert 0.584 * (r.a_C_mps2 + 9.81) / (1000 * 9.81 * K * r.x_max_m ** 2) == pytest.approx(0.6, rel=1e-6)

@@ -1,4 +1,4 @@
-"""Takeoff model (MODEL.md §2): unit-test state, reference tables, range, energy, latch map."""
+"""Takeoff model (docs/model.md §2): unit-test state, reference tables, range, energy, latch map."""
 
 import math
 
@@ -23,7 +23,7 @@ def nominal(model):
 
 def test_unit_test_state_2_6(model):
     ev = model.evaluate(0.2, [0.02, 0.03, 0.15, 1.2], [0.3, 0.8, 2.0, -2.5])
-    # values agree with MODEL.md to every printed digit (half a unit of the last one, ~1e-6 relative)
+    # values agree with docs/model.md to every printed digit (half a unit of the last one, ~1e-6 relative)
     for key, printed in (("T_N", "6.60339"), ("L_I_m", "0.129254"), ("m_P_kg", "0.0230598"),
                          ("y_S_m", "-0.0208090")):
         half_ulp = 0.5 * 10 ** -len(printed.split(".")[1])
@@ -89,7 +89,7 @@ def test_nominal_trajectory_table(nominal):
         assert round(r.x[i], 4) == x and round(r.y[i], 4) == y
         assert round(math.degrees(r.qW[i]), 2) == qw and round(math.degrees(r.thetaB[i]), 2) == thb
         assert round(r.T[i], 3) == T and round(r.m_P[i], 3) == mp
-    # peak of 82.8° at 0.662 s after the latch (MODEL.md §2.10)
+    # peak of 82.8° at 0.662 s after the latch (docs/model.md §2.10)
     i = int(np.argmax(r.qW))
     assert math.degrees(r.qW[i]) == pytest.approx(82.8, abs=0.05) and r.t_s[i] == pytest.approx(0.662, abs=1e-3)
 

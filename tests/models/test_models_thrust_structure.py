@@ -1,4 +1,4 @@
-"""Thrust step (MODEL.md §1) and root stress (§4)."""
+"""Thrust step (docs/model.md §1) and root stress (§4)."""
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ def test_thrust_step_values():
     T = thrust_step(t, 8.5, 0.1, 0.05)
     assert T[:3].tolist() == [0.0, 0.0, 0.0]
     assert T[3] == pytest.approx(8.5 * (1 - np.exp(-1)), rel=1e-12)
-    assert T[4] == pytest.approx(6.60339, abs=5e-6)  # MODEL.md §2.6 unit-test state
+    assert T[4] == pytest.approx(6.60339, abs=5e-6)  # docs/model.md §2.6 unit-test state
     assert T[5] == pytest.approx(8.5, rel=1e-12)
     assert np.ndim(thrust_step(0.2, 8.5, 0.1, 0.05)) == 0
     with pytest.raises(ModelError):

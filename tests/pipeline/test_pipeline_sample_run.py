@@ -51,7 +51,7 @@ def test_the_sample_run_writes_the_report_results_and_params(sample_run) -> None
     params = pd.read_csv(out / "params.csv")
     assert {"kind", "param", "value", "stderr", "ci95_lo", "ci95_hi"} <= set(params.columns)
     thrust = params[(params.kind == "thrust") & (params.scope == "pooled") & (params.param == "T_ss_N")]
-    assert len(thrust) == 1  # MODEL.md §1: the stand logs are simulated with T_ss = 8.5 N
+    assert len(thrust) == 1  # docs/model.md §1: the stand logs are simulated with T_ss = 8.5 N
     assert abs(float(thrust.value.iloc[0]) - 8.5) < 0.05
     per_log = params[(params.kind == "thrust") & (params.scope == "trial") & (params.param == "T_ss_N")]
     assert len(per_log) == len([t for t in doc["trials"] if t["kind"] == "thrust"])

@@ -1,4 +1,4 @@
-"""``added_mass``: hydrodynamic added mass growing with depth in a dive (MODEL.md §5)."""
+"""``added_mass``: hydrodynamic added mass growing with depth in a dive (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -21,5 +21,5 @@ class AddedMass(Effect):
     kernel = "added_mass"
     equation = "(m + mu_a x) x'' = m g - F_B - F_V - mu_a |v| v"
     PARAMS = (
-        Parameter("mu_a", 0.3, "kg/m", 0.0, 100.0, doc="added mass per submerged length", source="MODEL.md §5"),
+        Parameter("mu_a", 0.3, "kg/m", 0.0, 100.0, doc="added mass per submerged length", source="docs/model.md §5"),
     )

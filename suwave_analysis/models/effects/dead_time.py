@@ -1,4 +1,4 @@
-"""``dead_time``: extra ESC/motor start-up latency of the thrust (MODEL.md §5)."""
+"""``dead_time``: extra ESC/motor start-up latency of the thrust (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ class DeadTime(Effect):
     kinds = ("thrust", "takeoff")
     equation = "t0 -> t0 + dt"
     PARAMS = (
-        Parameter("dt", 0.03, "s", -0.5, 1.0, doc="extra onset delay", source="MODEL.md §5"),
+        Parameter("dt", 0.03, "s", -0.5, 1.0, doc="extra onset delay", source="docs/model.md §5"),
     )
 
     def adjust(self, values: dict[str, float]) -> dict[str, float]:

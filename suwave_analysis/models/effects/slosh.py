@@ -1,4 +1,4 @@
-"""``slosh``: the lifted water P moves along the body on a damped spring (extra DOF, MODEL.md §5)."""
+"""``slosh``: the lifted water P moves along the body on a damped spring (extra DOF, docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -23,6 +23,6 @@ class Slosh(Effect):
     kernel = "slosh"
     equation = "r_P = -(L_P + s) xB; s-force = -m_P (w_s^2 s + 2 zeta_s w_s s'), w_s = 2 pi f_s"
     PARAMS = (
-        Parameter("f_s", 4.0, "Hz", 0.05, 100.0, doc="slosh natural frequency", source="MODEL.md §5"),
-        Parameter("zeta_s", 0.15, "1", 0.0, 5.0, doc="slosh damping ratio", source="MODEL.md §5"),
+        Parameter("f_s", 4.0, "Hz", 0.05, 100.0, doc="slosh natural frequency", source="docs/model.md §5"),
+        Parameter("zeta_s", 0.15, "1", 0.0, 5.0, doc="slosh damping ratio", source="docs/model.md §5"),
     )

@@ -1,4 +1,4 @@
-"""``water_inertia``: inertia of the neutrally buoyant water inside the immersed body (MODEL.md §5)."""
+"""``water_inertia``: inertia of the neutrally buoyant water inside the immersed body (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -23,5 +23,5 @@ class WaterInertia(Effect):
     equation = "m_in = chi (1 - eta) rho S_B L_I at r_c (on B), in M and bias terms, no weight"
     PARAMS = (
         Parameter("chi", 0.3, "1", 0.0, 3.0, doc="fraction of the inner water that moves with the body",
-                  source="MODEL.md §5"),
+                  source="docs/model.md §5"),
     )

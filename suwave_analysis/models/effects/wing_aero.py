@@ -1,4 +1,4 @@
-"""``wing_aero``: aerodynamic normal force (and optional pitching couple) on the wing (MODEL.md §5)."""
+"""``wing_aero``: aerodynamic normal force (and optional pitching couple) on the wing (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -24,10 +24,10 @@ class WingAero(Effect):
     kernel = "wing_aero"
     equation = "F = -rho_air A_W |v_A| (v_A.yW) yW at r_A = -L_AC xW; M = 0.5 rho_air |v_A|^2 A_W c_bar C_m0"
     PARAMS = (
-        Parameter("A_W", 0.12, "m^2", 0.0, 2.0, doc="wing planform area", source="MODEL.md §5"),
-        Parameter("L_AC", 0.17, "m", 0.0, 1.0, doc="aerodynamic centre aft of Wo", source="MODEL.md §5"),
-        Parameter("rho_air", 1.225, "kg/m^3", 0.0, 2.0, vary=False, doc="air density", source="MODEL.md §5"),
-        Parameter("c_bar", 0.2, "m", 0.0, 2.0, vary=False, doc="mean aerodynamic chord", source="MODEL.md §5"),
+        Parameter("A_W", 0.12, "m^2", 0.0, 2.0, doc="wing planform area", source="docs/model.md §5"),
+        Parameter("L_AC", 0.17, "m", 0.0, 1.0, doc="aerodynamic centre aft of Wo", source="docs/model.md §5"),
+        Parameter("rho_air", 1.225, "kg/m^3", 0.0, 2.0, vary=False, doc="air density", source="docs/model.md §5"),
+        Parameter("c_bar", 0.2, "m", 0.0, 2.0, vary=False, doc="mean aerodynamic chord", source="docs/model.md §5"),
         Parameter("C_m0", 0.0, "1", -1.0, 1.0, doc="pitching-moment coefficient (nose up > 0)",
-                  source="MODEL.md §5"),
+                  source="docs/model.md §5"),
     )
