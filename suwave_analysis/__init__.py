@@ -19,11 +19,18 @@ so it needs the fitting machinery, never the other way round.
 Internal values are SI (m, kg, s, N, rad); units are converted once, at ingest.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("suwave-analysis")
-except PackageNotFoundError:  # running from a source tree that was not installed
-    __version__ = "0.0.0+unknown"
-
 __all__ = ["__version__"]
+
+
+def __getattr__(name: str) -> str:
+    """``__version__`` is looked up on first use (importlib.metadata costs tens of ms at start-up)."""
+    if name != "__version__":
+        raise AttributeError(f"module 'suwave_analysis' has no attribute {name!r}")
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        value = version("suwave-analysis")
+    except PackageNotFoundError:  # running from a source tree that was not installed
+        value = "0.0.0+unknown"
+    globals()["__version__"] = value
+    return value

@@ -22,12 +22,14 @@ from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
 import numpy as np
-import pandas as pd
 
 from .errors import ChannelNotFoundError, SuwaveError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["Defect", "Table", "Channel", "ChannelInfo", "Recording", "sha256_file"]
 
@@ -175,7 +177,7 @@ class Table:
         """Median sampling rate (from the median time step), or None for fewer than two rows."""
         return _rate(self.t_s)
 
-    def frame(self) -> pd.DataFrame:
+    def frame(self) -> "pd.DataFrame":
         """The table as a DataFrame indexed by ``t_s`` (multi-dimensional columns are split ``name[i]``)."""
         data: dict[str, Any] = {}
         for key, arr in self.columns.items():
@@ -185,6 +187,8 @@ class Table:
                 flat = arr.reshape(arr.shape[0], -1)
                 for i in range(flat.shape[1]):
                     data[f"{key}[{i}]"] = flat[:, i]
+        import pandas as pd  # imported on first use: a plain `suwave ingest` never needs it
+
         df = pd.DataFrame(data, index=pd.Index(self.t_s, name="t_s"))
         df.attrs["units"] = dict(self.units)
         return df
@@ -260,7 +264,7 @@ class Recording:
         except KeyError:
             raise ChannelNotFoundError(name, self.tables.keys(), where=str(self.path)) from None
 
-    def frame(self, name: str) -> pd.DataFrame:
+    def frame(self, name: str) -> "pd.DataFrame":
         """The table ``name`` as a DataFrame indexed by ``t_s``."""
         return self.table(name).frame()
 

@@ -47,6 +47,6 @@ def test_simulate_and_sweep_reject_a_bad_plot_suffix_before_running(argv, tmp_pa
     target = tmp_path / "x.txt"
     assert main([*argv, "--plot", str(target)]) == 2
     err = capsys.readouterr().err
-    errors = [line for line in err.splitlines() if line.startswith("Error:")]
+    errors = [line for line in err.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and "format 'txt'" in errors[0] and "Traceback" not in err
     assert not target.exists()

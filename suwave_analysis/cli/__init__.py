@@ -2,8 +2,8 @@
 
 Each sub-command lives in its own module (``cli/<name>.py``) exposing a Click command named
 ``command``; :data:`COMMANDS` lists them and they are imported only when called, so ``suwave --help``
-stays fast. Library errors (:class:`~suwave_analysis.errors.SuwaveError`) become one line on stderr
-and exit code 2; ``--debug`` shows the traceback instead.
+stays fast. Library errors (:class:`~suwave_analysis.errors.SuwaveError`) and usage errors (Click's,
+without its usage block) become one line on stderr and exit code 2; ``--debug`` shows the traceback instead.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ import sys
 
 import click
 
-from .. import __version__
 from ..errors import SuwaveError
 
 #: sub-command name -> (module, one-line help)
@@ -46,12 +45,21 @@ class _LazyGroup(click.Group):
             formatter.write_dl(rows)
 
 
+def _print_version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if value and not ctx.resilient_parsing:
+        from .. import __version__
+
+        click.echo(f"suwave, version {__version__}")
+        ctx.exit()
+
+
 def _available(module: str) -> bool:
     return importlib.util.find_spec(f"{__name__}.{module}") is not None
 
 
 @click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="suwave")
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
+              help="Show the version and exit.")
 @click.option("--debug", is_flag=True, help="Show the full traceback on errors.")
 @click.pass_context
 def cli(ctx: click.Context, debug: bool) -> None:
@@ -67,8 +75,12 @@ def main(argv: list[str] | None = None) -> int:
         code = cli.main(args=args, prog_name="suwave", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
+    except click.UsageError as exc:  # one line, as every other error (no usage block)
+        where = exc.ctx.command_path if exc.ctx is not None else "suwave"
+        click.echo(f"error: {exc.format_message()} (see '{where} --help')", err=True)
+        return 2
     except click.ClickException as exc:
-        exc.show()
+        click.echo(f"error: {exc.format_message()}", err=True)
         return 2
     except click.exceptions.Abort:
         click.echo("aborted", err=True)

@@ -12,7 +12,7 @@ import click
 import numpy as np
 
 from ..errors import ParameterError
-from ..units import UnitError, parse_quantity
+from ..units import Quantity, UnitError, parse_quantity, read_quantity
 
 __all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path",
            "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples"]
@@ -59,30 +59,41 @@ json_option = click.option("--json", "json_path", metavar="PATH|-", default=None
                            help="Write machine-readable results to PATH, or '-' for stdout.")
 
 
-def parse_set(values: tuple[str, ...]) -> dict[str, float]:
-    """``('qC=-5.12deg', 'L_WS=340mm')`` -> ``{'qC': -0.0894, 'L_WS': 0.34}`` (SI)."""
+def parse_set(values: tuple[str, ...]) -> dict[str, Quantity]:
+    """``('qC=-5.12deg', 'L_WS=340mm')`` -> ``{'qC': Quantity(-5.12, 'deg'), 'L_WS': Quantity(340, 'mm')}``.
+
+    Each value keeps its unit; the model converts it to the parameter's SI unit after checking the
+    dimension (``qC=0.05m`` is refused there, naming the parameter and both units).
+    """
     out: dict[str, float] = {}
     for item in values:
         name, sep, raw = item.partition("=")
         if not sep or not name.strip():
             raise click.BadParameter(f"{item!r}: expected NAME=VALUE, e.g. qC=-5.12deg", param_hint="--set")
         try:
-            out[name.strip()] = parse_quantity(raw)
+            out[name.strip()] = read_quantity(raw)
         except UnitError as exc:
             raise click.BadParameter(str(exc), param_hint="--set") from None
     return out
 
 
 class QuantityType(click.ParamType):
-    """A number with an optional unit suffix, converted to SI (``-12deg`` -> -0.2094)."""
+    """A number with an optional unit suffix, converted to SI (``-12deg`` -> -0.2094).
+
+    With ``unit`` (the option's SI unit, e.g. ``"s"``, ``"m/s"``) the dimension is checked: ``--t-end 3m``
+    is refused in one line. Without it the value stays a :class:`~suwave_analysis.units.Quantity`, for the
+    caller to convert once it knows the parameter (``sweep --from``).
+    """
 
     name = "quantity"
 
+    def __init__(self, unit: str | None = None) -> None:
+        self.unit = unit
+
     def convert(self, value: Any, param: Any, ctx: Any) -> float:
-        if isinstance(value, float):
-            return value
         try:
-            return parse_quantity(str(value))
+            q = read_quantity(value)
+            return q if self.unit is None else q.to(self.unit, name=param.opts[0] if param else "value")
         except UnitError as exc:
             self.fail(str(exc), param, ctx)
 

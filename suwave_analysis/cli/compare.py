@@ -98,7 +98,8 @@ def _print(report: Any) -> None:
               help="Add an effect: a catalogue name or 'path/to/file.py:ClassName' (repeatable). The report "
                    "shows the error before and after.")
 @click.option("--fit", "fit", multiple=True, metavar="NAME,...",
-              help="Model parameters to fit, shared by the trials (comma-separated or repeated). Nuisance "
+              help="Model parameters to fit, shared by the trials (comma-separated or repeated): exactly "
+                   "these are freed. Without --fit, an added effect's free parameters are fitted. Nuisance "
                    "parameters (time offsets, biases, frame offsets) are always fitted.")
 @click.option("--set", "set_items", multiple=True, metavar="KEY=VALUE",
               help="Override a sidecar key for every file (repeatable), as 'suwave ingest --set': "

@@ -23,7 +23,6 @@ from ..errors import FitError
 from ..units import UnitError, parse_quantity
 from ._common import QuantityType, json_option, plot_option, write_json
 
-QUANTITY = QuantityType()
 
 
 @contextlib.contextmanager
@@ -52,8 +51,8 @@ def _finish(report: Any, json_path: str | None, plot: str | None, figure: Any, w
     n_ok = len(report.logs if hasattr(report, "logs") else report.drops)
     if json_path is not None:
         write_json(report.to_dict(), json_path)
-    if json_path != "-":
-        click.echo(str(report))
+    if json_path != "-" and n_ok:  # nothing fitted: no empty table, only the reason (below)
+        click.echo(report.text(failures=False))
     else:
         for msg in getattr(report, "warnings", []):
             click.echo(f"warning: {msg}", err=True)
@@ -99,9 +98,9 @@ def command() -> None:
               help="Design order of the zero-phase Butterworth (run forward-backward: effective order 2x).")
 @click.option("--cutoff", "cutoff_hz", default=8.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
               help="Cutoff [Hz] of the filter (the forward-backward gain there is -6 dB).")
-@click.option("--t0-fixed", "t0_fixed", type=QUANTITY, default=None, metavar="SECONDS", callback=_check_t0,
+@click.option("--t0-fixed", "t0_fixed", type=QuantityType("s"), default=None, metavar="SECONDS", callback=_check_t0,
               help="Hold the onset latency t0 at this value (e.g. 50ms; within -0.1 ... 0.5 s) instead of fitting it.")
-@click.option("--t-command", "t_command", type=QUANTITY, default=None, metavar="SECONDS",
+@click.option("--t-command", "t_command", type=QuantityType("s"), default=None, metavar="SECONDS",
               help="Time of the throttle step in the files' clock (overrides sidecars).")
 @click.option("--no-pooled", is_flag=True, help="Skip the pooled (joint) fit of all steps.")
 @click.option("--bootstrap", "n_boot", default=0, show_default=True, type=click.IntRange(min=0),
@@ -129,23 +128,23 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
 
 @command.command("impact")
 @click.argument("paths", nargs=-1, required=True, type=click.Path(exists=True))
-@click.option("--mass", type=QUANTITY, default=None, metavar="KG", help="Vehicle mass [kg] (overrides mass_kg).")
+@click.option("--mass", type=QuantityType("kg"), default=None, metavar="KG", help="Vehicle mass [kg] (overrides mass_kg).")
 @click.option("--nose", type=click.Choice(["wedge", "cone", "sphere"]), default=None,
               help="Nose geometry (overrides the sidecar's nose; default wedge). sphere: a hemisphere on a "
                    "cylinder of the same radius (--radius).")
-@click.option("--radius", type=QUANTITY, default=None, metavar="M",
+@click.option("--radius", type=QuantityType("m"), default=None, metavar="M",
               help="Radius of the sphere nose, e.g. 22.225mm (default R_nose = 22.225 mm, or [vehicle] R_nose).")
 @click.option("--cone-half-angle", type=str, default=None, metavar="ANGLE",
               help="Cone half-angle, e.g. 45deg or 0.785rad (a bare number is read as degrees).")
-@click.option("--velocity", type=QUANTITY, default=None, metavar="M/S",
+@click.option("--velocity", type=QuantityType("m/s"), default=None, metavar="M/S",
               help="Entry speed [m/s] for every drop (overrides impact_velocity_mps).")
-@click.option("--drop-height", type=QUANTITY, default=None, metavar="M",
+@click.option("--drop-height", type=QuantityType("m"), default=None, metavar="M",
               help="Drop height [m], used when neither a speed nor a long enough free fall is available.")
-@click.option("--max-depth", type=QUANTITY, default=None, metavar="M",
+@click.option("--max-depth", type=QuantityType("m"), default=None, metavar="M",
               help="End each drop's window at this depth if reached before v = 0 (a short conical nose).")
-@click.option("--max-time", type=QUANTITY, default=None, metavar="S",
+@click.option("--max-time", type=QuantityType("s"), default=None, metavar="S",
               help="End each drop's window this long after entry if before v = 0 (e.g. before the arrest).")
-@click.option("--skip-time", type=QUANTITY, default=None, metavar="S",
+@click.option("--skip-time", type=QuantityType("s"), default=None, metavar="S",
               help="Leave the first S after each entry out of the global fit (a blunt nose's slamming peak).")
 @click.option("--despike", is_flag=True, help="Replace isolated single-sample outliers of the dive axis first.")
 @click.option("--fix-cb", is_flag=True, help="Hold C_B at 0.6 and fit C_V only (shallow windows).")

@@ -34,6 +34,9 @@ def command(param: str, catalogue: Path, kind: str | None, scope: str | None, st
     if not catalogue.exists():
         raise InputError(catalogue, found="no catalogue", expected="a catalogue written by `suwave run`")
     frame = history(catalogue, param, kind=kind, scope=scope, step=step)
+    # one estimate stored under two result paths of one run (a diagnosis's candidate and its ladder rung) is
+    # one row: same run, step, scope, trial, value and stderr
+    frame = frame.drop_duplicates(subset=["run_id", "kind", "step", "scope", "trial", "value", "stderr"])
     if frame.empty:
         known = sorted(set(read(catalogue)["param"]))
         shown = ", ".join(known[:30]) + (" ..." if len(known) > 30 else "")

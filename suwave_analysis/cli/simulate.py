@@ -44,7 +44,7 @@ def command() -> None:
 @command.command("takeoff")
 @_set
 @_effect
-@click.option("--t-end", type=QuantityType(), default=1.2, show_default=True, help="End time [s].")
+@click.option("--t-end", type=QuantityType("s"), default=1.2, show_default=True, help="End time [s].")
 @_method
 @json_option
 @_plot
@@ -89,12 +89,12 @@ def impact_summary(res: Any) -> dict[str, Any]:
 
 
 @command.command("impact")
-@click.option("--velocity", type=QuantityType(), default=10.0, show_default=True, help="Entry speed [m/s].")
+@click.option("--velocity", type=QuantityType("m/s"), default=10.0, show_default=True, help="Entry speed [m/s].")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True,
               help="Nose geometry.")
 @_set
 @_effect
-@click.option("--t-end", type=QuantityType(), default=None, help="End time [s] (default: stop at v = 0).")
+@click.option("--t-end", type=QuantityType("s"), default=None, help="End time [s] (default: stop at v = 0).")
 @_method
 @json_option
 @_plot
@@ -125,7 +125,7 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
 @command.command("thrust")
 @_set
 @_effect
-@click.option("--t-end", type=QuantityType(), default=1.0, show_default=True, help="End time [s].")
+@click.option("--t-end", type=QuantityType("s"), default=1.0, show_default=True, help="End time [s].")
 @json_option
 @_plot
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),

@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from ..errors import ParameterError
+from ..units import Quantity
 from ._common import QuantityType, json_option, parse_set, write_json
 from .simulate import _effect, _plot, _save, _set, build_model
 
@@ -61,7 +62,9 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
 
     model = build_model("takeoff", effects)
     spec = model.params()
-    if param in spec:  # an unknown name is reported by the sweep itself
+    if param in spec:  # an unknown name is reported by the sweep itself; units are checked against it
+        lo = spec[param].coerce(lo) if not isinstance(lo, Quantity) else lo.to(spec[param].unit, name="--from")
+        hi = spec[param].coerce(hi) if not isinstance(hi, Quantity) else hi.to(spec[param].unit, name="--to")
         check_range("--from", lo, "--to", hi, spec[param].unit)
     res = acceptable_range(model, param, lo, hi, points=points, params=parse_set(sets))
     table = res["table"]
@@ -85,7 +88,16 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
         rng = out.get("acceptable_range_deg") if is_angle else out["acceptable_range"]
         unit = "deg" if is_angle else "(SI)"
         shown = "none" if rng is None else f"[{rng[0]:.4f}, {rng[1]:.4f}] {unit}"
-        click.echo(f"sweep {param}: {points} points, outcomes {counts}; acceptable range {shown}")
+        unit_p = spec[param].unit if param in spec else ""
+        click.echo(f"{param + (' [deg]' if is_angle else f' [{unit_p}]'):>14} {'outcome':<9} {'latch [s]':>9} "
+                   f"{'latch qW [deg]':>14}")
+        for r in rows:
+            v = r["value_deg"] if is_angle else r["value"]
+            lt = "-" if r["latch_time_s"] is None else f"{r['latch_time_s']:.4f}"
+            la = "-" if r["latch_angle_deg"] is None else f"{r['latch_angle_deg']:.2f}"
+            click.echo(f"{v:14.5g} {r['outcome']:<9} {lt:>9} {la:>14}")
+        click.echo(f"sweep {param}: {points} points, outcomes {counts}; acceptable range {shown} "
+                   f"(latch times in model time, 0 at the motor command)")
     write_json(out, json_path)
     if plot:
         from ..report.figures_models import takeoff_sweep_figure
@@ -94,8 +106,8 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
 
 
 @command.command("impact")
-@click.option("--velocity-from", "v_lo", type=QuantityType(), default=2.0, show_default=True, help="[m/s]")
-@click.option("--velocity-to", "v_hi", type=QuantityType(), default=10.0, show_default=True, help="[m/s]")
+@click.option("--velocity-from", "v_lo", type=QuantityType("m/s"), default=2.0, show_default=True, help="[m/s]")
+@click.option("--velocity-to", "v_hi", type=QuantityType("m/s"), default=10.0, show_default=True, help="[m/s]")
 @click.option("--points", type=click.IntRange(min=1, max=MAX_IMPACT_POINTS), default=9, show_default=True,
               help="Velocities (1: --velocity-from only).")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True)

@@ -339,7 +339,8 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     max_lag : int
         Cross-correlation lags [samples].
     fit_effects : bool
-        Also fit the added effects' free parameters (default), so "after" is the effect at its best.
+        When ``fit`` is empty, fit the added effects' free parameters (default), so "after" is the effect at
+        its best. When ``fit`` names parameters, exactly those are freed (and the nuisance parameters).
     fit_options : mapping, optional
         Passed to :func:`~suwave_analysis.fit.least_squares_fit`.
     overrides : mapping, optional
@@ -383,7 +384,8 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     if not effects:
         return rep0
     eff_names = [n for n in full.params() if n not in base_names]
-    extra = [n for n in eff_names if full.params()[n].vary] if fit_effects else []
+    # only what was asked: with ``fit`` given, exactly those; without, the effects' own free parameters
+    extra = [n for n in eff_names if full.params()[n].vary] if fit_effects and not fit else []
     fit_all = fit + [n for n in extra if n not in fit]
     prob1 = ComparisonProblem(trials, full, fit_all, options=options)
     res1 = prob1.fit(**fopts)

@@ -570,12 +570,22 @@ class ImpactFitReport:
         return pd.DataFrame([d.to_dict() for d in self.drops])
 
     def __str__(self) -> str:
+        return self.text()
+
+    def text(self, failures: bool = True) -> str:
+        """The console table; ``failures=False`` leaves out the failed files (the CLI lists them on stderr)."""
         from .report import format_value
 
+        def cell(x: float, width: int, digits: int) -> str:  # '-' where the paper procedure gives no value
+            return f"{x:>{width}.{digits}f}" if math.isfinite(x) else f"{'-':>{width}}"
+
         rows = [(d.name, f"{d.v0_mps:>9.3f} {d.peak_decel_mps2:>12.2f} {d.t_peak_s:>10.4f} "
-                         f"{d.x_max_m:>10.4f} {d.C_B_paper:>7.3f} {d.C_V_paper:>8.2f}") for d in self.drops]
+                         f"{d.x_max_m:>10.4f} {cell(d.C_B_paper, 7, 3)} {cell(d.C_V_paper, 8, 2)}") for d in self.drops]
         lines = name_table("drop", f"{'v0 [m/s]':>9} {'peak [m/s²]':>12} {'t_peak [s]':>10} {'x_max [m]':>10} "
                                    f"{'C_B':>7} {'C_V':>8}", rows)
+        if any(not math.isfinite(d.C_V_paper) or not math.isfinite(d.C_B_paper) for d in self.drops):
+            lines.append("C_B, C_V per drop: the paper's procedure (§3.3); '-': not defined for that drop (C_V needs "
+                         "a peak clearly before point C, v0 ≳ 6 m/s); the global fit below uses every drop")
         for m, src in self.masses():
             lines.append(f"mass: {m:g} kg ({src})")
         if self.result is not None:
@@ -586,8 +596,8 @@ class ImpactFitReport:
                                                else "") + f" ({self.paper.get('n_' + k)} drops)"
               for k in ("C_B", "C_V") if self.paper.get(k) is not None]
         lines.append(f"paper procedure: {', '.join(pp) if pp else 'no values (no point C / no peak before C)'}")
-        for f, e in self.failures:
-            lines.append(f"FAILED {f}: {e}")
+        for f, e in self.failures if failures else ():
+            lines.append(f"FAILED {e}" if str(e).startswith(str(f)) else f"FAILED {f}: {e}")
         for msg in self.warnings:
             lines.append(f"WARNING: {msg}")
         return "\n".join(lines)

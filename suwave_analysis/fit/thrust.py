@@ -210,6 +210,10 @@ class ThrustFitReport:
         return pd.DataFrame(rows)
 
     def __str__(self) -> str:
+        return self.text()
+
+    def text(self, failures: bool = True) -> str:
+        """The console table; ``failures=False`` leaves out the failed files (the CLI lists them on stderr)."""
         from .report import format_value
 
         def cells(step: Any, v: FitResult, rms: float) -> str:
@@ -222,8 +226,8 @@ class ThrustFitReport:
             rows.append(("pooled", cells(len(self.logs), self.pooled, self.pooled.rmse)))
         lines = name_table("file", f"{'step':>4} {'T_ss [N]':>18} {'tau [s]':>20} {'t0 [s]':>20} {'rms [N]':>8}",
                            rows)
-        for f, e in self.failures:
-            lines.append(f"FAILED {f}: {e}")
+        for f, e in self.failures if failures else ():
+            lines.append(f"FAILED {e}" if str(e).startswith(str(f)) else f"FAILED {f}: {e}")
         for msg in self.warnings:
             lines.append(f"WARNING: {msg}")
         return "\n".join(lines)

@@ -198,6 +198,12 @@ def parse_numeric_rows(
     return np.array(rows, dtype=float), where
 
 
+#: blocks with fewer rows are parsed line by line: importing pyarrow (~0.2 s) costs more than parsing them
+ARROW_MIN_ROWS = 20_000
+#: files smaller than this are parsed line by line, for the same reason
+ARROW_MIN_BYTES = 1 << 20
+
+
 def parse_numeric_block(lines: list[str], first: int, stop: int, names: list[str], delim: str,
                         path: Path) -> tuple[np.ndarray, list[int]]:
     """Like :func:`parse_numeric_rows` for a block of consecutive non-blank lines, parsed by pyarrow.
@@ -205,12 +211,12 @@ def parse_numeric_block(lines: list[str], first: int, stop: int, names: list[str
     Falls back to :func:`parse_numeric_rows` (which names the bad line and cell) whenever pyarrow refuses
     the block or finds anything in the trailing padding columns.
     """
+    ncol = len(names)
+    if stop <= first or stop - first < ARROW_MIN_ROWS:  # small blocks: cheaper than importing pyarrow
+        return parse_numeric_rows(lines, first, stop, names, delim, path)
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
-    ncol = len(names)
-    if stop <= first:
-        return parse_numeric_rows(lines, first, stop, names, delim, path)
     width = len(split_line(lines[first], delim))
     if width < ncol:
         return parse_numeric_rows(lines, first, stop, names, delim, path)

@@ -37,7 +37,7 @@ import numpy as np
 from ..data import Defect, Recording, Table, sha256_file
 from ..errors import FormatError, InputError
 from ..units import UnitError, normalise_unit, parse_quantity, to_si
-from ._csv import (check_binary, decode, detect_delimiter, head_text, parse_metadata_comment,
+from ._csv import (ARROW_MIN_BYTES, check_binary, decode, detect_delimiter, head_text, parse_metadata_comment,
                    parse_numeric_rows, read_text, split_line, split_name_unit)
 from ._timing import check_increasing, clipping_defect, clock_defects
 from .registry import register
@@ -290,7 +290,8 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
         raise FormatError(path, f"line {header_line}", found=f"columns {', '.join(h for h in header if h)[:80]}",
                           expected="accelerometer columns such as a_x [g], ax_mps2 or X (g)")
     names = [r[3] or f"_pad{i}" for i, r in enumerate(roles)]  # header cells, as errors quote them
-    body = _arrow_body(path, offset, len(names), delim) if encoding == "utf-8" else None
+    big = path.stat().st_size >= ARROW_MIN_BYTES  # a small file: the line parser beats importing pyarrow
+    body = _arrow_body(path, offset, len(names), delim) if encoding == "utf-8" and big else None
     line_no: list[int] | None = None
     exact = False
     if body is not None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import importlib
 import threading
-from importlib.metadata import entry_points
 from os import PathLike
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -79,6 +78,8 @@ def _load() -> None:
                 except ModuleNotFoundError as exc:  # a format whose module is not in this build
                     if exc.name != mod:
                         raise
+            from importlib.metadata import entry_points  # only when a format is looked up
+
             for ep in entry_points(group="suwave_analysis.ingesters"):
                 register(ep.load()())
         finally:

@@ -17,6 +17,8 @@ import math
 import warnings
 
 import numpy as np
+
+from . import _jit  # noqa: F401  (first: numba's cache goes to the user cache directory, not the package)
 from numba import njit, types
 from numba.core.errors import NumbaExperimentalFeatureWarning
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 from typing import Iterable, Iterator, Mapping
 
 from ..errors import ParameterError
+from ..units import Quantity
 
 __all__ = ["Parameter", "Parameters"]
 
@@ -85,9 +86,18 @@ class Parameter:
                 f"[{_fmt(self.lower)}, {_fmt(self.upper)}]",
                 name=self.name, value=self.value, lower=self.lower, upper=self.upper)
 
+    def coerce(self, value: float) -> float:
+        """``value`` in this parameter's unit.
+
+        A :class:`~suwave_analysis.units.Quantity` (``--set qC=-5.12deg``, a sidecar's ``"340 mm"``) is
+        converted after its dimension is checked against :attr:`unit` (a wrong one raises
+        :class:`~suwave_analysis.units.UnitError` naming the parameter and both units); a plain number is SI.
+        """
+        return value.to(self.unit, name=self.name) if isinstance(value, Quantity) else value
+
     def with_value(self, value: float) -> "Parameter":
-        """A copy with another value (bounds checked)."""
-        return replace(self, value=value)
+        """A copy with another value (dimension and bounds checked)."""
+        return replace(self, value=self.coerce(value))
 
     def to_dict(self) -> dict:
         """JSON-friendly form (infinite bounds become None)."""
