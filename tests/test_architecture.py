@@ -11,7 +11,7 @@ PKG = Path(__file__).resolve().parents[1] / "suwave_analysis"
 
 # layer rank per top-level part of the package; a module may import only parts of equal or lower rank
 LAYERS = {
-    "errors": 0, "units": 0, "data": 0, "__init__": 0, "__main__": 9,
+    "errors": 0, "units": 0, "data": 0, "progress": 0, "__init__": 0, "__main__": 9,
     "ingest": 1, "signals": 2, "models": 3, "fit": 4, "compare": 5, "synth": 6,
     "report": 6, "validate": 7, "pipeline": 8, "cli": 9,
 }

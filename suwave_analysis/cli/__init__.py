@@ -14,6 +14,7 @@ import sys
 import click
 
 from ..errors import SuwaveError
+from ..progress import Heartbeat
 
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -71,8 +72,10 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``suwave`` console script; returns the exit code."""
     args = sys.argv[1:] if argv is None else argv
     debug = "--debug" in args
+    name = " ".join(["suwave", *[a for a in args if not a.startswith("-")][:1]])
     try:
-        code = cli.main(args=args, prog_name="suwave", standalone_mode=False)
+        with Heartbeat(name):  # from 2 s on, which step is running, on stderr
+            code = cli.main(args=args, prog_name="suwave", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.UsageError as exc:  # one line, as every other error (no usage block)

@@ -77,6 +77,29 @@ def parse_set(values: tuple[str, ...]) -> dict[str, Quantity]:
     return out
 
 
+def set_overrides(items: tuple[str, ...], kind: str) -> dict[str, Any]:
+    """``--set KEY=VALUE`` items of compare/diagnose as sidecar overrides, checked once, before any file.
+
+    The schema is checked (:func:`~suwave_analysis.ingest.sidecar.validate`), and every ``vehicle.NAME``
+    value with a unit against the dimension of the ``kind`` model's parameter NAME, so that a bad item is one
+    error (exit 2) instead of one failure per file.
+    """
+    from ..ingest.campaign import parse_overrides
+    from ..ingest.sidecar import validate
+
+    overrides = parse_overrides(items)
+    checked = validate(overrides, "--set")
+    vehicle = checked.get("vehicle") or {}
+    if any(isinstance(v, Quantity) for v in vehicle.values()):
+        from ..models import get_model
+
+        spec = get_model(kind).params()
+        for name, value in vehicle.items():
+            if name in spec:
+                spec[name].coerce(value)
+    return overrides
+
+
 class QuantityType(click.ParamType):
     """A number with an optional unit suffix, converted to SI (``-12deg`` -> -0.2094).
 

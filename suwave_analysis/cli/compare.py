@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..errors import FitError, ParameterError
-from ._common import json_option, write_json
+from ._common import json_option, set_overrides, write_json
 
 
 def _split_names(values: tuple[str, ...]) -> list[str]:
@@ -52,6 +52,11 @@ def _g(x: Any, digits: int = 4) -> str:
     return str(x)
 
 
+#: the time base of each timed event (windows and findings are always in the file's clock)
+_EVENT_BASE = {"latch_time": "after the command t_cmd", "t_peak": "after the water entry",
+               "t_C": "after the water entry", "rise_time": "a duration"}
+
+
 def _print(report: Any) -> None:
     d = report.to_dict()
     before = {t["name"]: t for t in (d["before"] or {}).get("trials", [])} if d.get("before") else {}
@@ -63,7 +68,7 @@ def _print(report: Any) -> None:
                    f"default {_g(p['default'], 6)})")
     for t in d["trials"]:
         w = t["window"]
-        click.echo(f"{t['name']}  window {w['t_start_s']:.4f}..{w['t_end_s']:.4f} s  "
+        click.echo(f"{t['name']}  window {w['t_start_s']:.4f}..{w['t_end_s']:.4f} s (file clock)  "
                    f"weighted rmse {_g(t['weighted_rmse'])}")
         if t.get("model_values") or (t.get("model") and t["model"] not in d["model"].split(" | ")[:1]):
             mv = ", ".join(f"{k}={_g(v['value'], 6)} {v['unit']}" for k, v in t["model_values"].items())
@@ -78,11 +83,12 @@ def _print(report: Any) -> None:
             click.echo(f"  {c:<16} rmse {_g(m['rmse']):>10} {m['unit']:<6} fit {_g(m['fit_percent']):>7} %  "
                        f"noise {_g(m['noise_floor']):>9}  ratio {_g(m['ratio'], 3):>6}{extra}")
         for e in t["events"]:
-            click.echo(f"  event {e['event']}: measured {_g(e['measured'], 5)}, predicted {_g(e['predicted'], 5)}, "
-                       f"error {_g(e['error'], 3)} {e['unit']}")
+            base = f" ({e['unit']} {_EVENT_BASE[e['event']]})" if e["event"] in _EVENT_BASE else ""
+            click.echo(f"  event {e['event']}{base}: measured {_g(e['measured'], 5)}, predicted "
+                       f"{_g(e['predicted'], 5)}, error {_g(e['error'], 3)} {e['unit']}")
         sig = [f for f in t["findings"] if f["significant"]]
         for f in sorted(sig, key=lambda f: -f["ratio"])[:12]:
-            click.echo(f"  FAILS {f['phase']:<12} {f['t_start_s']:.4f}..{f['t_end_s']:.4f} s  {f['channel']}: "
+            click.echo(f"  FAILS {f['phase']:<12} {f['t_start_s']:.4f}..{f['t_end_s']:.4f} s (file clock)  {f['channel']}: "
                        f"rmse {_g(f['rmse'])} {f['unit']} = {_g(f['ratio'], 3)} x noise")
         if len(sig) > 12:
             click.echo(f"  ... {len(sig) - 12} more significant findings (see --json)")
@@ -122,12 +128,11 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     """
     from ..compare.report import compare
     from ..fit.trials import nothing_fitted_reason
-    from ..ingest.campaign import parse_overrides
 
     check_plot_dir(plot_dir)
     try:
         report = compare(list(data), model=model, effects=effects, fit=_split_names(fit),
-                         overrides=parse_overrides(set_items))
+                         overrides=set_overrides(set_items, model))
     except FitError as exc:
         if not hasattr(exc, "failures"):
             raise

@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from ._common import json_option, write_json
+from ._common import json_option, set_overrides, write_json
 
 
 def _split(values: tuple[str, ...]) -> list[str]:
@@ -26,15 +26,17 @@ def _print(d: dict[str, Any]) -> None:
     b = d["baseline"]
     unit = d.get("unit", "")
     click.echo(f"model: {d['model']}   trials: {len(d['trials'])}   noise floor {_g(d['noise_rms'])} {unit}")
-    click.echo(f"baseline: rmse {_g(b['rmse'])} {unit} ({_g(b['rms_over_noise'], 3)} x noise), "
-               f"BIC {_g(b['bic'], 6)}, n {b['n']}, n_eff {_g(b['n_eff'], 4)}")
-    click.echo("candidates (best first):")
+    click.echo(f"baseline: rmse {_g(b['rmse'])} {unit} ({_g(b['rms_over_noise'], 3)} x noise), n {b['n']}, "
+               f"n_eff {_g(b['n_eff'], 4)}")
+    click.echo("BIC = n_eff ln(RSS/n) + k ln n_eff; each dBIC uses the n_eff of the richer model's residual "
+               "(docs/diagnose.md)")
+    click.echo("candidates (best first; dBIC against the baseline, with the candidate's n_eff):")
     for c in d["candidates"]:
         mark = "*" if c["significant"] else " "
         if c["refitted"]:
             ps = ", ".join(f"{k} = {_g(v['value'])} +/- {_g(v['stderr'], 2)}" for k, v in c["params"].items())
             click.echo(f" {mark} {c['effect']:<20} rmse {_g(c['rmse']):>9}  dBIC {_g(c['delta_bic'], 5):>8}  "
-                       f"dAICc {_g(c['delta_aicc'], 5):>8}  {ps}")
+                       f"dAICc {_g(c['delta_aicc'], 5):>8}  n_eff {_g(c['n_eff'], 4):>5}  {ps}")
         else:
             click.echo(f"   {c['effect']:<20} screened: linearised dBIC {_g(c['screen_delta_bic'], 4)}"
                        + (f"  ({c['error']})" if c.get("error") else ""))
@@ -45,9 +47,11 @@ def _print(d: dict[str, Any]) -> None:
                  if t["significant"] is not None else f"coefficient {_g(t['coefficient'])}{unit} (first order)")
         click.echo(f" discovered: {t['term']} (depends on {t['depends_on']}): {t['description']}; {refit}, "
                    f"stability {_g(t['stability'], 2)}")
-    click.echo("ladder:")
-    for s in d["ladder"]:
-        click.echo(f"   {s['model']:<50} rmse {_g(s['rmse']):>9}  BIC {_g(s['bic'], 6):>9}")
+    ladder = d["ladder"]
+    top = _g(ladder[-1]["n_eff"], 4) if ladder else "-"
+    click.echo(f"ladder (dBIC against the rung above; every rung with n_eff {top}, the last rung's):")
+    for s in ladder:
+        click.echo(f"   {s['model']:<50} rmse {_g(s['rmse']):>9}  dBIC {_g(s['delta_bic'], 6):>9}")
     v = d["verdict"]
     click.echo(f"verdict: {v['missing_effect'] or 'none'} (confidence {_g(v['confidence'], 2)})")
     click.echo(f"  {v['explanation']}")
@@ -64,23 +68,36 @@ def _print(d: dict[str, Any]) -> None:
                    "takeoff none). Nuisance parameters are always fitted.")
 @click.option("--candidate", "candidates", multiple=True, metavar="NAME,...",
               help="Test only these catalogue effects (default: all of the model's catalogue).")
+@click.option("--set", "set_items", multiple=True, metavar="KEY=VALUE",
+              help="Override a sidecar key for every file (repeatable), as 'suwave compare --set': "
+                   "drop_height_m=1.0, nose=cone, vehicle.T_ss=8.3.")
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Write the ladder and candidate figures (PNG) to DIR.")
 @json_option
 def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: tuple[str, ...],
-            candidates: tuple[str, ...], plot_dir: Path | None, json_path: str | None) -> None:
+            candidates: tuple[str, ...], set_items: tuple[str, ...], plot_dir: Path | None,
+            json_path: str | None) -> None:
     """Find which physical effect a model is missing from measurements (files or campaign directories).
 
     Every catalogue effect of the model is refitted with the nuisance parameters and ranked by delta
     BIC (with the effective sample size of correlated residuals); the verdict names the missing effect
     only when it is significant; otherwise sparse regression of the residual names what it depends on.
+    Files that cannot be read are listed (stderr, one line each) and the others are diagnosed (exit 1);
+    exit 2 when no trial is left or on a usage error.
     """
     from ..compare.diagnose import diagnose
     from ..compare.problem import load_trials_for
+    from ..errors import FitError
+    from ..fit.trials import nothing_fitted_reason
 
-    trials = load_trials_for(list(data), model)
+    skipped: list[tuple[str, str]] = []
+    trials, failed = load_trials_for(list(data), model, set_overrides(set_items, model), on_error="collect",
+                                     skipped=skipped)
+    for _, err in failed:
+        click.echo(f"not diagnosed: {err}", err=True)
     if not trials:
-        raise click.UsageError(f"no {model} trials in {', '.join(map(str, data))}")
+        why = nothing_fitted_reason(model, len(failed), failed, skipped)
+        raise FitError(f"no {model} trials to diagnose in {', '.join(map(str, data))}: {why}")
     report = diagnose(trials, model=model, effects=effects, fit=_split(fit) or None,
                       candidates=_split(candidates) or None)
     d = report.to_dict()
@@ -93,3 +110,6 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
         for path in save_figures(report, plot_dir):
             if json_path != "-":
                 click.echo(f"figure: {path}")
+    if failed:
+        click.echo(f"{len(failed)} file(s) not diagnosed (listed above); the others are diagnosed", err=True)
+        raise SystemExit(1)

@@ -19,6 +19,7 @@ from typing import Any, Iterator
 
 import click
 
+from .. import progress
 from ..errors import FitError
 from ..units import UnitError, parse_quantity
 from ._common import QuantityType, json_option, plot_option, write_json
@@ -120,6 +121,7 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
     from ..report.figures_fit import thrust_fit_figure
 
     overrides = {"t_command_s": t_command} if t_command is not None else None
+    progress.status(f"fit thrust: {len(paths)} path(s), every step and the pooled fit")
     with _one_line_warnings():
         report = fit_thrust(list(paths), filter_order=filter_order, cutoff_hz=cutoff_hz, t0_free=t0_fixed is None,
                             t0_s=t0_fixed, pooled=not no_pooled, bootstrap=n_boot, seed=seed, overrides=overrides)
@@ -187,6 +189,7 @@ def impact(paths: tuple[str, ...], mass: float | None, nose: str | None, radius:
         overrides["impact_velocity_mps"] = velocity
     if drop_height is not None:
         overrides["drop_height_m"] = drop_height
+    progress.status(f"fit impact: {len(paths)} path(s), every drop and the global fit")
     with _one_line_warnings():
         report = fit_impact(list(paths), overrides=overrides or None, bootstrap=n_boot, seed=seed,
                             max_depth_m=max_depth, fit_C_B=not fix_cb, entry_offsets=not no_entry_offsets,

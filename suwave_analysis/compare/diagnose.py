@@ -37,6 +37,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from .. import progress
 from ..errors import FitError, ModelError, SuwaveError
 from .catalogue import Candidate, candidates_for
 from .diagnose_discovery import discovered_rungs
@@ -361,6 +362,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     th = thresholds or Thresholds()
     t_start = time.perf_counter()
     base_problem = build(())
+    progress.status(f"diagnose {model}: fitting the baseline ({len(trials)} trials)")
     base = fit_hypothesis(base_problem, "base", max_nfev=max_nfev)
     results: list[CandidateResult] = []
     problems: dict[str, Any] = {}
@@ -400,6 +402,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     best_done: CandidateResult | None = None
     slow_done = 0
     for cand, prob, free, start, lin_bic, lin_rmse in plans:
+        progress.status(f"diagnose {model}: candidate {cand.name}")
         slow = is_slow(cand)
         # refit in order of promise; once a refitted candidate explains the data to the noise floor,
         # a costly candidate (slow dynamics, or a multi-start resonance) whose linearised evidence is
@@ -471,6 +474,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
             conf = max(conf, 0.9)
 
     tried = [c for c in results if c.fit is not None and math.isfinite(c.delta_bic)]
+    progress.status(f"diagnose {model}: the ladder")
     ladder = build_ladder(build, base, sig, tried, problems, fit_fn=lambda p, lab, start, free: fit_hypothesis(
         p, lab, start=start, free=free, max_nfev=max_nfev, tol=1e-6), delta_bic=th.ladder_delta_bic,
         min_gain=th.min_gain, depth=ladder_depth, free_of=full_free, strength_z=strength_z, min_z=th.min_z)

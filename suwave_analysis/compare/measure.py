@@ -163,11 +163,11 @@ class Measurement:
             if val is None or pname not in values or sources.get(key) == "default":
                 continue
             values[pname] = float(conv(float(val)))
-        for pname, val in dict(getattr(self.trial, "vehicle", {}) or {}).items():
-            if pname in values:
-                values[pname] = float(val)
-        # bounds are checked here, once, so a bad override names the trial
+        # units and bounds are checked here, once, so a bad override names the trial
         try:
+            for pname, val in dict(getattr(self.trial, "vehicle", {}) or {}).items():
+                if pname in values:  # a value with a unit ("340 mm"): its dimension is checked
+                    values[pname] = float(self.model_params[pname].coerce(val))
             self.model_params.copy().update_values(values)
         except Exception as exc:
             raise FitError(f"{self.trial.path}: trial {self.name!r}: {exc}", trial=self.name) from None

@@ -19,6 +19,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from .. import progress
 from ..errors import FitError, ParameterError
 from .align import uniform_rate
 from .locate import Finding, Phase, phase_findings, window_findings
@@ -358,6 +359,7 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     base = resolve_model(model)
     kind = model_kind(base)
     skipped: list[tuple[str, str]] = []
+    progress.status(f"compare {kind}: reading the trials")
     trials, failed = load_trials_for(trials, kind, overrides, on_error="collect", skipped=skipped)
     n_loaded = len(trials)
     measurements = build_measurements(trials, base, options, failures=failed)
@@ -377,6 +379,8 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
         raise ParameterError(f"cannot fit {', '.join(map(repr, unknown))}: not a parameter of {full!r}; expected "
                              f"one of {', '.join(full.params())}", names=unknown)
     base_fit = [n for n in fit if n in base_names]
+    progress.status(f"compare {kind}: fitting {', '.join(base_fit) or 'the nuisance parameters'} "
+                    f"({len(trials)} trials)")
     prob0 = ComparisonProblem(trials, base, base_fit, options=options, measurements=measurements)
     res0 = prob0.fit(**fopts)
     rep0 = _report(prob0, res0, [], tests=not effects, **kw)
@@ -387,6 +391,8 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     # only what was asked: with ``fit`` given, exactly those; without, the effects' own free parameters
     extra = [n for n in eff_names if full.params()[n].vary] if fit_effects and not fit else []
     fit_all = fit + [n for n in extra if n not in fit]
+    progress.status(f"compare {kind}: fitting {', '.join(fit_all) or 'the nuisance parameters'} with "
+                    f"{' + '.join(getattr(e, 'name', str(e)) for e in getattr(full, 'effects', ())) or 'the effects'}")
     prob1 = ComparisonProblem(trials, full, fit_all, options=options)
     res1 = prob1.fit(**fopts)
     rep1 = _report(prob1, res1, [e.name for e in full.effects] if hasattr(full, "effects") else list(map(str, effects)),

@@ -241,7 +241,8 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     if geometry not in GEOMETRIES:
         raise FitError(f"{name}: nose = {geometry!r}; expected one of {', '.join(map(repr, GEOMETRIES))}",
                        trial=name)
-    vals = ImpactModel(geometry=geometry).params().valuesdict()
+    spec = ImpactModel(geometry=geometry).params()
+    vals = spec.valuesdict()
     if "mass_kg" in cfg:
         vals["m"] = float(cfg["mass_kg"])
     if "e_m" in cfg:
@@ -251,8 +252,8 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     if "cone_half_angle_deg" in cfg:
         vals["cone_half_angle"] = math.radians(float(cfg["cone_half_angle_deg"]))
     for k, v in dict(cfg.get("vehicle", {}) or {}).items():
-        if k in vals and k not in ("C_B", "C_V"):
-            vals[k] = float(v)
+        if k in vals and k not in ("C_B", "C_V"):  # a value with a unit: its dimension is checked
+            vals[k] = float(spec[k].coerce(v))
     if cfg.get("nose_radius_m") is not None:
         vals["R_nose"] = float(cfg["nose_radius_m"])
     if not vals["R_nose"] > 0:

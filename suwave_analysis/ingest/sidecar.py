@@ -20,6 +20,7 @@ from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from ..errors import InputError, SchemaError
+from ..units import read_quantity
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
@@ -120,7 +121,8 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
 }
 TABLE_KEYS = {
-    "vehicle": "model-parameter overrides by docs/model.md symbol, SI (e.g. T_ss = 8.3)",
+    "vehicle": "model-parameter overrides by docs/model.md symbol: SI numbers or strings with a unit, checked "
+               "against the parameter's dimension (T_ss = 8.3, L_WS = \"340 mm\")",
     "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm",
     "hidden_effect": "truth written by the synthetic generator (never read by the analysis)",
 }
@@ -185,15 +187,22 @@ def validate(doc: Mapping[str, Any], path: str | Path, *, campaign: bool = False
 
 
 def _vehicle(value: Any, path: str | Path) -> dict[str, float]:
+    """``[vehicle]``: parameter = a number (SI) or a string with a unit (``"340 mm"``, ``"-5.12deg"``).
+
+    A string becomes a :class:`~suwave_analysis.units.Quantity`; its dimension is checked against the
+    parameter's when the value is applied to a model (``L_WS = "20deg"`` is refused there, naming both units).
+    """
     if not isinstance(value, Mapping):
         raise SchemaError(path, "key 'vehicle'", found=_found(value), expected="a table of parameter = number")
     out = {}
     for name, v in value.items():
         try:
-            out[str(name)] = _number(v)
+            out[str(name)] = read_quantity(v) if isinstance(v, str) else _number(v)
         except (TypeError, ValueError):
             raise SchemaError(path, f"key 'vehicle.{name}'", found=_found(v),
-                              expected="a number (SI units)") from None
+                              expected="a number (SI units) or a string with a unit, e.g. \"340 mm\"") from None
+        if not math.isfinite(out[str(name)]):
+            raise SchemaError(path, f"key 'vehicle.{name}'", found=_found(v), expected="a finite value")
     return out
 
 

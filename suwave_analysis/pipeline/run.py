@@ -33,6 +33,7 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import pandas as pd
 
+from .. import progress
 from .. import __version__
 from ..data import sha256_file
 from ..errors import PipelineError, SuwaveError
@@ -283,6 +284,7 @@ class _Progress:
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                                 TimeElapsedColumn(), console=Console(stderr=True), transient=False)
             self.bar.start()
+            progress.live()  # the bar shows the progress; the CLI's heartbeat stays quiet
             self.task = self.bar.add_task("suwave run", total=0)
 
     def add(self, n: int = 1) -> None:
@@ -290,12 +292,15 @@ class _Progress:
             self.bar.update(self.task, total=(self.bar.tasks[0].total or 0) + n)
 
     def done(self, what: str) -> None:
+        self.n_done = getattr(self, "n_done", 0) + 1
+        progress.status(f"{self.n_done} step results done, last: {what[:60]}")
         if self.bar:
             self.bar.update(self.task, advance=1, description=what[:60])
 
     def stop(self) -> None:
         if self.bar:
             self.bar.stop()
+            progress.live(False)
 
 
 def _default_out(spec: PipelineSpec) -> Path:
