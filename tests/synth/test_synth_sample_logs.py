@@ -1,4 +1,7 @@
-"""sample_logs/: committed, small, loadable, and reproduced byte for byte by tools/make_sample_logs.py."""
+"""sample_logs/: committed, small, loadable, and reproduced by tools/make_sample_logs.py.
+
+Reproduced means: the same files, the same text, every number within the script's stated tolerance
+(``RTOL``, ``ATOL``). Never byte for byte: the last digit of a float differs between numpy/scipy builds."""
 
 from __future__ import annotations
 
@@ -53,5 +56,22 @@ def test_script_reproduces_sample_logs(tmp_path):
     mod = _script()
     mod.build(tmp_path / "sample_logs")
     ours = json.loads((tmp_path / "sample_logs" / "sha256.json").read_text())
-    assert ours == json.loads((SAMPLE / "sha256.json").read_text())
+    assert sorted(ours) == sorted(json.loads((SAMPLE / "sha256.json").read_text()))
+    for name in ours:
+        assert mod.differences(SAMPLE / name, tmp_path / "sample_logs" / name) == [], name
     assert mod.main(["--check", "--out", str(SAMPLE)]) == 0
+
+
+def test_the_comparison_tolerates_the_last_digit_and_nothing_more(tmp_path):
+    """What a different numpy/scipy build changes (the 17th digit) passes; a real change or text does not."""
+    mod = _script()
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    a.write_text("t_s,thrust_N\n0.1,8.499999999999998\n0.2,-1.5e-17\n")
+    b.write_text("t_s,thrust_N\n0.1,8.500000000000002\n0.2,3.1e-18\n")
+    assert mod.differences(a, b) == []
+    b.write_text("t_s,thrust_N\n0.1,8.5000001\n0.2,0.0\n")
+    assert "line 2" in mod.differences(a, b)[0]
+    b.write_text("t_s,thrust_kgf\n0.1,8.499999999999998\n0.2,-1.5e-17\n")
+    assert "text differs" in mod.differences(a, b)[0]
+    b.write_text("t_s,thrust_N\n0.1,8.499999999999998\n")
+    assert "lines" in mod.differences(a, b)[0]
