@@ -43,20 +43,33 @@ def _fmt(x: Any, digits: int = 6) -> str:
     return str(x)
 
 
-def _print_file(console: Any, rec: dict[str, Any]) -> None:
-    from rich.table import Table as RichTable
+class _Out:
+    """Plain lines to stdout (or stderr when the JSON goes to stdout); rich is not needed for this output
+    and its import would cost a sixth of the command's start-up."""
 
-    console.print(f"[bold]{rec['path']}[/bold]  format={rec['format']}  kind={rec['kind'] or '-'}")
-    tab = RichTable(show_header=True, header_style="bold", box=None, pad_edge=False)
+    def __init__(self, err: bool) -> None:
+        self.err = err
+
+    def print(self, text: str = "", **_: Any) -> None:
+        click.echo(text, err=self.err)
+
+
+def _columns(header: tuple[str, ...], rows: list[tuple[str, ...]], left: int = 2) -> list[str]:
+    """Rows as text columns two spaces apart: the first ``left`` columns left-aligned, the others right."""
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    return ["  ".join(c.ljust(w) if i < left else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))).rstrip()
+            for r in [header, *rows]]
+
+
+def _print_file(console: Any, rec: dict[str, Any]) -> None:
+    console.print(f"{rec['path']}  format={rec['format']}  kind={rec['kind'] or '-'}")
     # samples and rate are the table's (rows, median time step); valid counts finite samples, whose
     # first and last times are start and end
-    for col in ("channel", "unit", "samples", "valid", "rate [Hz]", "start [s]", "end [s]"):
-        tab.add_column(col, justify="left" if col in ("channel", "unit") else "right")
     chans = rec["channels"]
-    for c in chans[:_MAX_ROWS]:
-        tab.add_row(c["name"], c["unit"], str(c["n"]), str(c.get("n_valid", c["n"])), _fmt(c["rate_hz"]),
-                    _fmt(c["t0_s"]), _fmt(c["t1_s"]))
-    console.print(tab)
+    rows = [(c["name"], c["unit"], str(c["n"]), str(c.get("n_valid", c["n"])), _fmt(c["rate_hz"]), _fmt(c["t0_s"]),
+             _fmt(c["t1_s"])) for c in chans[:_MAX_ROWS]]
+    for line in _columns(("channel", "unit", "samples", "valid", "rate [Hz]", "start [s]", "end [s]"), rows):
+        console.print(line)
     if len(chans) > _MAX_ROWS:
         console.print(f"  ... {len(chans) - _MAX_ROWS} more channels (see --json)")
     defects = rec["defects"]
@@ -96,10 +109,7 @@ def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...],
     configuration with the source of each key (``--set`` values win over sidecars and campaign.toml). A file that fails is reported in one line and the exit code is
     2 at the end; the other files still print.
     """
-    from rich.console import Console
-
-    console = Console(stderr=json_path == "-", highlight=False, soft_wrap=True)
-    err = click.get_text_stream("stderr")
+    console = _Out(err=json_path == "-")
     files: list[Path] = []
     failures: list[dict[str, str]] = []
     for p in paths:
@@ -129,6 +139,5 @@ def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...],
         click.echo(f"error: {msg}", err=True)
         failures.append({"path": " ".join(map(str, paths)), "error": msg, "type": "InputError"})
     write_json({"files": records, "failures": failures}, json_path)
-    err.flush()
     if failures:
         raise SystemExit(2)
