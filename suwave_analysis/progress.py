@@ -38,12 +38,11 @@ def step(text: str) -> Iterator[None]:
 
 
 def status(text: str) -> None:
-    """Replace the innermost step's text (for loops: ``status(f"drop {i}/{n}")``)."""
+    """Replace the innermost step's text (for loops: ``status(f"drop {i}/{n}")``); nothing outside a step
+    (a :class:`Heartbeat` opens one), so library use without a heartbeat keeps no state."""
     with _lock:
         if _stack:
             _stack[-1] = text
-        else:
-            _stack.append(text)
 
 
 def current() -> str | None:
@@ -71,6 +70,9 @@ class Heartbeat:
         self._t0 = 0.0
 
     def __enter__(self) -> "Heartbeat":
+        with _lock:
+            self._depth = len(_stack)
+            _stack.append("running")  # the command's own step, which status() updates
         if os.environ.get("SUWAVE_PROGRESS", "1") != "0":
             self._t0 = time.monotonic()
             self._thread = threading.Thread(target=self._run, name="suwave-heartbeat", daemon=True)
@@ -81,6 +83,8 @@ class Heartbeat:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=1.0)
+        with _lock:
+            del _stack[self._depth:]
 
     def _run(self) -> None:
         wait = self.first
@@ -88,7 +92,7 @@ class Heartbeat:
             wait = self.every
             if _live.is_set():
                 continue
-            what = current() or "running"
+            what = current()
             stream = self.stream or sys.stderr
             try:
                 stream.write(f"{self.name}: {time.monotonic() - self._t0:.0f} s, {what}\n")

@@ -235,7 +235,7 @@ def _table_key(unit: str) -> str | None:
         return None
 
 
-_PINT_SPELLING = {"g": "g0", "mg": "milli_g0", "g_mass": "g", "us": "µs", "cdeg": "centidegree", "1": "dimensionless",
+_PINT_SPELLING = {"g": "standard_gravity", "mg": "milligravity", "g_mass": "g", "us": "µs", "cdeg": "centidegree", "1": "dimensionless",
                   "cA": "centiampere", "degC": "degC", "%": "percent"}
 
 
@@ -245,8 +245,7 @@ def _registry():
     if _UREG is None:
         import pint
 
-        _UREG = pint.UnitRegistry(cache_folder=None)
-        _UREG.define("g0 = 9.80665 * meter / second ** 2")  # the table's 'g' (acceleration), not pint's gram
+        _UREG = pint.UnitRegistry(cache_folder=None)  # the table's 'g' is pint's standard_gravity, not its gram
     return _UREG
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,10 @@ from realdata import REAL_LOGS, ROOT, real_log  # noqa: F401  (import these from
 settings.register_profile("suwave", derandomize=True, database=None, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile("suwave")
+
+# The CLI's heartbeat (suwave_analysis.progress) would add "suwave X: N s, ..." lines to the stderr that tests
+# compare line by line on a loaded machine; tests/test_cli_behaviour.py tests it on its own stream.
+os.environ.setdefault("SUWAVE_PROGRESS", "0")
 
 
 @pytest.fixture(scope="session")
