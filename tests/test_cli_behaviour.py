@@ -156,7 +156,7 @@ def test_compare_labels_the_time_base_of_windows_findings_and_events(capsys):
     _print(type("R", (), {"to_dict": lambda self: d})())
     out = capsys.readouterr().out
     assert "window 0.3750..0.9680 s (file clock)" in out and "0.8180..0.9680 s (file clock)" in out
-    assert "latch_time (s after the command t_cmd)" in out and "latch_angle:" in out
+    assert "latch_time (s, after the command t_cmd)" in out and "latch_angle:" in out
 
 
 def test_diagnose_prints_one_bic_convention(capsys):

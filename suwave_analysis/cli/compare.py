@@ -83,7 +83,7 @@ def _print(report: Any) -> None:
             click.echo(f"  {c:<16} rmse {_g(m['rmse']):>10} {m['unit']:<6} fit {_g(m['fit_percent']):>7} %  "
                        f"noise {_g(m['noise_floor']):>9}  ratio {_g(m['ratio'], 3):>6}{extra}")
         for e in t["events"]:
-            base = f" ({e['unit']} {_EVENT_BASE[e['event']]})" if e["event"] in _EVENT_BASE else ""
+            base = f" ({e['unit']}, {_EVENT_BASE[e['event']]})" if e["event"] in _EVENT_BASE else ""
             click.echo(f"  event {e['event']}{base}: measured {_g(e['measured'], 5)}, predicted "
                        f"{_g(e['predicted'], 5)}, error {_g(e['error'], 3)} {e['unit']}")
         sig = [f for f in t["findings"] if f["significant"]]

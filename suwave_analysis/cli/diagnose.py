@@ -7,6 +7,7 @@ from typing import Any
 
 import click
 
+from .. import progress
 from ._common import json_option, set_overrides, write_json
 
 
@@ -91,6 +92,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     from ..fit.trials import nothing_fitted_reason
 
     skipped: list[tuple[str, str]] = []
+    progress.status(f"diagnose {model}: reading the trials")
     trials, failed = load_trials_for(list(data), model, set_overrides(set_items, model), on_error="collect",
                                      skipped=skipped)
     for _, err in failed:
