@@ -272,3 +272,9 @@ def test_numba_cache_goes_to_the_user_cache_dir_never_the_package(tmp_path):
     default = Path(_python(code, XDG_CACHE_HOME=str(tmp_path / "xdg")))
     assert default == tmp_path / "xdg" / "suwave-analysis" / "numba"
     assert ROOT not in default.parents
+
+
+def test_validate_names_a_bad_file_once(folder_with_a_bad_file, capsys):
+    code, out, err = _run(["validate", str(folder_with_a_bad_file / "impact" / "bad.csv")], capsys)
+    bad = str(folder_with_a_bad_file / "impact" / "bad.csv")
+    assert code == 1 and (out + err).count(bad) == 1 and "byte 0" in out, out + err

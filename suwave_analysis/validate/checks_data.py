@@ -49,7 +49,11 @@ def _ingest(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         return  # reported by time_monotonic, with the same location
     loc = getattr(err, "location", None)
     line = _line_from(loc)
-    e.fail(str(err), location=loc, line=line)
+    message = str(err)  # the finding names the file and the place already: do not repeat them
+    for prefix in (str(getattr(err, "path", "") or ""), str(loc or "")):
+        if prefix and message.startswith(prefix + ": "):
+            message = message[len(prefix) + 2:]
+    e.fail(message, location=loc, line=line)
 
 
 def _line_from(loc: Any) -> int | None:
