@@ -9,6 +9,7 @@ without its usage block) become one line on stderr and exit code 2; ``--debug`` 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 
 import click

@@ -438,6 +438,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
             for i in metas:
                 if i not in trial_futs.values():
                     settle(i)
+            progress.status(f"run {spec.name}: {len(trial_futs)} trial tasks submitted, waiting for the first")
             for fut in as_completed(list(trial_futs)):
                 i = trial_futs[fut]
                 res = fut.result()
