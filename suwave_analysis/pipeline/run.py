@@ -33,7 +33,7 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import pandas as pd
 
-from .. import progress
+from .. import progress as heartbeat
 from .. import __version__
 from ..data import sha256_file
 from ..errors import PipelineError, SuwaveError
@@ -284,7 +284,7 @@ class _Progress:
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
                                 TimeElapsedColumn(), console=Console(stderr=True), transient=False)
             self.bar.start()
-            progress.live()  # the bar shows the progress; the CLI's heartbeat stays quiet
+            heartbeat.live()  # the bar shows the progress; the CLI's heartbeat stays quiet
             self.task = self.bar.add_task("suwave run", total=0)
 
     def add(self, n: int = 1) -> None:
@@ -293,14 +293,14 @@ class _Progress:
 
     def done(self, what: str) -> None:
         self.n_done = getattr(self, "n_done", 0) + 1
-        progress.status(f"{self.n_done} step results done, last: {what[:60]}")
+        heartbeat.status(f"{self.n_done} step results done, last: {what[:60]}")
         if self.bar:
             self.bar.update(self.task, advance=1, description=what[:60])
 
     def stop(self) -> None:
         if self.bar:
             self.bar.stop()
-            progress.live(False)
+            heartbeat.live(False)
 
 
 def _default_out(spec: PipelineSpec) -> Path:
@@ -438,7 +438,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
             for i in metas:
                 if i not in trial_futs.values():
                     settle(i)
-            progress.status(f"run {spec.name}: {len(trial_futs)} trial tasks submitted, waiting for the first")
+            heartbeat.status(f"run {spec.name}: {len(trial_futs)} trial tasks submitted, waiting for the first")
             for fut in as_completed(list(trial_futs)):
                 i = trial_futs[fut]
                 res = fut.result()
