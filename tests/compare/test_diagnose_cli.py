@@ -24,7 +24,7 @@ def test_cli_json_contract_and_figures(campaign, tmp_path, capsys):
                "--plot", str(tmp_path / "fig")])
     assert rc == 0
     text = capsys.readouterr().out
-    assert "verdict: battery_sag" in text and "ladder:" in text
+    assert "verdict: battery_sag" in text and "ladder (dBIC against the rung above" in text
     d = json.loads(out.read_text())
     assert set(d) >= {"model", "trials", "noise_rms", "baseline", "candidates", "discovered", "verdict", "ladder",
                       "findings"}
