@@ -235,7 +235,8 @@ def _table_key(unit: str) -> str | None:
         return None
 
 
-_PINT_SPELLING = {"g": "standard_gravity", "mg": "milligravity", "g_mass": "g", "us": "µs", "cdeg": "centidegree", "1": "dimensionless",
+_PINT_SPELLING = {"g": "standard_gravity", "mg": "milligravity", "g_mass": "g", "us": "µs", "cdeg": "centidegree",
+                  "1": "dimensionless",
                   "cA": "centiampere", "degC": "degC", "%": "percent"}
 
 

@@ -88,7 +88,8 @@ def _print(report: Any) -> None:
                        f"{_g(e['predicted'], 5)}, error {_g(e['error'], 3)} {e['unit']}")
         sig = [f for f in t["findings"] if f["significant"]]
         for f in sorted(sig, key=lambda f: -f["ratio"])[:12]:
-            click.echo(f"  FAILS {f['phase']:<12} {f['t_start_s']:.4f}..{f['t_end_s']:.4f} s (file clock)  {f['channel']}: "
+            click.echo(f"  FAILS {f['phase']:<12} {f['t_start_s']:.4f}..{f['t_end_s']:.4f} s (file clock)  "
+                       f"{f['channel']}: "
                        f"rmse {_g(f['rmse'])} {f['unit']} = {_g(f['ratio'], 3)} x noise")
         if len(sig) > 12:
             click.echo(f"  ... {len(sig) - 12} more significant findings (see --json)")

@@ -130,7 +130,8 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
 
 @command.command("impact")
 @click.argument("paths", nargs=-1, required=True, type=click.Path(exists=True))
-@click.option("--mass", type=QuantityType("kg"), default=None, metavar="KG", help="Vehicle mass [kg] (overrides mass_kg).")
+@click.option("--mass", type=QuantityType("kg"), default=None, metavar="KG",
+              help="Vehicle mass [kg] (overrides mass_kg).")
 @click.option("--nose", type=click.Choice(["wedge", "cone", "sphere"]), default=None,
               help="Nose geometry (overrides the sidecar's nose; default wedge). sphere: a hemisphere on a "
                    "cylinder of the same radius (--radius).")

@@ -4,8 +4,8 @@ It is scipy's ``RK45`` (same tableau, error norm, step-size control, quartic den
 initial-step heuristic) written with numba so that a whole takeoff simulation runs in compiled
 code. The right-hand side is chosen by ``model`` (0 takeoff, 1 impact) among the kernels of
 :mod:`._kernels`; events are the model's switching surfaces (latch, over-rotation, sinking, v = 0).
-Compiled functions are cached on disk (``cache=True``, in the user cache directory: :mod:`._jit`): the first call in a fresh environment
-compiles for a few seconds, later processes load the cache.
+Compiled functions are cached on disk (``cache=True``, in the user cache directory: :mod:`._jit`): the first
+call in a fresh environment compiles for a few seconds, later processes load the cache.
 """
 
 from __future__ import annotations
