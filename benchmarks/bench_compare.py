@@ -60,7 +60,7 @@ def _problem_bench(kind: str, n_trials: int = 3) -> None:
 
 
 def _stats_bench() -> None:
-    from suwave_analysis.compare.metrics import noise_floor
+    from suwave_analysis.signals.noise import noise_floor
     from suwave_analysis.compare.residuals import ljung_box
 
     rng = np.random.default_rng(0)

@@ -191,8 +191,8 @@ def cases(kinds: list[str], seeds: int, quick: bool = False) -> list[Case]:
 
 
 def run_case(case: Case, workdir: Path) -> dict[str, Any]:
-    from suwave_analysis.compare.diagnose import diagnose, fit_hypothesis
-    from suwave_analysis.compare.diagnose_adapters import comparison_builder
+    from suwave_analysis.compare.diagnose.core import diagnose, fit_hypothesis
+    from suwave_analysis.compare.diagnose.adapters import comparison_builder
     from suwave_analysis.ingest.campaign import load_trials
     from suwave_analysis.synth import make_campaign
 

@@ -11,9 +11,9 @@ PKG = Path(__file__).resolve().parents[1] / "suwave_analysis"
 
 # layer rank per top-level part of the package; a module may import only parts of equal or lower rank
 LAYERS = {
-    "errors": 0, "units": 0, "data": 0, "__init__": 0, "__main__": 9,
-    "ingest": 1, "signals": 2, "models": 3, "fit": 4, "compare": 5, "synth": 6,
-    "report": 6, "validate": 7, "pipeline": 8, "cli": 9,
+    "errors": 0, "units": 0, "data": 0, "__init__": 0, "__main__": 10,
+    "ingest": 1, "signals": 2, "models": 3, "kinds": 4, "fit": 5, "compare": 6, "synth": 7,
+    "report": 7, "validate": 8, "pipeline": 9, "cli": 10,
 }
 # peers that must not import each other even at the same rank
 FORBIDDEN = {("report", "validate"), ("synth", "report")}

@@ -120,7 +120,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     error.
     """
     from ..compare.report import compare
-    from ..fit.trials import nothing_fitted_reason
+    from ..kinds.trials import nothing_fitted_reason
     from ..ingest.campaign import parse_overrides
 
     check_plot_dir(plot_dir)

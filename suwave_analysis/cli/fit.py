@@ -65,7 +65,7 @@ def _finish(report: Any, json_path: str | None, plot: str | None, figure: Any, w
         if json_path != "-":
             click.echo(f"figure written to {plot}")
     if n_ok == 0:
-        from ..fit.trials import nothing_fitted_reason
+        from ..kinds.trials import nothing_fitted_reason
 
         why = nothing_fitted_reason(kind, getattr(report, "n_trials", 0), report.failures,
                                     getattr(report, "skipped", []))

@@ -5,7 +5,9 @@
   ``signals``.
 * :func:`compare` (``compare.report``): the ``suwave compare`` report (per trial and channel RMSE, fit %,
   event errors, noise floor, nuisance estimates, findings per phase and window, residual tests).
-* ``compare.metrics``, ``compare.locate``, ``compare.residuals``, ``compare.align``: the pieces.
+* ``compare.metrics``, ``compare.locate``, ``compare.residuals``: the pieces.
+* ``compare.diagnose`` (engine, hypotheses, ladder, catalogue) and ``compare.discover`` (sparse regression of
+  the residual): the sub-packages.
 * :func:`diagnose` (``compare.diagnose``): which physical effect the model is missing.
 
 Heavy parts are imported on first use.

@@ -21,19 +21,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy import stats
 
+from ..kinds.base import Phase
+
 __all__ = ["Phase", "Finding", "significance_ratio", "phase_findings", "window_findings", "locate"]
-
-
-@dataclass(frozen=True)
-class Phase:
-    """A named time range [s, in the file's clock]."""
-
-    name: str
-    t_start_s: float
-    t_end_s: float
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"phase": self.name, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
 
 
 @dataclass(frozen=True)
@@ -90,7 +80,7 @@ def significance_ratio(n: int, alpha: float = 0.01, sigma_dof: float | None = No
     """The rmse/σ ratio that white noise exceeds with probability ``alpha`` over ``n`` samples.
 
     With σ known exactly the ratio² is χ²_n/n; when σ is itself estimated with ``sigma_dof`` degrees of
-    freedom (:func:`~suwave_analysis.compare.metrics.noise_floor_dof`) it is F(n, sigma_dof).
+    freedom (:func:`~suwave_analysis.signals.noise.noise_floor_dof`) it is F(n, sigma_dof).
     """
     if n <= 0:
         return float("inf")

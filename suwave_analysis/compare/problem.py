@@ -29,8 +29,7 @@ import pandas as pd
 
 from ..errors import FitError, ParameterError
 from ..models.params import Parameter, Parameters
-from .locate import Phase
-from .measure import Measurement, build_measurements, model_kind
+from ..kinds.base import Measurement, Phase, build_measurements, model_kind
 
 __all__ = ["ComparisonProblem", "resolve_model", "load_trials_for", "NUISANCE_SEP"]
 
@@ -62,7 +61,7 @@ def load_trials_for(data: Any, kind: str, overrides: Mapping[str, Any] | None = 
                     on_error: str = "raise", skipped: list[tuple[str, str]] | None = None) -> Any:
     """The trials of ``kind`` in ``data``, a file whose kind is given nowhere being read as ``kind``.
 
-    The loading rules of ``suwave fit`` (:func:`suwave_analysis.fit.trials.as_trials`), shared by
+    The loading rules of ``suwave fit`` (:func:`suwave_analysis.kinds.trials.as_trials`), shared by
     ``compare`` and ``diagnose``: a file without ``kind`` in its sidecar or ``campaign.toml`` and outside a
     ``takeoff/``, ``impact/`` or ``thrust/`` directory is read as a ``kind`` trial (the command says which);
     files of another kind found in a directory are skipped; a file named explicitly that is of another
@@ -87,7 +86,7 @@ def load_trials_for(data: Any, kind: str, overrides: Mapping[str, Any] | None = 
     -------
     list of Trial, or (list of Trial, list of (str, SuwaveError))
     """
-    from ..fit.trials import as_trials
+    from ..kinds.trials import as_trials
 
     if on_error not in ("raise", "collect"):
         raise ValueError(f"on_error must be 'raise' or 'collect', got {on_error!r}")

@@ -20,10 +20,10 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError
-from .align import uniform_rate
-from .locate import Finding, Phase, phase_findings, window_findings
+from ..signals.offset import uniform_rate
+from .locate import Finding, phase_findings, window_findings
 from .metrics import fit_percent, rmse
-from .measure import build_measurements, model_kind
+from ..kinds.base import Phase, build_measurements, model_kind
 from .problem import ComparisonProblem, load_trials_for, resolve_model
 from .residuals import cross_correlation, ljung_box, spectral_peaks
 
@@ -352,7 +352,7 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
         ``failures`` while the others are compared; when none can be, :class:`FitError` names them all
         (its ``failures``, ``skipped`` and ``n_trials`` fields hold them for programs).
     """
-    from ..fit.trials import failure_dict, nothing_fitted_reason
+    from ..kinds.trials import failure_dict, nothing_fitted_reason
 
     base = resolve_model(model)
     kind = model_kind(base)

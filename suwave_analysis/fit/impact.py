@@ -54,7 +54,7 @@ from ..units import G, RHO_WATER
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
 from .impact_checks import first_event_end, fit_warnings
-from .trials import as_trials, failure_dict, name_table
+from ..kinds.trials import as_trials, failure_dict, name_table
 
 __all__ = ["Drop", "ImpactFitReport", "fit_impact", "prepare_drops", "drop_from_arrays", "paper_coefficients",
            "first_event_end",

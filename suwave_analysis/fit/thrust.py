@@ -49,7 +49,7 @@ from ..signals.resample import resample, uniform_time_base
 from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
-from .trials import as_trials, failure_dict, name_table
+from ..kinds.trials import as_trials, failure_dict, name_table
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.align import detect_step, grid_offset, uniform_rate
+from suwave_analysis.signals.offset import detect_step, grid_offset, uniform_rate
 
 
 def test_detect_step_on_a_sampled_and_a_ramped_command() -> None:

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.catalogue import Candidate
-from suwave_analysis.compare.diagnose import Thresholds, effective_sample_size, fit_hypothesis, run_diagnosis
-from suwave_analysis.compare.discover import discover_terms, signal_library
+from suwave_analysis.compare.diagnose.catalogue import Candidate
+from suwave_analysis.compare.diagnose.core import Thresholds, effective_sample_size, fit_hypothesis, run_diagnosis
+from suwave_analysis.compare.discover.terms import discover_terms, signal_library
 from suwave_analysis.models.params import Parameter, Parameters
 
 FS = 500.0

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.catalogue import Candidate, candidates_for
-from suwave_analysis.compare.diagnose import run_diagnosis
+from suwave_analysis.compare.diagnose.catalogue import Candidate, candidates_for
+from suwave_analysis.compare.diagnose.core import run_diagnosis
 from suwave_analysis.models.params import Parameter, Parameters
 
 T = np.arange(0.0, 2.0, 1.0 / 400.0)

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.catalogue import Candidate
-from suwave_analysis.compare.diagnose import full_free, run_diagnosis
-from suwave_analysis.compare.ladder import build_ladder
+from suwave_analysis.compare.diagnose.catalogue import Candidate
+from suwave_analysis.compare.diagnose.core import full_free, run_diagnosis
+from suwave_analysis.compare.diagnose.ladder import build_ladder
 from suwave_analysis.models.params import Parameter, Parameters
 
 T = np.arange(0.0, 2.0, 1.0 / 500.0)

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from suwave_analysis.compare.discover import (Term, choose_threshold, discover_terms, signal_library,
+from suwave_analysis.compare.discover.terms import (Term, choose_threshold, discover_terms, signal_library,
                                               spectral_peaks, stability_selection, stlsq)
 
 

@@ -1,12 +1,12 @@
-"""The effects that carry impact/thrust discovered terms back into the model (compare.discover_direct)."""
+"""The effects that carry impact/thrust discovered terms back into the model (compare.discover.direct)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.discover import signal_library
-from suwave_analysis.compare.discover_direct import direct_term, residual_peaks, sensor_mode, wet_force_term
+from suwave_analysis.compare.discover.terms import signal_library
+from suwave_analysis.compare.discover.direct import direct_term, residual_peaks, sensor_mode, wet_force_term
 from suwave_analysis.models.impact import ImpactModel
 from suwave_analysis.models.thrust import ThrustModel
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.catalogue import Candidate
-from suwave_analysis.compare.diagnose import run_diagnosis
-from suwave_analysis.compare.discover_takeoff import _BOUND, TAKEOFF_TERMS, LibraryForce, _step, _term
+from suwave_analysis.compare.diagnose.catalogue import Candidate
+from suwave_analysis.compare.diagnose.core import run_diagnosis
+from suwave_analysis.compare.discover.takeoff import _BOUND, TAKEOFF_TERMS, LibraryForce, _step, _term
 from suwave_analysis.errors import FitError
 from suwave_analysis.models.params import Parameter, Parameters
 

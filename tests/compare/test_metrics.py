@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from suwave_analysis.compare.metrics import event_error, fit_percent, noise_floor, rmse
+from suwave_analysis.compare.metrics import fit_percent, rmse
+from suwave_analysis.kinds.base import event_error
+from suwave_analysis.signals.noise import noise_floor
 
 
 def test_rmse_and_fit_percent_ignore_gaps() -> None:
@@ -63,7 +65,7 @@ def test_event_error() -> None:
 
 
 def test_band_noise_floor_counts_vibration_above_the_band_as_noise(rng) -> None:
-    from suwave_analysis.compare.metrics import band_noise_floor
+    from suwave_analysis.signals.noise import band_noise_floor
 
     fs = 1000.0
     t = np.arange(0, 4, 1 / fs)

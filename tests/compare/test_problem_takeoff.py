@@ -117,7 +117,7 @@ def test_marker_override_adds_a_channel(clean) -> None:
 
 
 def test_marker_tracks_match_the_models_marker_positions() -> None:
-    from suwave_analysis.compare.measure_takeoff import marker_set, marker_tracks
+    from suwave_analysis.kinds.takeoff import marker_set, marker_tracks
     from suwave_analysis.models.takeoff import TakeoffModel
 
     res = TakeoffModel().simulate(t_end=0.6)
@@ -130,7 +130,7 @@ def test_marker_tracks_match_the_models_marker_positions() -> None:
 
 @pytest.mark.parametrize("phase", [0.0, 0.3, 0.7])
 def test_latch_time_from_a_sampled_hinge_angle(phase: float) -> None:
-    from suwave_analysis.compare.measure_takeoff import latch_time
+    from suwave_analysis.kinds.takeoff import latch_time
 
     dt = 0.005
     t = (np.arange(0, 120) + phase) * dt

@@ -7,7 +7,7 @@ import pytest
 from realdata import real_log
 
 from suwave_analysis.compare import compare
-from suwave_analysis.compare.metrics import noise_floor
+from suwave_analysis.signals.noise import noise_floor
 from suwave_analysis.ingest.campaign import load_trials
 
 pytestmark = pytest.mark.real_logs

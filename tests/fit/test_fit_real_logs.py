@@ -38,7 +38,7 @@ def test_real_cone_drops_without_a_depth_limit_fail_or_are_flagged() -> None:
     """Over the whole dive the cone-nosed cylinder is not a cone: most drops never reach v = 0 in the
     model's sense and are refused with a message naming point C."""
     from suwave_analysis.fit.impact import prepare_drops
-    from suwave_analysis.fit.trials import as_trials
+    from suwave_analysis.kinds.trials import as_trials
 
     path = real_log("accel_imu", "cone_water_impact_SR45100.mat")
     (trial,), _ = as_trials([path], "impact", CONE)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from suwave_analysis.cli import main
-from suwave_analysis.fit.trials import NAME_MAX_WIDTH, name_table
+from suwave_analysis.kinds.trials import NAME_MAX_WIDTH, name_table
 
 LONG_STEM = "static_thrust_stand_motor_TMotor_F80_prop_5x4_battery_6S"  # + ".csv": 60 characters
 

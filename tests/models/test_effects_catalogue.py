@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from suwave_analysis.compare.catalogue import candidates_for
+from suwave_analysis.compare.diagnose.catalogue import candidates_for
 from suwave_analysis.models.effects import catalogue
 from suwave_analysis.models.effects._filters import lowpass1, resonator2
 from suwave_analysis.models.impact import ImpactModel

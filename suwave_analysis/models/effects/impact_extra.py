@@ -14,7 +14,7 @@ Wetted area (ASSUMPTION, for skin friction): both faces of the wedge, ``S_w = 2 
 (each face a triangle of height x and base x tan phi per side); for a cone the lateral area
 ``S_w = pi tan(theta) x^2 / cos(theta)``.
 
-The class attributes ``diagnose_free``, ``null_values`` and ``category`` are read by ``compare.catalogue``.
+The class attributes ``diagnose_free``, ``null_values`` and ``category`` are read by ``compare.diagnose.catalogue``.
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ force F at r (from Wo, N frame) on body W adds (Fx, Fy, -r_y Fx + r_x Fy) to (x,
 also the last term to qB.
 
 Hinge torques act on the qB coordinate only (an internal W-B torque) and vanish once latched.
-The class attributes ``diagnose_free``, ``null_values`` and ``category`` are read by ``compare.catalogue``.
+The class attributes ``diagnose_free``, ``null_values`` and ``category`` are read by ``compare.diagnose.catalogue``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ thrust model adds it); the sensor effects transform the measured thrust through 
 Time ``s = t - t0`` is measured from the thrust onset; everything is zero before it.
 
 The class attributes ``diagnose_free`` (the parameters a diagnosis frees), ``null_values`` (where the
-effect vanishes) and ``category`` are read by ``compare.catalogue``.
+effect vanishes) and ``category`` are read by ``compare.diagnose.catalogue``.
 """
 
 from __future__ import annotations

@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import FitError, SuwaveError
+from ...errors import FitError, SuwaveError
 
 __all__ = ["Thresholds", "HypothesisFit", "effective_sample_size", "fit_hypothesis"]
 

@@ -25,10 +25,9 @@ import numpy as np
 
 from ..errors import FitError
 from ..units import G
-from .align import grid_offset, uniform_rate
-from .locate import Phase
-from .measure import Measurement, register_measurement
-from .metrics import event_error, noise_floor
+from ..signals.offset import grid_offset, uniform_rate
+from .base import Measurement, Phase, event_error, register_measurement
+from ..signals.noise import noise_floor
 
 __all__ = ["ImpactMeasurement", "free_fall_run", "integrate_depth"]
 

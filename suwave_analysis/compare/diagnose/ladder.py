@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
-from ..errors import SuwaveError
+from ...errors import SuwaveError
 
 __all__ = ["LadderStep", "Ladder", "build_ladder"]
 

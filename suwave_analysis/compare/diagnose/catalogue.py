@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
-from ..errors import ModelError
+from ...errors import ModelError
 
 __all__ = ["Candidate", "candidates_for", "candidate_from_effect"]
 
@@ -169,7 +169,7 @@ def candidates_for(kind: str, *, only: Sequence[str] | None = None, exclude: Seq
     exclude : sequence of str
         Leave these out (effects already in the baseline).
     """
-    from ..models.effects import catalogue
+    from ...models.effects import catalogue
 
     cat = catalogue(kind)
     if only is not None:

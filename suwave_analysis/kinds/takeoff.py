@@ -26,10 +26,8 @@ import numpy as np
 
 from ..errors import FitError
 from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # docs/model.md §6 (body, u, v, z in mm)
-from .align import grid_offset, uniform_rate
-from .locate import Phase
-from .measure import Measurement, register_measurement
-from .metrics import event_error
+from ..signals.offset import grid_offset, uniform_rate
+from .base import Measurement, Phase, event_error, register_measurement
 
 __all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "latch_time", "DEFAULT_MARKERS_MM"]
 

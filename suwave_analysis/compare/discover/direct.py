@@ -1,7 +1,7 @@
-"""Discovery on impact and thrust trials: the measured channel is itself a force (see ``compare.discover``).
+"""Discovery on impact and thrust trials: the measured channel is itself a force (see ``compare.discover.terms``).
 
 The residual (measured minus predicted accelerometer or load-cell signal) is regressed directly on
-the library of :func:`~suwave_analysis.compare.discover.signal_library` (functions of the model's
+the library of :func:`~suwave_analysis.compare.discover.terms.signal_library` (functions of the model's
 depth, velocity, deceleration, thrust, time) plus, at the residual's spectral peaks, modes excited by the predicted signal and steady sinusoids. Each
 named term carries an effect so that the diagnosis can add it to the model and refit it with the
 model's parameters and nuisances (the ladder rung ``base + discovered: <term>``):
@@ -23,11 +23,11 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from ..models import _kernels as K
-from ..models.effects._filters import resonator2
-from ..models.effects.base import Effect
-from ..models.params import Parameter
-from .discover import DiscoveryResult, Term, discover_terms, signal_library, spectral_peaks
+from ...models import _kernels as K
+from ...models.effects._filters import resonator2
+from ...models.effects.base import Effect
+from ...models.params import Parameter
+from .terms import DiscoveryResult, Term, discover_terms, signal_library, spectral_peaks
 
 __all__ = ["DirectTerm", "SensorMode", "WetForceTerm", "direct_discovery", "CHANNEL"]
 
@@ -50,7 +50,7 @@ class DirectTerm(Effect):
     """SENSOR: a discovered term added to the predicted channel, ``f_m = f + c phi(signals)``.
 
     Built by :func:`direct_discovery` for one library key (a subclass per term); ``phi`` is the
-    library column of :func:`~suwave_analysis.compare.discover.signal_library` evaluated on the
+    library column of :func:`~suwave_analysis.compare.discover.terms.signal_library` evaluated on the
     simulation, so the refit sees the same regressor the discovery did.
     """
 
@@ -177,7 +177,7 @@ def sensor_mode(kind: str, f_hz: float, zeta: float = 0.05) -> type[SensorMode]:
 
 
 def _reference_time(problem: Any, values: Mapping[str, float], trial: str) -> float:
-    from .problem import NUISANCE_SEP
+    from ..problem import NUISANCE_SEP
 
     for key in ("t_cmd", "t_entry"):
         name = f"{trial}{NUISANCE_SEP}{key}"
@@ -214,7 +214,7 @@ def _trial_series(kind: str, view: Any, values: Mapping[str, float]) -> list[tup
 def residual_peaks(series: list[tuple], n_peaks: int = 2, tol: float = 0.15) -> list[float]:
     """Spectral peaks [Hz] the trials' residuals share.
 
-    Each trial's residual gives its strongest peaks (:func:`~suwave_analysis.compare.discover.spectral_peaks`);
+    Each trial's residual gives its strongest peaks (:func:`~suwave_analysis.compare.discover.terms.spectral_peaks`);
     peaks within ``tol`` (relative) of each other are one cluster, scored by the sum of the excess
     rms (over the noise) of the trials that show it, so that a resonance seen in the strongly excited
     trials wins over a noise peak of one quiet trial. Returns the median frequency of the
@@ -243,12 +243,12 @@ def direct_discovery(kind: str, view: Any, values: Mapping[str, float],
     ----------
     kind : {"impact", "thrust"}
     view : ProblemView
-        The baseline problem (``compare.diagnose_adapters``).
+        The baseline problem (``compare.diagnose.adapters``).
     values : mapping
         Fitted values (of the baseline, or of the model discovery looks at).
     jac : ndarray, optional
         Jacobian of the weighted residual for the fitted parameters (rows of ``view.residual``): the
-        library is projected off it (:func:`~suwave_analysis.compare.discover.discover_terms`).
+        library is projected off it (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
 
     Returns
     -------

@@ -1,7 +1,7 @@
 """Wiring of the diagnosis engine to :class:`~suwave_analysis.compare.problem.ComparisonProblem`.
 
 :func:`comparison_builder` returns ``build(effects) -> problem view`` for the engine
-(:func:`~suwave_analysis.compare.diagnose.run_diagnosis`), a discovery function and a findings function.
+(:func:`~suwave_analysis.compare.diagnose.core.run_diagnosis`), a discovery function and a findings function.
 
 Speed (three takeoff trials x every candidate must fit in 60 s):
 
@@ -21,10 +21,10 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import FitError
-from .discover import DiscoveryResult
-from .discover_direct import direct_discovery, residual_peaks
-from .locate import locate
+from ...errors import FitError
+from ..discover.terms import DiscoveryResult
+from ..discover.direct import direct_discovery, residual_peaks
+from ..locate import locate
 
 __all__ = ["ProblemView", "comparison_builder"]
 
@@ -58,7 +58,7 @@ class ProblemView:
 
     def param_rows(self, name: str) -> list[tuple[int, int]] | None:
         """Residual rows a parameter can move (None: all), from the ``"<trial>:<name>"`` convention."""
-        from .problem import NUISANCE_SEP
+        from ..problem import NUISANCE_SEP
 
         trial, sep, _ = name.rpartition(NUISANCE_SEP)
         if sep and trial in self._rows:
@@ -68,7 +68,7 @@ class ProblemView:
 
 def _rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
     """The measurements seen by another model, reusing their data and nuisance estimates."""
-    from .measure import _Cache
+    from ...kinds.base import _Cache
 
     out = []
     for m in measurements:
@@ -131,8 +131,8 @@ def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[An
     fit : sequence of str, optional
         Model parameters freed in every hypothesis.
     """
-    from ..models.effects import load_effect
-    from .problem import ComparisonProblem, resolve_model
+    from ...models.effects import load_effect
+    from ..problem import ComparisonProblem, resolve_model
 
     model = resolve_model(kind)
     for e in effects:
@@ -159,7 +159,7 @@ def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[An
     def discover(base_fit: Any, view: ProblemView) -> DiscoveryResult | None:
         if kind in ("thrust", "impact"):
             return direct_discovery(kind, view, base_fit.values, _interior_jacobian(base_fit, view))
-        from .discover_takeoff import takeoff_discovery
+        from ..discover.takeoff import takeoff_discovery
 
         return takeoff_discovery(view, base_fit.values, view.problem.model, jac=_interior_jacobian(base_fit, view))
 

@@ -1,6 +1,6 @@
 """Which physical effect is the model missing? Refit every candidate and rank them (issue 6).
 
-For every candidate effect of the model kind (``compare.catalogue``), the comparison problem is
+For every candidate effect of the model kind (``compare.diagnose.catalogue``), the comparison problem is
 rebuilt with that effect composed in, its few parameters are freed together with the nuisance
 parameters (warm-started from the baseline fit), and the candidates are ranked by an information
 criterion. The verdict is guarded against false positives, the central difficulty: a record of 10^4
@@ -37,10 +37,10 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import FitError, ModelError, SuwaveError
+from ...errors import FitError, ModelError, SuwaveError
 from .catalogue import Candidate, candidates_for
-from .diagnose_discovery import discovered_rungs
-from .discover import DiscoveryResult
+from .discovered import discovered_rungs
+from ..discover.terms import DiscoveryResult
 from .hypothesis import (HypothesisFit, Thresholds, _problem_params, effective_sample_size,  # noqa: F401
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
@@ -530,7 +530,7 @@ def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence
     -------
     DiagnosisReport
     """
-    from .diagnose_adapters import comparison_builder
+    from .adapters import comparison_builder
 
     if fit is None:
         fit = DEFAULT_FIT.get(model, [])

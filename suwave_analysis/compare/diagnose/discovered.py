@@ -15,8 +15,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import SuwaveError
-from .discover import Discovered, DiscoveryResult
+from ...errors import SuwaveError
+from ..discover.terms import Discovered, DiscoveryResult
 from .hypothesis import HypothesisFit, Thresholds, _problem_params, fit_hypothesis
 from .ladder import Ladder, LadderStep
 

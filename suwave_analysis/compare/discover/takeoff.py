@@ -1,4 +1,4 @@
-"""Discovery on takeoff trials: sensitivity library of generalised-force terms (see ``compare.discover``).
+"""Discovery on takeoff trials: sensitivity library of generalised-force terms (see ``compare.discover.terms``).
 
 The measured channels of a takeoff are marker positions, the double integral of the forces, so a
 missing force is not visible in them directly. Each library term is a generalised force
@@ -17,12 +17,12 @@ from typing import Any, Callable, ClassVar, Mapping
 import numpy as np
 from numba import njit
 
-from ..errors import FitError, SuwaveError
-from ..models import _kernels as K
-from ..models.effects.base import Effect
-from ..models.effects.takeoff_extra import _add_body_force
-from ..models.params import Parameter
-from .discover import DiscoveryResult, Term, discover_terms
+from ...errors import FitError, SuwaveError
+from ...models import _kernels as K
+from ...models.effects.base import Effect
+from ...models.effects.takeoff_extra import _add_body_force
+from ...models.params import Parameter
+from .terms import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TAKEOFF_TERMS", "takeoff_discovery"]
 
@@ -203,17 +203,17 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     Parameters
     ----------
     view : ProblemView
-        The baseline problem view (``compare.diagnose_adapters``).
+        The baseline problem view (``compare.diagnose.adapters``).
     values : mapping
         Baseline fitted values.
     model : Model
         The baseline model (each term is added to it).
     jac : ndarray, optional
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
-        (:func:`~suwave_analysis.compare.discover.discover_terms`).
+        (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
     """
-    from .diagnose_adapters import _rebind
-    from .problem import ComparisonProblem
+    from ..diagnose.adapters import _rebind
+    from ..problem import ComparisonProblem
 
     problem = view.problem
     r0 = np.asarray(problem.residual(values), float)

@@ -30,7 +30,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import FitError
+from ...errors import FitError
 
 __all__ = [
     "Term", "Discovered", "DiscoveryResult", "stlsq", "choose_threshold", "stability_selection",

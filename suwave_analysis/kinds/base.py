@@ -10,7 +10,7 @@ A :class:`Measurement` is one trial (or one drop table of a multi-drop file) see
 * ``signals(...)``: the model's states, inputs and derived signals at ``t_s`` (for residual regression);
 * ``events(...)`` and ``phases(...)``: event errors and the physical phases of docs/model.md.
 
-Subclasses per kind live in ``measure_thrust``, ``measure_impact`` and ``measure_takeoff``;
+Subclasses per kind live in ``kinds.thrust``, ``kinds.impact`` and ``kinds.takeoff``;
 :func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a
 change of a nuisance parameter alone (a time offset, a bias) never re-simulates.
 """
@@ -25,10 +25,34 @@ import numpy as np
 
 from ..errors import FitError, SuwaveError
 from ..models.params import Parameter, Parameters
-from .locate import Phase
-from .metrics import noise_floor, noise_floor_dof
+from ..signals.noise import noise_floor, noise_floor_dof
 
-__all__ = ["ChannelData", "Measurement", "build_measurements", "model_kind", "register_measurement"]
+__all__ = ["Phase", "event_error", "ChannelData", "Measurement", "build_measurements", "model_kind", "register_measurement"]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A named time range [s, in the file's clock]."""
+
+    name: str
+    t_start_s: float
+    t_end_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"phase": self.name, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
+
+
+def event_error(name: str, measured: float | None, predicted: float | None, unit: str) -> dict[str, Any]:
+    """One event compared: ``{"event", "measured", "predicted", "error", "unit"}`` (error = predicted − measured).
+
+    Missing values (None or NaN) give ``error = None``.
+    """
+    def _f(v: float | None) -> float | None:
+        return None if v is None or not np.isfinite(v) else float(v)
+
+    m, p = _f(measured), _f(predicted)
+    return {"event": name, "measured": m, "predicted": p,
+            "error": None if m is None or p is None else p - m, "unit": unit}
 
 
 @dataclass(frozen=True)
@@ -201,7 +225,7 @@ class Measurement:
         raise NotImplementedError  # pragma: no cover
 
     def events(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[dict[str, Any]]:
-        """Event errors (:func:`~suwave_analysis.compare.metrics.event_error` records)."""
+        """Event errors (:func:`~event_error` records)."""
         return []
 
     def phases(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[Phase]:
@@ -280,7 +304,7 @@ def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, 
     import importlib
 
     kind = model_kind(model)
-    importlib.import_module(f"{__package__}.measure_{kind}")  # registers the builder
+    importlib.import_module(f"{__package__}.{kind}")  # registers the builder
     out: list[Measurement] = []
     for trial in trials:
         tk = getattr(trial, "kind", kind)

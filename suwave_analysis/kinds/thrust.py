@@ -3,7 +3,7 @@
 The noise floor is the standard deviation of everything above 100 Hz for logs sampled above 500 Hz
 (the step model's bandwidth is 1.6 Hz, so load-cell noise and the propeller's vibration at the rotor
 frequency are both noise for it; a stand resonance below 100 Hz is not), see
-:func:`~suwave_analysis.compare.metrics.band_noise_floor`; slower logs, or ``noise_band_hz=None``, use the
+:func:`~suwave_analysis.signals.noise.band_noise_floor`; slower logs, or ``noise_band_hz=None``, use the
 differencing estimator (white noise only). Channel ``"thrust"`` [N] over the comparison window ``[t_cmd, t_cmd + 2 s]``; the fit also uses the
 0.3 s before the command (the tare window). Nuisance parameters:
 
@@ -23,10 +23,9 @@ import numpy as np
 from scipy import signal as sps
 
 from ..errors import ChannelNotFoundError, FitError
-from .align import detect_step, grid_offset, uniform_rate
-from .locate import Phase
-from .measure import Measurement, register_measurement
-from .metrics import band_noise_floor, event_error
+from ..signals.offset import detect_step, grid_offset, uniform_rate
+from .base import Measurement, Phase, event_error, register_measurement
+from ..signals.noise import band_noise_floor
 
 __all__ = ["ThrustMeasurement", "rise_time", "steady_value"]
 
