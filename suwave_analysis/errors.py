@@ -28,6 +28,7 @@ __all__ = [
     "ParameterError",
     "ModelError",
     "FitError",
+    "UnknownKindError",
     "PipelineError",
 ]
 
@@ -156,6 +157,26 @@ class ParameterError(SuwaveError, ValueError):
 
 class ModelError(SuwaveError, RuntimeError):
     """A model cannot be built or simulated (bad effect, integration failure)."""
+
+
+class UnknownKindError(SuwaveError, ValueError):
+    """A trial or model kind that no module of ``suwave_analysis.kinds`` declares.
+
+    Parameters
+    ----------
+    kind : str
+        What was asked for.
+    available : sequence of str
+        The registered kinds.
+    where : str, optional
+        Who asked (a file, a command, a model).
+    """
+
+    def __init__(self, kind: Any, available: Any = (), where: str | None = None) -> None:
+        avail = tuple(sorted(available))
+        prefix = f"{where}: " if where else ""
+        super().__init__(f"{prefix}unknown kind {kind!r}; expected one of {', '.join(map(repr, avail)) or 'none'}",
+                         kind=kind, available=avail, where=where)
 
 
 class FitError(SuwaveError, RuntimeError):

@@ -8,6 +8,7 @@ from typing import Any
 
 import click
 
+from ..kinds.registry import make_model
 from ._common import QuantityType, check_output_samples, json_option, parse_set, plot_option, write_json
 
 _set = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
@@ -17,13 +18,6 @@ _effect = click.option("--effect", "effects", multiple=True, metavar="SPEC",
 _plot = plot_option(help="Save a figure of the result (.png, .pdf, .svg, ...).")
 _method = click.option("--method", type=click.Choice(["auto", "fast", "reference"]), default="auto",
                        show_default=True, help="Compiled integrator or scipy solve_ivp reference.")
-
-
-def build_model(kind: str, effects: tuple[str, ...], **kwargs: Any):
-    """The model of ``kind`` with the effects given on the command line."""
-    from ..models import get_model
-
-    return get_model(kind, effects, **kwargs)
 
 
 def _save(fig: Any, path: str | None) -> None:
@@ -53,7 +47,7 @@ def command() -> None:
 def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
     """Passive takeoff from the water (docs/model.md §2): outcome, latch time and angle."""
     check_output_samples("--t-end", t_end, 1e-3)  # the 1 ms output grid
-    model = build_model("takeoff", effects)
+    model = make_model("takeoff", effects)
     res = model.simulate(parse_set(sets), t_end=t_end, method=method)
     out = {"outcome": res.outcome,
            "latch_time_s": res.latch_time_s if res.latched else None,
@@ -104,7 +98,7 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
     """Nose-first water impact (docs/model.md §3): peak, plateau, depth, root stress (§4)."""
     if t_end is not None:
         check_output_samples("--t-end", t_end, 1e-4)  # the model's 0.1 ms grid (docs/model.md §3.2)
-    model = build_model("impact", effects, geometry=geometry)
+    model = make_model("impact", effects, geometry=geometry)
     res = model.simulate(parse_set(sets), v0=velocity, t_end=t_end, method=method)
     out = impact_summary(res)
     if json_path != "-":
@@ -135,7 +129,7 @@ def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
     import numpy as np
 
     n = check_output_samples("--t-end", t_end, 1e-3)  # the 1 ms output grid
-    model = build_model("thrust", effects)
+    model = make_model("thrust", effects)
     t = np.linspace(0.0, t_end, n)
     res = model.simulate(parse_set(sets), t)
     v = res.params

@@ -9,7 +9,8 @@ import numpy as np
 
 from ..errors import ParameterError
 from ._common import QuantityType, json_option, parse_set, write_json
-from .simulate import _effect, _plot, _save, _set, build_model
+from ..kinds.registry import make_model
+from .simulate import _effect, _plot, _save, _set
 
 
 # Upper bounds of --points (measured with the base models on a shared 2-core machine). A takeoff point
@@ -59,7 +60,7 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
     """
     from ..models.sweep import acceptable_range
 
-    model = build_model("takeoff", effects)
+    model = make_model("takeoff", effects)
     spec = model.params()
     if param in spec:  # an unknown name is reported by the sweep itself
         check_range("--from", lo, "--to", hi, spec[param].unit)
@@ -113,7 +114,7 @@ def impact(v_lo, v_hi, points, geometry, sets, effects, json_path, plot) -> None
 
     if points > 1:
         check_range("--velocity-from", v_lo, "--velocity-to", v_hi, "m/s")
-    model = build_model("impact", effects, geometry=geometry)
+    model = make_model("impact", effects, geometry=geometry)
     velocities = np.linspace(v_lo, v_hi, points) if points > 1 else np.array([v_lo])
     table = impact_sweep(model, velocities, parse_set(sets))
     rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}

@@ -30,31 +30,11 @@ import pandas as pd
 from ..errors import FitError, ParameterError
 from ..models.params import Parameter, Parameters
 from ..kinds.base import Measurement, Phase, build_measurements, model_kind
+from ..kinds.registry import make_model
 
-__all__ = ["ComparisonProblem", "resolve_model", "load_trials_for", "NUISANCE_SEP"]
+__all__ = ["ComparisonProblem", "load_trials_for", "NUISANCE_SEP"]
 
 NUISANCE_SEP = ":"  #: separates the trial name from the nuisance name in parameter names
-
-
-def resolve_model(model: Any) -> Any:
-    """A model object from a kind name (``"takeoff"``, ``"impact"``, ``"thrust"``) or a model object."""
-    if isinstance(model, str):
-        if model == "thrust":
-            from ..models.thrust import ThrustModel
-
-            return ThrustModel()
-        if model == "impact":
-            from ..models.impact import ImpactModel
-
-            return ImpactModel()
-        if model == "takeoff":
-            from ..models.takeoff import TakeoffModel
-
-            return TakeoffModel()
-        raise FitError(f"unknown model {model!r}; expected 'takeoff', 'impact' or 'thrust'")
-    if not hasattr(model, "params") or not hasattr(model, "simulate"):
-        raise FitError(f"{model!r} is not a model; expected an object with params() and simulate()")
-    return model
 
 
 def load_trials_for(data: Any, kind: str, overrides: Mapping[str, Any] | None = None, *,
@@ -136,7 +116,7 @@ class ComparisonProblem:
                  options: Mapping[str, Any] | None = None,
                  measurements: Sequence[Measurement] | None = None) -> None:
         self.options = dict(options or {})
-        self.model = resolve_model(model)
+        self.model = make_model(model)
         self.kind = model_kind(self.model)
         self.trials = list(trials)
         self.measurements = list(measurements) if measurements is not None else build_measurements(self.trials,

@@ -24,10 +24,11 @@ from ..signals.offset import uniform_rate
 from .locate import Finding, phase_findings, window_findings
 from .metrics import fit_percent, rmse
 from ..kinds.base import Phase, build_measurements, model_kind
-from .problem import ComparisonProblem, load_trials_for, resolve_model
+from ..kinds.registry import make_model
+from .problem import ComparisonProblem, load_trials_for
 from .residuals import cross_correlation, ljung_box, spectral_peaks
 
-__all__ = ["ChannelMetrics", "TrialComparison", "ComparisonReport", "compare", "analyse", "build_model"]
+__all__ = ["ChannelMetrics", "TrialComparison", "ComparisonReport", "compare", "analyse"]
 
 
 @dataclass(frozen=True)
@@ -283,20 +284,6 @@ def _model_label(problem: ComparisonProblem) -> str:
     return " | ".join(seen) or repr(problem.model)
 
 
-def build_model(model: Any, effects: Sequence[Any] = ()) -> Any:
-    """The model with ``effects`` added (catalogue names, ``"file.py:Class"`` specs or Effect objects)."""
-    base = resolve_model(model)
-    if not effects:
-        return base
-    from ..models.effects import load_effect
-
-    out = base
-    for spec in effects:
-        eff = load_effect(spec, getattr(base, "kind", None)) if isinstance(spec, str) else spec
-        out = out + eff
-    return out
-
-
 def _parameters(problem: ComparisonProblem, res: Any) -> dict[str, dict[str, Any]]:
     out = {}
     for name in problem.fit_names:
@@ -354,7 +341,7 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     """
     from ..kinds.trials import failure_dict, nothing_fitted_reason
 
-    base = resolve_model(model)
+    base = make_model(model)
     kind = model_kind(base)
     skipped: list[tuple[str, str]] = []
     trials, failed = load_trials_for(trials, kind, overrides, on_error="collect", skipped=skipped)
@@ -370,7 +357,7 @@ def compare(trials: Any, model: Any = "takeoff", effects: Sequence[Any] = (), fi
     kw = dict(alpha=alpha, min_ratio=min_ratio, max_lag=max_lag)
     fopts = dict(fit_options or {})
     base_names = set(base.params())
-    full = build_model(base, effects) if effects else base
+    full = make_model(base, effects)
     unknown = [n for n in fit if n not in full.params()]
     if unknown:
         raise ParameterError(f"cannot fit {', '.join(map(repr, unknown))}: not a parameter of {full!r}; expected "

@@ -10,13 +10,14 @@ A :class:`Measurement` is one trial (or one drop table of a multi-drop file) see
 * ``signals(...)``: the model's states, inputs and derived signals at ``t_s`` (for residual regression);
 * ``events(...)`` and ``phases(...)``: event errors and the physical phases of docs/model.md.
 
-Subclasses per kind live in ``kinds.thrust``, ``kinds.impact`` and ``kinds.takeoff``;
-:func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a
+Subclasses live in the kind modules (``kinds.thrust``, ...), whose ``KIND`` names them
+(:mod:`.registry`); :func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a
 change of a nuisance parameter alone (a time offset, a bias) never re-simulates.
 """
 
 from __future__ import annotations
 
+import copy
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, Mapping, Sequence
@@ -26,8 +27,9 @@ import numpy as np
 from ..errors import FitError, SuwaveError
 from ..models.params import Parameter, Parameters
 from ..signals.noise import noise_floor, noise_floor_dof
+from .registry import kind_of
 
-__all__ = ["Phase", "event_error", "ChannelData", "Measurement", "build_measurements", "model_kind", "register_measurement"]
+__all__ = ["Phase", "event_error", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
 
 
 @dataclass(frozen=True)
@@ -107,15 +109,8 @@ class _Cache:
 
 
 def model_kind(model: Any) -> str:
-    """``"takeoff"``, ``"impact"`` or ``"thrust"`` for a model object (its ``kind``)."""
-    kind = getattr(model, "kind", None)
-    if kind in ("takeoff", "impact", "thrust"):
-        return str(kind)
-    name = type(model).__name__.lower()
-    for k in ("takeoff", "impact", "thrust"):
-        if k in name:
-            return k
-    raise FitError(f"cannot tell the kind of model {model!r}; expected a takeoff, impact or thrust model")
+    """The kind a model object declares (its ``kind`` class attribute, checked against the registry)."""
+    return kind_of(model).name
 
 
 class Measurement:
@@ -285,12 +280,25 @@ class Measurement:
         return int(sum(c.mask.sum() for c in self.channels.values()))
 
 
-_KINDS: dict[str, Callable[..., list[Measurement]]] = {}
+def rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
+    """The measurements seen by another model (same kind), reusing their data and nuisance estimates.
 
-
-def register_measurement(kind: str, builder: Callable[..., list[Measurement]]) -> None:
-    """Register ``builder(trial, model, options) -> [Measurement, ...]`` for a model kind."""
-    _KINDS[kind] = builder
+    Each is a shallow copy with the model's values for its trial and a fresh simulation cache; None when
+    one of them is not a :class:`Measurement` (it cannot be rebound).
+    """
+    out = []
+    for m in measurements:
+        new = copy.copy(m)
+        try:
+            new.model = model
+            new.model_params = model.params()
+            new.base_values = new._trial_values()
+            new._cache = _Cache()
+            new.nuisance = m.nuisance.copy()
+        except (AttributeError, TypeError):
+            return None
+        out.append(new)
+    return out
 
 
 def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, Any] | None = None,
@@ -301,10 +309,8 @@ def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, 
     ``decel_axis``, no marker of the set, ...) is appended to it as ``(file, error)`` and left out;
     without one, the first such error is raised.
     """
-    import importlib
-
-    kind = model_kind(model)
-    importlib.import_module(f"{__package__}.{kind}")  # registers the builder
+    spec = kind_of(model)
+    kind = spec.name
     out: list[Measurement] = []
     for trial in trials:
         tk = getattr(trial, "kind", kind)
@@ -312,7 +318,7 @@ def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, 
             if tk != kind:
                 raise FitError(f"{trial.path}: trial {trial.name!r} is a {tk} trial; expected a {kind} trial "
                                f"for a {kind} model", trial=trial.name)
-            out.extend(_KINDS[kind](trial, model, dict(options or {})))
+            out.extend(spec.measurements(trial, model, dict(options or {})))
         except SuwaveError as exc:
             if failures is None:
                 raise

@@ -26,11 +26,21 @@ import numpy as np
 from ..errors import FitError
 from ..units import G
 from ..signals.offset import grid_offset, uniform_rate
-from .base import Measurement, Phase, event_error, register_measurement
+from ..models.impact import ImpactModel
+from .base import Measurement, Phase, event_error
+from .registry import TrialKind
 from ..signals.noise import noise_floor
 
 __all__ = ["ImpactMeasurement", "free_fall_run", "integrate_depth"]
 
+#: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
+CONFIG_PARAMS = {
+    "mass_kg": ("m", float),
+    "e_m": ("e", float),
+    "phi_deg": ("phi", math.radians),
+    "cone_half_angle_deg": ("cone_half_angle", math.radians),
+    "nose_radius_m": ("R_nose", float),
+}
 AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
 FREE_FALL_G = 0.3  #: |specific force| below this (in g) counts as free fall
@@ -65,12 +75,7 @@ class ImpactMeasurement(Measurement):
     """One drop (see the module docstring)."""
 
     kind = "impact"
-    config_params = {
-        "mass_kg": ("m", float),
-        "e_m": ("e", float),
-        "phi_deg": ("phi", math.radians),
-        "cone_half_angle_deg": ("cone_half_angle", math.radians),
-    }
+    config_params = CONFIG_PARAMS
 
     def __init__(self, trial: Any, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None
                  ) -> None:
@@ -263,4 +268,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [ImpactMeasurement(trial, model, f"{trial.name}/{tab}", tab, options) for tab in tables]
 
 
-register_measurement("impact", _build)
+KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True,
+                 doc="a drop test: an accelerometer through free fall, water entry and point C")

@@ -27,10 +27,13 @@ import numpy as np
 from ..errors import FitError
 from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # docs/model.md §6 (body, u, v, z in mm)
 from ..signals.offset import grid_offset, uniform_rate
-from .base import Measurement, Phase, event_error, register_measurement
+from ..models.takeoff import TakeoffModel
+from .base import Measurement, Phase, event_error
+from .registry import TrialKind
 
 __all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "latch_time", "DEFAULT_MARKERS_MM"]
 
+CONFIG_PARAMS = {"motor_angle_deg": ("qC", math.radians)}  #: sidecar key -> (model parameter, to SI)
 AFTER_LATCH_S = 0.2  #: the comparison window ends this long after the latch [s]
 LEAD_S = 0.2  #: still frames before the command used by the fit [s]
 T_MAX_S = 1.2  #: docs/model.md §2.9 integration end [s from the command]
@@ -163,7 +166,7 @@ class TakeoffMeasurement(Measurement):
     """One motion-capture takeoff (see the module docstring)."""
 
     kind = "takeoff"
-    config_params = {"motor_angle_deg": ("qC", math.radians)}
+    config_params = CONFIG_PARAMS
 
     def __init__(self, trial: Any, model: Any, name: str, options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, "trajectories", options)
@@ -424,4 +427,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [TakeoffMeasurement(trial, model, trial.name, options)]
 
 
-register_measurement("takeoff", _build)
+KIND = TrialKind("takeoff", TakeoffModel, _build, CONFIG_PARAMS, fitted=(), results=(),
+                 doc="a motion-capture takeoff: wing, body and arm markers from rest to after the latch")

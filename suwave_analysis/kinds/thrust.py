@@ -24,11 +24,14 @@ from scipy import signal as sps
 
 from ..errors import ChannelNotFoundError, FitError
 from ..signals.offset import detect_step, grid_offset, uniform_rate
-from .base import Measurement, Phase, event_error, register_measurement
+from ..models.thrust import ThrustModel
+from .base import Measurement, Phase, event_error
+from .registry import TrialKind
 from ..signals.noise import band_noise_floor
 
 __all__ = ["ThrustMeasurement", "rise_time", "steady_value"]
 
+CONFIG_PARAMS: dict = {}  #: a thrust trial's sidecar sets no model parameter (t_command_s is a time)
 WINDOW_S = 2.0  #: comparison window after the command [s]
 TARE_S = 0.3  #: tare window before the command [s]
 NOISE_BAND_HZ = 100.0  #: default: content above this is noise for the step model (logs sampled above 500 Hz) [Hz]
@@ -64,6 +67,7 @@ class ThrustMeasurement(Measurement):
     """One thrust-stand trial (see the module docstring)."""
 
     kind = "thrust"
+    config_params = CONFIG_PARAMS
 
     def __init__(self, trial: Any, model: Any, name: str, table: str = "thrust",
                  options: Mapping[str, Any] | None = None) -> None:
@@ -210,4 +214,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 
-register_measurement("thrust", _build)
+KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
+                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, doc="a thrust-stand step: load cell and ESC/command column")

@@ -12,6 +12,9 @@
 Models are pure: ``rhs(t, x, u, params)``-style kernels (:mod:`._kernels`) integrated either by a
 compiled Dormand–Prince 5(4) (:mod:`._dopri`, the fast path) or by scipy's ``solve_ivp`` with the
 same equations in Python (the reference path).
+
+A model by kind name (``"takeoff"``) plus effects comes from the one factory,
+:func:`suwave_analysis.kinds.registry.make_model`.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from .params import Parameter, Parameters
 
 __all__ = ["Parameter", "Parameters", "Model", "SimulationResult", "ThrustModel", "thrust_step",
            "ImpactModel", "ImpactResult", "characteristic_points", "TakeoffModel", "TakeoffResult",
-           "root_stress", "catalogue", "load_effect", "Effect", "register_effect", "get_model"]
+           "root_stress", "catalogue", "load_effect", "Effect", "register_effect"]
 
 _LAZY = {
     "Model": ".base", "SimulationResult": ".base",
@@ -39,18 +42,3 @@ def __getattr__(name: str) -> Any:  # lazy: numba kernels compile/load only when
     if name in _LAZY:
         return getattr(import_module(_LAZY[name], __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def get_model(kind: str, effects: Any = (), **kwargs: Any):
-    """A model by kind (``"takeoff"``, ``"impact"``, ``"thrust"``) with effects (specs or classes)."""
-    from ..errors import ModelError
-    from .effects import load_effect
-
-    classes = {"takeoff": ".takeoff:TakeoffModel", "impact": ".impact:ImpactModel", "thrust": ".thrust:ThrustModel"}
-    if kind not in classes:
-        raise ModelError(f"unknown model {kind!r}; expected one of {', '.join(classes)}")
-    mod, cls = classes[kind].split(":")
-    model = getattr(import_module(mod, __name__), cls)(**kwargs)
-    for eff in effects:
-        model = model + (load_effect(eff, kind) if isinstance(eff, str) else eff)
-    return model

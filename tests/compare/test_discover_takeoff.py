@@ -37,11 +37,12 @@ def test_library_bounds_scale_with_the_term():
 
 def test_probe_of_a_wide_bounded_coefficient_does_not_break_the_integration(trials):
     """The colleague's cause: c in ±1e6 was probed with 1e-4 x 2e6 = 200 (integration failure)."""
-    from suwave_analysis.compare.problem import ComparisonProblem, resolve_model
+    from suwave_analysis.compare.problem import ComparisonProblem
+    from suwave_analysis.kinds.registry import make_model
 
     wide = type("WideTerm", (LibraryForce,), {"phi": staticmethod(lambda s: abs(s.qd[3]) * s.qd[3]),
                                               "coord": 3, "name": "lib_wide"})
-    prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + wide(), ["lib_wide.c"])
+    prob = ComparisonProblem(trials[:1], make_model("takeoff") + wide(), ["lib_wide.c"])
     assert np.isfinite(prob.residual(prob.initial_values())).all()
 
 
@@ -79,7 +80,8 @@ def test_a_failing_discovery_is_non_fatal_and_reported():
 
 @pytest.mark.parametrize("key", ["qBd_abs", "LI_yd"])
 def test_compiled_library_term_matches_the_python_hook(trials, key):
-    from suwave_analysis.compare.problem import ComparisonProblem, resolve_model
+    from suwave_analysis.compare.problem import ComparisonProblem
+    from suwave_analysis.kinds.registry import make_model
 
     coord, phi, info = TAKEOFF_TERMS[key]
     fast = _term(key, coord, phi, info.unit)
@@ -87,8 +89,8 @@ def test_compiled_library_term_matches_the_python_hook(trials, key):
     slow = type("Slow", (fast,), {"jit": None, "forces": LibraryForce.forces})
     out = []
     for cls in (fast, slow):
-        prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + cls(), [])
+        prob = ComparisonProblem(trials[:1], make_model("takeoff") + cls(), [])
         out.append(prob.residual({f"lib_{key}.c": 20 * _step(coord, key)}))
     assert np.allclose(out[0], out[1], rtol=1e-4, atol=1e-3)
-    base = ComparisonProblem(trials[:1], resolve_model("takeoff"), []).residual({})
+    base = ComparisonProblem(trials[:1], make_model("takeoff"), []).residual({})
     assert np.max(np.abs(out[0] - base)) > 0.1  # the term visibly changes the prediction

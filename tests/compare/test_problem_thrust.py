@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from suwave_analysis.compare.problem import ComparisonProblem
-from suwave_analysis.errors import FitError, ParameterError
+from suwave_analysis.errors import FitError, ParameterError, UnknownKindError
 
 
 def test_same_model_fits_to_the_noise_floor(make_thrust_trial, rng) -> None:
@@ -79,7 +79,7 @@ def test_errors_name_what_is_wrong(make_thrust_trial, rng) -> None:
     trial = make_thrust_trial("e", rng)
     with pytest.raises(ParameterError, match="not a parameter"):
         ComparisonProblem([trial], "thrust", fit=["nope"])
-    with pytest.raises(FitError, match="expected 'takeoff', 'impact' or 'thrust'"):
+    with pytest.raises(UnknownKindError, match="unknown kind 'bogus'; expected one of 'impact', 'takeoff', 'thrust'"):
         ComparisonProblem([trial], "bogus")
     with pytest.raises(FitError, match="thrust trial"):
         ComparisonProblem([trial], "impact") if False else ComparisonProblem(

@@ -7,7 +7,7 @@ import pytest
 from suwave_analysis.cli import main
 from suwave_analysis.cli._common import MAX_OUTPUT_SAMPLES, check_output_samples
 from suwave_analysis.errors import ParameterError
-from suwave_analysis.models import get_model
+from suwave_analysis.kinds.registry import make_model
 from suwave_analysis.models.takeoff import MAX_OUTPUT_SAMPLES as TAKEOFF_MAX
 
 
@@ -37,7 +37,7 @@ def test_check_output_samples_counts_and_limits():
 
 
 def test_takeoff_model_bounds_its_default_grid():
-    model = get_model("takeoff", ())
+    model = make_model("takeoff", ())
     with pytest.raises(ParameterError, match=f"the limit is {TAKEOFF_MAX:,}"):
         model.simulate(t_end=1e9)
 

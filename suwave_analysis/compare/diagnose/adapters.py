@@ -16,14 +16,16 @@ Speed (three takeoff trials x every candidate must fit in 60 s):
 
 from __future__ import annotations
 
-import copy
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from ...errors import FitError
+from ...kinds.base import rebind
+from ...kinds.registry import get_kind, make_model
 from ..discover.terms import DiscoveryResult
 from ..discover.direct import direct_discovery, residual_peaks
+from ..discover.takeoff import takeoff_discovery
 from ..locate import locate
 
 __all__ = ["ProblemView", "comparison_builder"]
@@ -64,25 +66,6 @@ class ProblemView:
         if sep and trial in self._rows:
             return self._rows[trial]
         return None
-
-
-def _rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
-    """The measurements seen by another model, reusing their data and nuisance estimates."""
-    from ...kinds.base import _Cache
-
-    out = []
-    for m in measurements:
-        new = copy.copy(m)
-        try:
-            new.model = model
-            new.model_params = model.params()
-            new.base_values = new._trial_values()
-            new._cache = _Cache()
-            new.nuisance = m.nuisance.copy()
-        except (AttributeError, TypeError):
-            return None
-        out.append(new)
-    return out
 
 
 def _interior_jacobian(fit: Any, view: ProblemView) -> np.ndarray | None:
@@ -131,12 +114,9 @@ def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[An
     fit : sequence of str, optional
         Model parameters freed in every hypothesis.
     """
-    from ...models.effects import load_effect
-    from ..problem import ComparisonProblem, resolve_model
+    from ..problem import ComparisonProblem
 
-    model = resolve_model(kind)
-    for e in effects:
-        model = model + (load_effect(e, kind) if isinstance(e, str) else e)
+    model = make_model(kind, effects)
     fit = list(fit or [])
     base = ComparisonProblem(trials, model, fit)
     base_view = ProblemView(base)
@@ -151,16 +131,14 @@ def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[An
         names = list(fit)
         for e in extra:
             names += [k for k, p in e.params().items() if p.vary]
-        meas = _rebind(base.measurements, m)
+        meas = rebind(base.measurements, m)
         if meas is None:
             return ProblemView(ComparisonProblem(trials, m, names))
         return ProblemView(ComparisonProblem(trials, m, names, measurements=meas))
 
     def discover(base_fit: Any, view: ProblemView) -> DiscoveryResult | None:
-        if kind in ("thrust", "impact"):
+        if get_kind(kind).measures_force:
             return direct_discovery(kind, view, base_fit.values, _interior_jacobian(base_fit, view))
-        from ..discover.takeoff import takeoff_discovery
-
         return takeoff_discovery(view, base_fit.values, view.problem.model, jac=_interior_jacobian(base_fit, view))
 
     def findings(base_fit: Any, view: ProblemView) -> list[dict[str, Any]]:

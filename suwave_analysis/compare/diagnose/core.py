@@ -38,6 +38,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError, ModelError, SuwaveError
+from ...kinds.registry import get_kind
 from .catalogue import Candidate, candidates_for
 from .discovered import discovered_rungs
 from ..discover.terms import DiscoveryResult
@@ -52,8 +53,6 @@ __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", 
 #: function evaluations of the short fit from each extra start of a resonance-like candidate
 MULTISTART_NFEV = 12
 
-#: model parameters freed in every hypothesis unless the caller says otherwise (those a user fits anyway)
-DEFAULT_FIT: dict[str, list[str]] = {"thrust": ["T_ss", "tau", "t0"], "impact": ["C_B", "C_V"], "takeoff": []}
 
 
 # ------------------------------------------------------------------------------------ results
@@ -522,7 +521,7 @@ def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence
         Effects already in the model (they are part of the baseline and removed from the candidates).
     fit : sequence of str, optional
         Model parameters to free in every hypothesis (beside the nuisance parameters); default
-        :data:`DEFAULT_FIT` of the kind.
+        the kind's ``fitted`` names (:class:`~suwave_analysis.kinds.registry.TrialKind`: those a user fits anyway).
     candidates : sequence of str, optional
         Restrict the candidates to these catalogue names.
 
@@ -533,7 +532,7 @@ def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence
     from .adapters import comparison_builder
 
     if fit is None:
-        fit = DEFAULT_FIT.get(model, [])
+        fit = list(get_kind(model).fitted)
     build, discover_fn, findings_fn, unit, names = comparison_builder(trials, model, effects=effects, fit=fit)
     cands = candidates_for(model, only=candidates, exclude=[getattr(e, "name", str(e)) for e in effects])
     if not cands:

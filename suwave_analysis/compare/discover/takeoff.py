@@ -18,10 +18,12 @@ import numpy as np
 from numba import njit
 
 from ...errors import FitError, SuwaveError
+from ...kinds.base import rebind
 from ...models import _kernels as K
 from ...models.effects.base import Effect
 from ...models.effects.takeoff_extra import _add_body_force
 from ...models.params import Parameter
+from ..problem import ComparisonProblem
 from .terms import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TAKEOFF_TERMS", "takeoff_discovery"]
@@ -212,9 +214,6 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
         (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
     """
-    from ..diagnose.adapters import _rebind
-    from ..problem import ComparisonProblem
-
     problem = view.problem
     r0 = np.asarray(problem.residual(values), float)
     cols: dict[str, np.ndarray] = {}
@@ -231,7 +230,7 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         v[f"{eff.name}.c"] = h
         try:
             # c is probed, not fitted: no fit names (no degeneracy probes, no extra simulations)
-            meas = _rebind(problem.measurements, m)
+            meas = rebind(problem.measurements, m)
             prob = ComparisonProblem(problem.trials, m, [], measurements=meas) if meas is not None \
                 else ComparisonProblem(problem.trials, m, [])
             r1 = np.asarray(prob.residual(v), float)

@@ -1,0 +1,125 @@
+"""The registry of trial kinds: the one place that knows which kinds exist.
+
+A kind is a module of this package that defines ``KIND``, a :class:`TrialKind`; the module's name is the
+kind's name. Nothing else in the package lists kinds: the CLI's choices, the pipeline's step kinds, the
+validate rules, the synthetic campaigns and the report all ask :func:`kind_names` or :func:`get_kind`.
+Adding a kind (a righting trial, a flight segment) is adding one module here plus its model
+(docs/kinds.md, "Adding a kind").
+
+>>> kind_names()
+('impact', 'takeoff', 'thrust')
+>>> get_kind("impact").model.kind
+'impact'
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any, Callable, Mapping, Sequence
+
+from ..errors import UnknownKindError
+
+__all__ = ["TrialKind", "kind_names", "get_kind", "kind_of", "make_model"]
+
+#: modules of this package that are infrastructure, not kinds
+_INFRASTRUCTURE = frozenset({"base", "registry", "trials", "config"})
+
+
+@dataclass(frozen=True)
+class TrialKind:
+    """What is decided once for one kind of trial.
+
+    Attributes
+    ----------
+    name : str
+        The kind (``"impact"``); the module's name, the sidecar's ``kind`` value, the CLI's ``--model``.
+    model : type
+        The model class (its ``kind`` class attribute is ``name``); called with keyword arguments.
+    measurements : callable
+        ``measurements(trial, model, options) -> [Measurement, ...]``: the trial seen through its sensor
+        (one per trial, or per drop table).
+    config_params : mapping
+        Sidecar key -> (model parameter, conversion to SI): ``{"phi_deg": ("phi", math.radians)}``.
+    fitted : tuple of str
+        Model parameters fitted by default (``suwave compare``/``diagnose`` without ``--fit``).
+    results : tuple of str
+        Names of the kind's fit results (the JSON keys users script against: ``T_ss_N``, ``C_B``, ...).
+    measures_force : bool
+        The measured channel is itself a force or an acceleration (thrust, impact), so a missing force
+        shows in it directly; otherwise (marker positions) only through the motion it changes.
+    doc : str
+        One line: what a trial of this kind is.
+    """
+
+    name: str
+    model: type
+    measurements: Callable[..., list[Any]]
+    config_params: Mapping[str, tuple[str, Callable[[float], float]]] = field(default_factory=dict)
+    fitted: tuple[str, ...] = ()
+    results: tuple[str, ...] = ()
+    measures_force: bool = False
+    doc: str = ""
+
+    def __post_init__(self) -> None:
+        declared = getattr(self.model, "kind", None)
+        if declared != self.name:
+            raise UnknownKindError(declared, (self.name,), where=f"kind {self.name!r}: model {self.model.__name__}")
+
+
+@lru_cache(maxsize=1)
+def kind_names() -> tuple[str, ...]:
+    """The registered kinds, sorted (found without importing them)."""
+    names = [m.name for m in pkgutil.iter_modules(_package_path())
+             if not m.name.startswith("_") and m.name not in _INFRASTRUCTURE and not m.ispkg]
+    return tuple(sorted(names))
+
+
+def _package_path() -> list[str]:
+    return list(importlib.import_module(__package__).__path__)
+
+
+def get_kind(name: Any, where: str | None = None) -> TrialKind:
+    """The :class:`TrialKind` called ``name``; :class:`~suwave_analysis.errors.UnknownKindError` otherwise."""
+    if not isinstance(name, str) or name not in kind_names():
+        raise UnknownKindError(name, kind_names(), where)
+    kind = getattr(importlib.import_module(f"{__package__}.{name}"), "KIND", None)
+    if not isinstance(kind, TrialKind) or kind.name != name:
+        raise UnknownKindError(name, kind_names(), where=f"module kinds.{name} defines no KIND for it")
+    return kind
+
+
+def kind_of(model: Any) -> TrialKind:
+    """The kind a model object declares (its ``kind`` attribute); never guessed from its class name."""
+    return get_kind(getattr(model, "kind", None), where=f"model {type(model).__name__}")
+
+
+def make_model(model: Any, effects: Sequence[Any] = (), **kwargs: Any) -> Any:
+    """The one model factory: a kind name or a model object, plus effects.
+
+    Parameters
+    ----------
+    model : str or Model
+        A registered kind (``"takeoff"``) or a model object (kept; its kind is checked).
+    effects : sequence
+        Catalogue names, ``"file.py:Class"`` specs or Effect objects, added in order.
+    **kwargs
+        Passed to the model class when ``model`` is a name (``geometry="cone"`` for impact).
+    """
+    if isinstance(model, str):
+        base = get_kind(model).model(**kwargs)
+    elif hasattr(model, "params") and hasattr(model, "simulate"):
+        kind_of(model)
+        base = model
+    else:
+        raise UnknownKindError(model, kind_names(), where="make_model: not a kind name or a model object")
+    if not effects:
+        return base
+    from ..models.effects import load_effect
+
+    out = base
+    for spec in effects:
+        out = out + (load_effect(spec, base.kind) if isinstance(spec, str) else spec)
+    return out
