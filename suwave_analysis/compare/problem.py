@@ -339,7 +339,7 @@ class ComparisonProblem:
         """``{trial: {name: record}}`` of every nuisance parameter.
 
         A record holds ``value``, ``unit``, ``source`` (where the START value came from: ``"sidecar"``,
-        ``"free-fall median"``, ...), ``free``, ``stderr`` (after :meth:`fit`), ``start``, ``bounds``
+        ``"free-fall mean"``, ...), ``free``, ``stderr`` (after :meth:`fit`), ``start``, ``bounds``
         ``[lower, upper]``, ``at_bound`` (``"lower"``/``"upper"`` when a fitted value sits on a bound,
         i.e. the data pull it beyond its range, else None) and ``label``, which says what ``value`` is:
         the source for a not yet fitted value, ``"<source> (held)"`` for a held one, ``"fitted from

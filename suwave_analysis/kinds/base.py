@@ -29,7 +29,7 @@ from ..models.params import Parameter, Parameters
 from ..signals.noise import noise_floor, noise_floor_dof
 from .registry import kind_of
 
-__all__ = ["Phase", "event_error", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
+__all__ = ["Phase", "event_error", "config_values", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
 
 
 @dataclass(frozen=True)
@@ -108,6 +108,24 @@ class _Cache:
         return val
 
 
+def config_values(values: Mapping[str, float], get: Callable[[str], Any],
+                  config_params: Mapping[str, tuple[str, Callable[[float], float]]],
+                  skip: Callable[[str], bool] = lambda key: False) -> dict[str, float]:
+    """``values`` with every sidecar key of ``config_params`` that ``get`` finds converted to SI on top.
+
+    The one sidecar-to-SI mapping of a kind (``phi_deg`` -> ``phi`` in rad, ``mass_kg`` -> ``m``): the kind's
+    ``CONFIG_PARAMS``. Keys that are unset (None), name no parameter of ``values`` or that ``skip`` rejects
+    are left out.
+    """
+    out = dict(values)
+    for key, (pname, conv) in config_params.items():
+        val = get(key)
+        if val is None or pname not in out or skip(key):
+            continue
+        out[pname] = float(conv(float(val)))
+    return out
+
+
 def model_kind(model: Any) -> str:
     """The kind a model object declares (its ``kind`` class attribute, checked against the registry)."""
     return kind_of(model).name
@@ -175,13 +193,9 @@ class Measurement:
     # ------------------------------------------------------------------ values
     def _trial_values(self) -> dict[str, float]:
         """Model values for this trial: defaults < sidecar keys (when not defaults) < ``[vehicle]``."""
-        values = self.model_params.valuesdict()
         sources = getattr(self.trial, "sources", {}) or {}
-        for key, (pname, conv) in self.config_params.items():
-            val = self.trial.get(key)
-            if val is None or pname not in values or sources.get(key) == "default":
-                continue
-            values[pname] = float(conv(float(val)))
+        values = config_values(self.model_params.valuesdict(), self.trial.get, self.config_params,
+                               skip=lambda key: sources.get(key) == "default")
         for pname, val in dict(getattr(self.trial, "vehicle", {}) or {}).items():
             if pname in values:
                 values[pname] = float(val)

@@ -1,37 +1,60 @@
-"""Drop tests: predicted specific force vs the accelerometer along ``decel_axis`` (docs/model.md §3, §6).
+"""Drop tests (docs/model.md §3, §6): the drop's preprocessing, decided once, and its measurement.
 
-Channel ``"specific_force"`` [m/s²] = the accelerometer's ``decel_axis`` reading, over the comparison
+**Preprocessing** (used by ``suwave fit impact`` and by ``compare``/``diagnose`` alike):
+
+1. **Tables**: the recording's ``accel`` table when it has one (the other accelerometer tables are
+   references for the free fall, see 3), else every accelerometer table (a multi-drop ``.mat``: one drop each).
+2. **Axis**: the specific force along ``decel_axis`` (default ``+x``, the axis that reads positive while
+   the wing decelerates); the magnitude of all three axes is the free-fall test's signal.
+3. **Free fall and bias**: the last segment before the largest reading where the magnitude stays below
+   :data:`FREE_FALL_THRESHOLD` (2 m/s²) for at least :data:`FREE_FALL_MIN_S` (0.03 s)
+   (:func:`~suwave_analysis.signals.events.detect_free_fall`); when the analysed table shows none, the
+   first reference table that does. The bias is the dive-axis mean over it, :data:`TRIM_S` trimmed at
+   each end.
+4. **Entry**: :func:`~suwave_analysis.signals.events.detect_water_entry` after the middle of the free
+   fall, on the bias-corrected reading (sub-sample).
+5. **Entry speed**, one precedence: the sidecar's ``impact_velocity_mps``; else ``g (t_entry − t_release)``
+   from a free fall of at least :data:`MIN_FREE_FALL_FOR_SPEED_S` (0.2 s); else ``sqrt(2 g drop_height_m)``;
+   else the drop is refused, naming all three. A measured speed beats an estimate, and the free fall
+   measured on this drop beats the rig's nominal height.
+6. **Kinematics**: ``a_dec = f − bias − g`` integrated from the entry speed (:func:`integrate_depth`).
+7. **Sidecar keys to SI**: :data:`CONFIG_PARAMS` (``mass_kg``, ``e_m``, ``phi_deg``, ...).
+
+**Measurement**: channel ``"specific_force"`` [m/s²] = the ``decel_axis`` reading, over the comparison
 window from entry to point C + 30 ms; the fit also uses up to 0.1 s of free fall before entry, which
 pins the bias. The prediction is ``bias + f_model(t − t_entry)`` with ``f_model = a_dec + g`` (0 in free
 fall before entry). Nuisance parameters:
 
-* ``bias`` [m/s²]: the accelerometer's offset, started at the free-fall median and fitted within
+* ``bias`` [m/s²]: the accelerometer's offset, started at the free-fall bias (3) and fitted within
   ±0.05 g of it (±0.5 g of 0 when the record has no free fall);
-* ``t_entry`` [s]: water entry in the file's clock, from the rise before the peak refined by a grid
-  search against the model, then free;
-* ``v0`` [m/s]: the entry speed, from ``impact_velocity_mps``, else ``drop_height_m`` (√(2gh)), else
-  the free-fall duration (g·t, at least 0.2 s of free fall); free within ±10 % (±15 % when estimated
-  from free fall).
+* ``t_entry`` [s]: water entry in the file's clock, started at the detected entry (4; without a free
+  fall the last sample near the resting level before the peak) refined by a grid search against the
+  model, then free;
+* ``v0`` [m/s]: the entry speed (5), free within ±10 % (±15 % when estimated from the free fall).
 
-A multi-drop file (.mat) gives one measurement per accelerometer table, named ``"<trial>/<table>"``.
+A multi-drop file (.mat) gives one measurement per drop table, named ``"<trial>/<table>"``.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from dataclasses import dataclass
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
 from ..errors import FitError
-from ..units import G
-from ..signals.offset import grid_offset, uniform_rate
 from ..models.impact import ImpactModel
+from ..signals.events import detect_free_fall, detect_water_entry, robust_std
+from ..signals.noise import noise_floor
+from ..signals.offset import grid_offset, uniform_rate
+from ..units import G
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
-from ..signals.noise import noise_floor
 
-__all__ = ["ImpactMeasurement", "free_fall_run", "integrate_depth"]
+__all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
+           "find_free_fall", "find_entry", "entry_speed", "integrate_depth", "CONFIG_PARAMS",
+           "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
 CONFIG_PARAMS = {
@@ -41,22 +64,164 @@ CONFIG_PARAMS = {
     "cone_half_angle_deg": ("cone_half_angle", math.radians),
     "nose_radius_m": ("R_nose", float),
 }
+FREE_FALL_THRESHOLD = 2.0  #: |specific force| (all axes) below this is free fall [m/s^2]
+FREE_FALL_MIN_S = 0.03  #: shortest free-fall segment [s]
+MIN_FREE_FALL_FOR_SPEED_S = 0.2  #: shortest free fall from which the entry speed is estimated [s]
+TRIM_S = 0.02  #: the bias is the mean over the free fall less this at each end [s]
 AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
-FREE_FALL_G = 0.3  #: |specific force| below this (in g) counts as free fall
-BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall median
+BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall bias
+_AXES = ("a_x", "a_y", "a_z")
+_SPEED_TOL = {"sidecar": 0.10, "drop_height": 0.10, "free_fall": 0.15}  #: relative bounds of the fitted v0
 
 
-def free_fall_run(f: np.ndarray, before: int, threshold: float) -> tuple[int, int] | None:
-    """The longest run of ``|f| < threshold`` before index ``before``: (start, stop) indices, or None."""
-    ok = np.abs(f[:before]) < threshold
-    if not ok.any():
+@dataclass(frozen=True)
+class FreeFall:
+    """The free fall before a drop's impact.
+
+    Attributes
+    ----------
+    t_start_s, t_end_s : float
+        The segment (release to the end of the quiet reading), file's clock [s].
+    bias_mps2 : float
+        Mean dive-axis reading over it (trimmed by :data:`TRIM_S`) [m/s²].
+    noise_mps2 : float
+        Its noise level [m/s²].
+    table : str or None
+        The reference table it was found on (None: the analysed one).
+    """
+
+    t_start_s: float
+    t_end_s: float
+    bias_mps2: float
+    noise_mps2: float
+    table: str | None = None
+
+
+@dataclass(frozen=True)
+class EntrySpeed:
+    """A drop's entry speed and where it came from (step 5 of the module docstring).
+
+    ``source`` is ``"sidecar"``, ``"free_fall"`` or ``"drop_height"``; ``label`` says it in words;
+    ``tolerance`` is the relative range the comparison lets it move.
+    """
+
+    v0_mps: float
+    source: str
+    label: str
+
+    @property
+    def tolerance(self) -> float:
+        return _SPEED_TOL[self.source]
+
+
+def accel_tables(trial: Any) -> list[Any]:
+    """The drop tables of a trial (step 1): its ``accel`` table, else every accelerometer table."""
+    rec = trial.recording
+    if "accel" in rec.tables:
+        return [rec.tables["accel"]]
+    tabs = [t for t in rec.tables.values() if t.meta.get("sensor") == "accel" or set(_AXES) & set(t.columns)]
+    if not tabs:
+        raise FitError(f"{trial.path}: no accelerometer table (columns a_x, a_y, a_z); found tables "
+                       f"{', '.join(rec.tables) or 'none'}", trial=str(trial.path))
+    return tabs
+
+
+def reference_tables(trial: Any, used: list[Any]) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Other accelerometer tables of the recording as (name, t_s, magnitude) for the free-fall window."""
+    out = []
+    for tab in trial.recording.tables.values():
+        if any(tab is u for u in used) or not set(_AXES) <= set(tab.columns):
+            continue
+        mag = np.sqrt(sum(np.square(np.asarray(tab.columns[c], float)) for c in _AXES))
+        out.append((tab.name, np.asarray(tab.t_s, float), mag))
+    return out
+
+
+def dive_axis(trial: Any, tab: Any, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(t_s, f_axis, magnitude)`` of a drop table along the trial's ``decel_axis`` (step 2)."""
+    axis = str(trial.get("decel_axis", "+x") or "+x").strip().lower()
+    col = f"a_{axis[-1]}"
+    if col not in tab.columns:
+        raise FitError(f"{trial.path}: {name}: decel_axis {axis!r} needs column {col!r}; table {tab.name!r} has "
+                       f"{', '.join(tab.columns)}", trial=name)
+    sign = -1.0 if axis.startswith("-") else 1.0
+    cols = [np.asarray(tab.columns[c], float) for c in _AXES if c in tab.columns]
+    mag = np.sqrt(np.sum(np.square(cols), axis=0))
+    return np.asarray(tab.t_s, float), sign * np.asarray(tab.columns[col], float), mag
+
+
+def find_free_fall(t: np.ndarray, f: np.ndarray, mag: np.ndarray, t_peak: float,
+                   references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> FreeFall | None:
+    """The last free fall before ``t_peak`` (step 3); None when neither this table nor a reference has one."""
+    ok = np.isfinite(t) & np.isfinite(mag)
+    falls = [e for e in detect_free_fall(t[ok], mag[ok], threshold=FREE_FALL_THRESHOLD,
+                                         min_duration_s=FREE_FALL_MIN_S) if e.t_s < t_peak]
+    used = None
+    if not falls:
+        for ref_name, t_ref, mag_ref in references:
+            t_ref, mag_ref = np.asarray(t_ref, float), np.asarray(mag_ref, float)
+            good = np.isfinite(t_ref) & np.isfinite(mag_ref)
+            if good.sum() < 20:
+                continue
+            falls = [e for e in detect_free_fall(t_ref[good], mag_ref[good], threshold=FREE_FALL_THRESHOLD,
+                                                 min_duration_s=FREE_FALL_MIN_S)
+                     if e.t_s < t_peak and np.count_nonzero((t >= e.t_s) & (t <= e.t_end_s)) >= 5]
+            if falls:
+                used = ref_name
+                break
+    if not falls:
         return None
-    d = np.diff(np.concatenate(([0], ok.astype(np.int8), [0])))
-    starts, stops = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-    lengths = stops - starts
-    i = int(np.argmax(lengths))
-    return int(starts[i]), int(stops[i])
+    ff = falls[-1]
+    fin = np.isfinite(f)
+    quiet = (t >= ff.t_s + TRIM_S) & (t <= ff.t_end_s - TRIM_S) & fin
+    if quiet.sum() < 5:
+        quiet = (t >= ff.t_s) & (t <= ff.t_end_s) & fin
+    if not quiet.any():
+        return None
+    q = f[quiet]
+    return FreeFall(float(ff.t_s), float(ff.t_end_s), float(np.mean(q)),
+                    max(robust_std(q), float(np.std(q)), 1e-6), used)
+
+
+def find_entry(t: np.ndarray, f: np.ndarray, ff: FreeFall, t_peak: float) -> float | None:
+    """Water entry after a free fall (step 4), file's clock [s]; None when the reading never rises out of it."""
+    fin = np.isfinite(f)
+    entry = detect_water_entry(t[fin], f[fin] - ff.bias_mps2, t_from_s=ff.t_start_s + 0.5 * (ff.t_end_s - ff.t_start_s),
+                               noise=ff.noise_mps2, threshold=max(8.0 * ff.noise_mps2, 0.5))
+    return None if entry is None or entry.t_s > t_peak else float(entry.t_s)
+
+
+def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) -> EntrySpeed:
+    """The entry speed by the one precedence of step 5.
+
+    Parameters
+    ----------
+    get : callable
+        ``get(key)`` of the trial's keys (``impact_velocity_mps``, ``drop_height_m``; None when unset).
+    name : str
+        The drop, for the error.
+    free_fall_s : float or None
+        Release to entry [s] (None: no free fall).
+    g : float
+        Gravitational acceleration [m/s²].
+    """
+    v = get("impact_velocity_mps")
+    h = get("drop_height_m")
+    if v is not None:
+        out = EntrySpeed(float(v), "sidecar", "sidecar impact_velocity_mps")
+    elif free_fall_s is not None and free_fall_s >= MIN_FREE_FALL_FOR_SPEED_S:
+        out = EntrySpeed(g * free_fall_s, "free_fall", f"free fall of {free_fall_s:.3f} s")
+    elif h is not None:
+        out = EntrySpeed(math.sqrt(2.0 * g * float(h)), "drop_height", "sidecar drop_height_m")
+    else:
+        fall = "there is no free fall" if free_fall_s is None else \
+            f"the free fall before entry lasts {free_fall_s:.3f} s (< {MIN_FREE_FALL_FOR_SPEED_S} s needed)"
+        raise FitError(f"{name}: impact velocity missing: no impact_velocity_mps in the sidecar, {fall} and no "
+                       "drop_height_m is given", trial=name)
+    if not out.v0_mps > 0:
+        raise FitError(f"{name}: impact velocity {out.v0_mps} m/s; expected > 0", trial=name)
+    return out
 
 
 def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -72,54 +237,50 @@ def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.nda
 
 
 class ImpactMeasurement(Measurement):
-    """One drop (see the module docstring)."""
+    """One drop (see the module docstring).
+
+    Attributes
+    ----------
+    free_fall : FreeFall or None
+        The drop's free fall (step 3), None when the record has none.
+    speed : EntrySpeed
+        The entry speed (step 5) that starts ``v0``.
+    t_entry_detected_s : float or None
+        The detected entry (step 4) that starts the grid search of ``t_entry``.
+    """
 
     kind = "impact"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None
-                 ) -> None:
+    def __init__(self, trial: Any, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
+                 references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> None:
         nose = trial.get("nose")
         if nose and getattr(model, "geometry", nose) != nose:
             model = type(model)(effects=model.effects, geometry=nose)
         super().__init__(trial, model, name, table, options)
         after_C = float(self.options.get("after_C_s", AFTER_C_S))
-        tab = trial.recording.tables[table]
-        axis = str(trial.get("decel_axis", "+x") or "+x").strip().lower()
-        col = f"a_{axis[1]}"
-        if col not in tab.columns:
-            raise FitError(f"{trial.path}: trial {name!r}: decel_axis {axis!r} needs column {col!r}; table "
-                           f"{table!r} has {', '.join(tab.columns)}", trial=name)
-        sign = -1.0 if axis[0] == "-" else 1.0
-        t = self._rebase(np.asarray(tab.t_s, dtype=float))
-        f = sign * np.asarray(tab.columns[col], dtype=float)
+        t, f, mag = dive_axis(trial, trial.recording.tables[table], name)
+        t = self._rebase(t)
+        refs = [(n, self._rebase(tr), m) for n, tr, m in references]
         self._t_all, self._f_all = t, f
         fs = uniform_rate(t)
-        sigma = noise_floor(f)
         fin = np.isfinite(f)
         if fin.sum() < 20:
             raise FitError(f"{trial.path}: trial {name!r}: {int(fin.sum())} finite samples; expected a drop record",
                            trial=name)
         i_peak = int(np.nanargmax(f))
-        run = free_fall_run(np.where(fin, f, np.inf), i_peak, FREE_FALL_G * G)
-        if run is not None and run[1] - run[0] >= 5:
-            a, b = run
-            core = f[a + (b - a) // 10: b - (b - a) // 10 or b]
-            bias0 = float(np.nanmedian(core)) if core.size else 0.0
-        else:
-            a = b = None
-            bias0 = 0.0
-        # coarse entry: back from the peak to the last sample near the free-fall level
-        thr = bias0 + max(5.0 * (sigma if np.isfinite(sigma) else 0.1), 0.02 * (f[i_peak] - bias0))
-        j = i_peak
-        while j > 0 and not f[j] <= thr:  # NaN (a gap) counts as above
-            j -= 1
-        t_thr = float(t[j])
-        # entry speed
-        v0, vsrc, vtol = self._entry_speed(trial, name, t, run, t_thr)
+        g = float(self.base_values.get("g", G))
+        self.free_fall = find_free_fall(t, f, mag, float(t[i_peak]), refs)
+        ff = self.free_fall
+        bias0 = ff.bias_mps2 if ff is not None else 0.0
+        t_detected = find_entry(t, f, ff, float(t[i_peak])) if ff is not None else None
+        self.t_entry_detected_s = t_detected
+        t_guess = t_detected if t_detected is not None else self._coarse_entry(t, f, i_peak, bias0)
+        self.speed = entry_speed(trial.get, f"{trial.path}: trial {name!r}",
+                                 None if ff is None else t_guess - ff.t_start_s, g)
+        v0, vtol = self.speed.v0_mps, self.speed.tolerance
         base = self.base_values
-        first = self.model.simulate(base, v0)
-        t_C = float(first.t_C_s)
+        t_C = float(self.model.simulate(base, v0).t_C_s)
         if not math.isfinite(t_C):
             raise FitError(f"{trial.path}: trial {name!r}: the model never reaches point C at v0 = {v0:.3g} m/s",
                            trial=name)
@@ -133,41 +294,33 @@ class ImpactMeasurement(Measurement):
             return float(np.mean((pred - f[sel]) ** 2))
 
         dt = 1.0 / fs if np.isfinite(fs) else 1e-3
-        t_entry = grid_offset(misfit, t_thr - min(0.05, 0.5 * t_C), t_thr + 2 * dt, dt / 2, refine=2)
+        t_entry = grid_offset(misfit, t_guess - min(0.05, 0.5 * t_C), t_guess + 2 * dt, dt / 2, refine=2)
         # a measured free fall pins the bias: it may move by what air drag and drift explain (0.05 g), not
         # by the half g a wrong model would push it; without one it is free within 0.5 g
-        bias_tol = (BIAS_TOL_G if run is not None else 0.5) * G
+        bias_tol = (BIAS_TOL_G if ff is not None else 0.5) * G
         self._add_nuisance("bias", bias0, bias0 - bias_tol, bias0 + bias_tol, "m/s^2",
                            "accelerometer bias along the dive axis",
-                           "free-fall median" if run is not None else "zero (no free fall)")
+                           "free-fall mean" if ff is not None else "zero (no free fall)")
         self._add_nuisance("t_entry", t_entry, t_entry - 0.02, t_entry + 0.02, "s", "water entry in the file's clock",
                            "estimated")
-        self._add_nuisance("v0", v0, v0 * (1 - vtol), v0 * (1 + vtol), "m/s", "entry speed", vsrc)
+        self._add_nuisance("v0", v0, v0 * (1 - vtol), v0 * (1 + vtol), "m/s", "entry speed", self.speed.label)
         self.window = (t_entry, t_entry + t_C + after_C)
-        lead = LEAD_S
-        if run is not None:
-            lead = min(LEAD_S, max(0.0, t_entry - float(t[a])))
+        lead = LEAD_S if ff is None else min(LEAD_S, max(0.0, t_entry - ff.t_start_s))
         sel = (t >= self.window[0] - lead) & (t <= self.window[1])
         self.t_s = t[sel]
         self._add_channel("specific_force", f[sel], "m/s^2", source=f)
         self._fill_sigmas(0.05 * G)
         self.window_s = max(8.0 * dt, t_C / 10.0)
 
-    def _entry_speed(self, trial: Any, name: str, t: np.ndarray, run: tuple[int, int] | None,
-                     t_thr: float) -> tuple[float, str, float]:
-        v = trial.get("impact_velocity_mps")
-        if v is not None:
-            return float(v), "sidecar impact_velocity_mps", 0.10
-        h = trial.get("drop_height_m")
-        if h is not None:
-            return float(np.sqrt(2.0 * G * float(h))), "sidecar drop_height_m", 0.10
-        if run is not None:
-            dur = t_thr - float(t[run[0]])
-            if dur >= 0.2:
-                return G * dur, f"free fall of {dur:.3f} s", 0.15
-        raise FitError(f"{trial.path}: trial {name!r}: no entry speed: the sidecar has neither impact_velocity_mps "
-                       "nor drop_height_m and there is no free fall of at least 0.2 s before entry; expected one "
-                       "of them", trial=name)
+    @staticmethod
+    def _coarse_entry(t: np.ndarray, f: np.ndarray, i_peak: int, level: float) -> float:
+        """Without a free fall: back from the peak to the last sample near the resting level."""
+        sigma = noise_floor(f)
+        thr = level + max(5.0 * (sigma if np.isfinite(sigma) else 0.1), 0.02 * (f[i_peak] - level))
+        j = i_peak
+        while j > 0 and not f[j] <= thr:  # NaN (a gap) counts as above
+            j -= 1
+        return float(t[j])
 
     # ------------------------------------------------------------------ model
     def _simulate(self, mvals: dict[str, float], *extra: float) -> Any:
@@ -256,16 +409,11 @@ class ImpactMeasurement(Measurement):
 
 
 def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
-    rec = trial.recording
-    tables = [n for n, tab in rec.tables.items() if tab.meta.get("sensor") == "accel"]
-    if not tables and "accel" in rec.tables:
-        tables = ["accel"]
-    if not tables:
-        raise FitError(f"{trial.path}: trial {trial.name!r}: no accelerometer table; expected a table with "
-                       f"meta sensor 'accel' (found {', '.join(rec.tables) or 'none'})", trial=trial.name)
-    if len(tables) == 1:
-        return [ImpactMeasurement(trial, model, trial.name, tables[0], options)]
-    return [ImpactMeasurement(trial, model, f"{trial.name}/{tab}", tab, options) for tab in tables]
+    tabs = accel_tables(trial)
+    if len(tabs) == 1:
+        refs = reference_tables(trial, tabs)
+        return [ImpactMeasurement(trial, model, trial.name, tabs[0].name, options, refs)]
+    return [ImpactMeasurement(trial, model, f"{trial.name}/{tab.name}", tab.name, options) for tab in tabs]
 
 
 KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True,

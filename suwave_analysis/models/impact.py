@@ -281,6 +281,23 @@ class ImpactModel(Model):
                 v[f"{eff.kernel}.on"] = 1.0
         return K.impact_vector(v)
 
+    def volume_area(self, values: Mapping[str, float], x: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Submerged volume V_S [m³] and waterline area A_f [m²] of the nose at depth ``x`` [m] (docs/model.md §3.1).
+
+        The formulas the integrator uses (the kernel's wedge and cone, :func:`sphere_volume_area`), evaluated
+        outside it: for the paper procedure's inversion at points A and C.
+        """
+        xs = np.asarray(x, dtype=float)
+        if self.geometry == "sphere":
+            return sphere_volume_area(xs, float(values["R_nose"]))
+        p = self.vector({**self.params().valuesdict(), **dict(values)})
+        out = np.empty(6)
+        V, A = np.empty(xs.size), np.empty(xs.size)
+        for i, xi in enumerate(xs.ravel()):
+            K.impact_forces.py_func(float(xi), 0.0, p, out)
+            V[i], A[i] = out[0], out[1]
+        return V.reshape(xs.shape), A.reshape(xs.shape)
+
     def simulate(self, params: Any = None, v0: float = 10.0, t_end: float | None = None,
                  t_eval: Any = None, method: str = "auto") -> ImpactResult:
         """Simulate a dive entering at ``v0`` [m/s].

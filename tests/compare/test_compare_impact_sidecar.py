@@ -39,7 +39,7 @@ def test_sidecar_nose_and_vehicle_values_reach_the_model(nose) -> None:
         assert t.model_values[k]["value"] == pytest.approx(v)
     assert t.weighted_rmse == pytest.approx(1.0, abs=0.15)  # the sidecar's model explains the drop
     nu = t.nuisance["bias"]
-    assert nu["source"] == "free-fall median" and nu["start"] == pytest.approx(0.11, abs=0.03)
+    assert nu["source"] == "free-fall mean" and nu["start"] == pytest.approx(0.11, abs=0.03)
     assert nu["value"] == pytest.approx(0.11, abs=0.05) and nu["at_bound"] is None
     # the default (wedge, 0.584 kg) model does not: proof that the sidecar values were used above
     bare = make_trial("d", "impact", {"accel": tab}, {"impact_velocity_mps": 4.4})

@@ -72,7 +72,12 @@ def test_decel_axis_multi_drop_and_speed_sources(make_drop_table, rng) -> None:
     multi = make_trial("mat", "impact", {"drop1": a, "drop2": b}, {"decel_axis": "-z", "drop_height_m": 2.0})
     prob = ComparisonProblem([multi], "impact")
     assert [m.name for m in prob.measurements] == ["mat/drop1", "mat/drop2"]
-    src = prob.nuisance()["mat/drop1"]["v0"]
+    # the one precedence (kinds.impact): the measured free fall of each drop beats the rig's nominal height
+    for m, v in (("mat/drop1", 4.0), ("mat/drop2", 7.0)):
+        src = prob.nuisance()[m]["v0"]
+        assert src["source"].startswith("free fall") and src["value"] == pytest.approx(v, rel=0.02)
+    short, _ = make_drop_table("accel", rng, v0=1.5)  # 0.15 s of free fall: too short, the height decides
+    src = ComparisonProblem([_trial("h", short, drop_height_m=2.0)], "impact").nuisance()["h"]["v0"]
     assert src["source"] == "sidecar drop_height_m" and src["value"] == pytest.approx(np.sqrt(2 * 9.81 * 2.0))
     c, _ = make_drop_table("accel", rng, v0=6.0, t_rest=0.2)
     ff = ComparisonProblem([_trial("ff", c)], "impact").nuisance()["ff"]["v0"]
