@@ -2,11 +2,13 @@
 
 For every full-throttle (or partial) step found in a stand log:
 
-1. **Command time** ``t_cmd``: the sidecar's ``t_command_s``, else every up-step of the ``command`` or
-   ``esc`` column (:func:`~suwave_analysis.signals.events.detect_steps`, sub-sample), else the log is
+1. **Command time** ``t_cmd``: the thrust kind's one precedence (:func:`~suwave_analysis.kinds.thrust.command_times`,
+   shared with ``compare`` and ``diagnose``): the sidecar's ``t_command_s``, else every up-step of the
+   ``command`` column, else of the ``esc`` column, at the midpoint of the samples around it; else the log is
    refused. Several steps per file are fitted one by one; each step's window ends where the command
    leaves its new level (next step, ramp) or 0.3 s before the next step, or at the end of the record.
-2. **Tare**: the mean over ``[t_cmd − 0.3 s, t_cmd)`` is subtracted. A stand mounted the other way
+2. **Tare**: the mean over ``[t_cmd − 0.3 s, t_cmd)`` (5 sample periods on a slow stand:
+   :func:`~suwave_analysis.kinds.thrust.tare_window`) is subtracted. A stand mounted the other way
    round (thrust reads negative) is sign-corrected and says so.
 3. **Paper procedure** (``paper``): zero-phase Butterworth (§1.2, default order 6, 8 Hz) and a least-squares
    fit of ``T_ss(1 − exp(−(t − t0)/τ))·[t > t0]`` on ``t ≥ t_cmd − 0.1 s``; ``t0`` free in −0.1…0.5 s
@@ -43,17 +45,18 @@ import numpy as np
 
 from ..errors import FitError, ParameterError, SuwaveError
 from ..models.thrust import thrust_params, thrust_step
-from ..signals.events import detect_onset, detect_steps, robust_std
+from ..signals.events import detect_onset, robust_std
 from ..signals.filters import ZeroPhaseButterworth, sampling_rate
 from ..signals.resample import resample, uniform_time_base
 from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
+from ..kinds.thrust import COMMAND_COLUMNS, TARE_S, command_times, tare_window, thrust_table
 from ..kinds.trials import as_trials, failure_dict, name_table
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S"]
 
-PRE_TARE_S = 0.3  #: tare window before the command [s] (docs/model.md §1.3)
+PRE_TARE_S = TARE_S  #: tare window before the command [s] (docs/model.md §1.3; kinds.thrust)
 PRE_FIT_S = 0.1  #: the paper's fit starts this long before the command [s]
 _NAMES = ("T_ss", "tau", "t0")
 _JSON = {"T_ss": "T_ss_N", "tau": "tau_s", "t0": "t0_s"}
@@ -258,60 +261,10 @@ def check_t0(t0_free: bool, t0_s: float | None) -> None:
                              parameter="t0", found=t0_s, expected=f"{lo:g} ... {hi:g} s")
 
 
-def _thrust_columns(trial: Any) -> tuple[np.ndarray, np.ndarray, Any]:
-    rec = trial.recording
-    tab = rec.tables.get("thrust")
-    if tab is None:
-        cands = [t for t in rec.tables.values() if "thrust" in t.columns]
-        if not cands:
-            raise FitError(f"{trial.path}: no table 'thrust' with a column 'thrust' [N]; found tables "
-                           f"{', '.join(rec.tables) or 'none'}", trial=str(trial.path))
-        tab = cands[0]
-    t = np.asarray(tab.t_s, float)
-    y = np.asarray(tab.columns["thrust"], float)
-    ok = np.isfinite(y) & np.isfinite(t)
-    order = np.argsort(t[ok], kind="stable")
-    keep = np.flatnonzero(ok)[order]
-    t, y = t[keep], y[keep]
-    uniq = np.concatenate([[True], np.diff(t) > 0])
-    return t[uniq], y[uniq], (tab, keep[uniq])
-
-
-def _command_times(trial: Any, tab_info: Any) -> tuple[list[float], str]:
-    t_cmd = trial.get("t_command_s") if hasattr(trial, "get") else None
-    if t_cmd is not None:
-        return [float(t_cmd)], "sidecar"
-    tab, keep = tab_info
-    for col in ("command", "esc"):
-        if col in tab.columns:
-            c = np.asarray(tab.columns[col], float)[keep]
-            t = np.asarray(tab.t_s, float)[keep]
-            ok = np.isfinite(c)
-            if ok.sum() < 3:
-                continue
-            span = float(np.nanmax(c) - np.nanmin(c))
-            # a step is a jump between consecutive samples (a ramp is not a step)
-            min_step = max(0.1 * span, 10 * robust_std(c[ok])) if span > 0 else None
-            steps = detect_steps(t[ok], c[ok], min_step=min_step, direction="up", settle_samples=1)
-            if not steps:
-                unit = tab.units.get(col, "")
-                lo_, hi_ = float(np.nanmin(c)), float(np.nanmax(c))
-                if unit == "s":  # an ESC pulse width, stored in SI: show it in µs as the user knows it
-                    rng_ = f"{lo_ * 1e6:.6g} ... {hi_ * 1e6:.6g} µs, range {span * 1e6:.4g} µs"
-                else:
-                    rng_ = f"{lo_:.6g} ... {hi_:.6g} {unit}, range {span:.4g} {unit}".rstrip()
-                raise FitError(f"{trial.path}: no throttle step found in column {col!r} ({rng_}); expected an "
-                               "up-step (a jump between two samples of > 10 % of the range), or give t_command_s "
-                               "in the sidecar", trial=str(trial.path))
-            return [e.t_s for e in steps], col
-    raise FitError(f"{trial.path}: no throttle step: no t_command_s in the sidecar and no 'command' or 'esc' "
-                   "column to find it in", trial=str(trial.path))
-
-
-def _window_end(trial: Any, tab_info: Any, t_cmd: float, next_cmd: float | None, t_last: float) -> float:
+def _window_end(tab: Any, keep: np.ndarray, t_cmd: float, next_cmd: float | None, t_last: float) -> float:
+    """The step's window ends where the command leaves its new level (or the next step's tare starts)."""
     end = t_last if next_cmd is None else next_cmd - PRE_TARE_S
-    tab, keep = tab_info
-    for col in ("command", "esc"):
+    for col in COMMAND_COLUMNS:
         if col not in tab.columns:
             continue
         c = np.asarray(tab.columns[col], float)[keep]
@@ -362,7 +315,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
     t_end = float(t[-1]) if t_end_s is None else float(t_end_s)
     notes: list[str] = []
     # the tare window is 0.3 s (docs/model.md §1.3), or 5 sample periods on a slow stand
-    pre = max(PRE_TARE_S, 5.0 / sampling_rate(t))
+    pre = tare_window(t)
     if pre > PRE_TARE_S:
         notes.append(f"slow log: tare over {pre:.3g} s (5 samples) instead of {PRE_TARE_S} s")
     tare_sel = (t >= t_command_s - pre) & (t < t_command_s)
@@ -459,23 +412,20 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
 
 def _fit_trial(trial: Any, **opts: Any) -> tuple[list[ThrustStepFit], list[tuple[str, SuwaveError]]]:
     """Every step of one trial; a step that cannot be fitted is a failure, the others are kept."""
-    t, y, info = _thrust_columns(trial)
+    tab, t, y, keep = thrust_table(trial)
     if t.size < 8:
         raise FitError(f"{trial.path}: {t.size} thrust samples; expected a time series", trial=str(trial.path))
-    cmds, source = _command_times(trial, info)
+    cmd = command_times(trial, tab, keep)
+    if not cmd.times_s:
+        raise FitError(f"{trial.path}: no throttle step: no t_command_s in the sidecar and no "
+                       f"{' or '.join(map(repr, COMMAND_COLUMNS))} column to find it in", trial=str(trial.path))
+    cmds, source = list(cmd.times_s), cmd.source
     out, failed = [], []
     for i, tc in enumerate(cmds):
         nxt = cmds[i + 1] if i + 1 < len(cmds) else None
-        end = _window_end(trial, info, tc, nxt, float(t[-1]))
+        end = _window_end(tab, keep, tc, nxt, float(t[-1]))
         label = trial.name if len(cmds) == 1 else f"{trial.name} step {i} (t = {tc:.4g} s)"
-        res = 0.0
-        if source != "sidecar":
-            # a command read from a sampled column happened between the last sample at the old level and
-            # the first at the new one: use the midpoint, known to ±res/2
-            tcol = np.asarray(info[0].t_s, float)[info[1]]
-            j = int(np.clip(np.searchsorted(tcol, tc), 1, tcol.size - 1))
-            res = float(tcol[j] - tcol[j - 1])
-            tc = tc - 0.5 * res
+        res = cmd.resolution_s[i]
         try:
             st = fit_thrust_step(t, y, tc, t_end_s=end, name=label, step=i, command_source=source,
                                  file=str(trial.path), **opts)

@@ -1,40 +1,147 @@
-"""Thrust stand trials: predicted thrust (plus a tare) vs the load cell (docs/model.md §1, §6).
+"""Thrust stand trials (docs/model.md §1, §6): the step's preprocessing, decided once, and its measurement.
 
-The noise floor is the standard deviation of everything above 100 Hz for logs sampled above 500 Hz
-(the step model's bandwidth is 1.6 Hz, so load-cell noise and the propeller's vibration at the rotor
-frequency are both noise for it; a stand resonance below 100 Hz is not), see
+**Preprocessing** (used by ``suwave fit thrust`` and by ``compare``/``diagnose`` alike):
+
+1. **Table**: the recording's ``thrust`` table (else the first with a ``thrust`` column), sorted by time,
+   duplicate times and gaps dropped (:func:`thrust_table`).
+2. **Command time**, one precedence (:func:`command_times`): the sidecar's ``t_command_s``; else every
+   up-step of the first of :data:`COMMAND_COLUMNS` (``command``, then ``esc``: the stand's logged input
+   before its echo at the ESC) that the table has, found by
+   :func:`~suwave_analysis.signals.events.detect_steps` (a jump between two samples of more than 10 % of
+   the range and 10 noise levels; a ramp is not a step) and placed at the midpoint between the last
+   sample at the old level and the first at the new one, known to ± half that interval; else none (the
+   fit refuses the log; the comparison estimates the time against the model).
+3. **Tare**: the mean over :func:`tare_window` before the command: 0.3 s (docs/model.md §1.3), or 5
+   sample periods on a slow stand.
+
+**Measurement**: the noise floor is the standard deviation of everything above 100 Hz for logs sampled
+above 500 Hz (the step model's bandwidth is 1.6 Hz, so load-cell noise and the propeller's vibration at
+the rotor frequency are both noise for it; a stand resonance below 100 Hz is not), see
 :func:`~suwave_analysis.signals.noise.band_noise_floor`; slower logs, or ``noise_band_hz=None``, use the
-differencing estimator (white noise only). Channel ``"thrust"`` [N] over the comparison window ``[t_cmd, t_cmd + 2 s]``; the fit also uses the
-0.3 s before the command (the tare window). Nuisance parameters:
+differencing estimator (white noise only). Channel ``"thrust"`` [N] over the comparison window
+``[t_cmd, t_cmd + 2 s]``; the fit also uses the tare window before the command. Nuisance parameters:
 
-* ``tare`` [N]: the load-cell offset, started at the mean over ``[t_cmd − 0.3 s, t_cmd)`` (§1.3);
-* ``t_cmd`` [s]: the command time in the file's clock. Taken from the sidecar's ``t_command_s`` and
-  held; or from the ESC/command column (the first sample at the new level) and refined within the
-  sample period before it; otherwise estimated by a grid search against the model and left free
-  (±0.5 s). It is held when a fitted model parameter has the same effect (the onset ``t0``, a dead
-  time): :class:`~.problem.ComparisonProblem` checks the Jacobian columns.
+* ``tare`` [N]: the load-cell offset, started at the tare (3);
+* ``t_cmd`` [s]: the command time in the file's clock (2). From the sidecar: held. From a command
+  column: free within the sample interval around the step. Otherwise estimated by a grid search
+  against the model and left free (±0.5 s). It is held when a fitted model parameter has the same
+  effect (the onset ``t0``, a dead time): :class:`~suwave_analysis.compare.problem.ComparisonProblem`
+  checks the Jacobian columns.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 from scipy import signal as sps
 
-from ..errors import ChannelNotFoundError, FitError
-from ..signals.offset import detect_step, grid_offset, uniform_rate
+from ..errors import FitError
 from ..models.thrust import ThrustModel
+from ..signals.events import detect_steps, robust_std
+from ..signals.noise import band_noise_floor
+from ..signals.offset import grid_offset, uniform_rate
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
-from ..signals.noise import band_noise_floor
 
-__all__ = ["ThrustMeasurement", "rise_time", "steady_value"]
+__all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
+           "steady_value", "COMMAND_COLUMNS", "TARE_S"]
 
 CONFIG_PARAMS: dict = {}  #: a thrust trial's sidecar sets no model parameter (t_command_s is a time)
+COMMAND_COLUMNS = ("command", "esc")  #: where a command step is searched, in this order
 WINDOW_S = 2.0  #: comparison window after the command [s]
-TARE_S = 0.3  #: tare window before the command [s]
+TARE_S = 0.3  #: tare window before the command [s] (docs/model.md §1.3)
+TARE_MIN_SAMPLES = 5  #: on a slow stand the tare window spans at least this many sample periods
 NOISE_BAND_HZ = 100.0  #: default: content above this is noise for the step model (logs sampled above 500 Hz) [Hz]
+
+
+@dataclass(frozen=True)
+class CommandTimes:
+    """The command steps of a thrust trial (step 2 of the module docstring).
+
+    Attributes
+    ----------
+    times_s : tuple of float
+        Command times in the file's clock [s] (empty: none found).
+    source : str
+        ``"sidecar"``, the column (``"command"``, ``"esc"``), or ``"none"``.
+    resolution_s : tuple of float
+        Per step, the interval between the samples around it (0 from the sidecar) [s]: the time is
+        their midpoint, known to ± half of it.
+    """
+
+    times_s: tuple[float, ...]
+    source: str
+    resolution_s: tuple[float, ...] = ()
+
+
+def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+    """``(table, t_s, thrust_N, rows)``: the thrust samples sorted, gaps and repeated times dropped (step 1)."""
+    rec = trial.recording
+    tab = rec.tables.get("thrust")
+    if tab is None or "thrust" not in tab.columns:
+        cands = [t for t in rec.tables.values() if "thrust" in t.columns]
+        if not cands:
+            raise FitError(f"{trial.path}: no table 'thrust' with a column 'thrust' [N]; found tables "
+                           f"{', '.join(rec.tables) or 'none'}", trial=str(trial.path))
+        tab = cands[0]
+    t = np.asarray(tab.t_s, float)
+    y = np.asarray(tab.columns["thrust"], float)
+    ok = np.isfinite(y) & np.isfinite(t)
+    order = np.argsort(t[ok], kind="stable")
+    keep = np.flatnonzero(ok)[order]
+    t, y = t[keep], y[keep]
+    uniq = np.concatenate([[True], np.diff(t) > 0])
+    return tab, t[uniq], y[uniq], keep[uniq]
+
+
+def command_times(trial: Any, tab: Any, rows: np.ndarray) -> CommandTimes:
+    """The command steps by the one precedence of step 2 (``rows`` as from :func:`thrust_table`).
+
+    A command column with no step in it is an error (FitError naming its range): the log says where the
+    command is, and it does not show one.
+    """
+    t_cmd = trial.get("t_command_s")
+    if t_cmd is not None:
+        return CommandTimes((float(t_cmd),), "sidecar", (0.0,))
+    for col in COMMAND_COLUMNS:
+        if col not in tab.columns:
+            continue
+        c = np.asarray(tab.columns[col], float)[rows]
+        t = np.asarray(tab.t_s, float)[rows]
+        ok = np.isfinite(c)
+        if ok.sum() < 3:
+            continue
+        span = float(np.nanmax(c) - np.nanmin(c))
+        # a step is a jump between consecutive samples (a ramp is not a step)
+        min_step = max(0.1 * span, 10 * robust_std(c[ok])) if span > 0 else None
+        steps = detect_steps(t[ok], c[ok], min_step=min_step, direction="up", settle_samples=1)
+        if not steps:
+            unit = tab.units.get(col, "")
+            lo_, hi_ = float(np.nanmin(c)), float(np.nanmax(c))
+            if unit == "s":  # an ESC pulse width, stored in SI: show it in µs as the user knows it
+                rng_ = f"{lo_ * 1e6:.6g} ... {hi_ * 1e6:.6g} µs, range {span * 1e6:.4g} µs"
+            else:
+                rng_ = f"{lo_:.6g} ... {hi_:.6g} {unit}, range {span:.4g} {unit}".rstrip()
+            raise FitError(f"{trial.path}: no throttle step found in column {col!r} ({rng_}); expected an "
+                           "up-step (a jump between two samples of > 10 % of the range), or give t_command_s "
+                           "in the sidecar", trial=str(trial.path))
+        # the command happened between the last sample at the old level and the first at the new one
+        times, res = [], []
+        for e in steps:
+            j = int(np.clip(np.searchsorted(t, e.t_s), 1, t.size - 1))
+            r = float(t[j] - t[j - 1])
+            times.append(float(e.t_s) - 0.5 * r)
+            res.append(r)
+        return CommandTimes(tuple(times), col, tuple(res))
+    return CommandTimes((), "none", ())
+
+
+def tare_window(t: np.ndarray) -> float:
+    """The tare window before the command [s] (step 3): :data:`TARE_S`, or 5 sample periods on a slow stand."""
+    fs = uniform_rate(t)
+    return max(TARE_S, TARE_MIN_SAMPLES / fs) if np.isfinite(fs) and fs > 0 else TARE_S
 
 
 def steady_value(t: np.ndarray, y: np.ndarray, t_end: float, span: float = 0.5) -> float:
@@ -73,34 +180,25 @@ class ThrustMeasurement(Measurement):
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, table, options)
         self._duration = float(self.options.get("duration_s", WINDOW_S))
-        rec = trial.recording
-        try:
-            tab = rec.table(table)
-        except ChannelNotFoundError:
-            raise FitError(f"{trial.path}: trial {name!r}: no thrust table; expected a thrust-stand recording "
-                           f"with table 'thrust' (found {', '.join(rec.tables) or 'none'})", trial=name) from None
-        if "thrust" not in tab.columns:
-            raise FitError(f"{trial.path}: table 'thrust' has no column 'thrust'; found {', '.join(tab.columns)}",
-                           trial=name)
+        tab, _, _, rows = thrust_table(trial)
         t_all = self._rebase(np.asarray(tab.t_s, dtype=float))
         y_all = np.asarray(tab.columns["thrust"], dtype=float)
         self._t_all, self._y_all = t_all, y_all
-        self._cmd = None
-        for col in ("esc", "command"):
-            if col in tab.columns:
-                self._cmd = (col, np.asarray(tab.columns[col], dtype=float))
-                break
-        t_cmd = self._config_time("t_command_s")
-        source = "sidecar"
-        if t_cmd is None and self._cmd is not None:
-            t_cmd, source = detect_step(t_all, self._cmd[1]), f"{self._cmd[0]} column"
-            if not np.isfinite(t_cmd):
-                t_cmd = None
-        known = t_cmd is not None
-        if not known:
+        col = next((c for c in COMMAND_COLUMNS if c in tab.columns), None)
+        self._cmd = None if col is None else (col, np.asarray(tab.columns[col], dtype=float))
+        try:
+            self.commands = command_times(trial, tab, rows)
+        except FitError:  # a command column without a step: estimated against the model below
+            self.commands = CommandTimes((), "none", ())
+        known = bool(self.commands.times_s)
+        source = self.commands.source
+        if known:
+            t_cmd = self.commands.times_s[0] - self.t_ref_s
+        else:
             t_cmd, source = self._estimate_command(), "estimated"
         t_cmd = float(t_cmd)
-        pre = (t_all >= t_cmd - TARE_S) & (t_all < t_cmd) & np.isfinite(y_all)
+        self.tare_s = tare_window(t_all[np.isfinite(y_all)])
+        pre = (t_all >= t_cmd - self.tare_s) & (t_all < t_cmd) & np.isfinite(y_all)
         tare = float(np.mean(y_all[pre])) if pre.any() else 0.0
         span = max(0.5, 0.2 * float(np.nanmax(np.abs(y_all)) if np.isfinite(y_all).any() else 1.0))
         self._add_nuisance("tare", tare, tare - span, tare + span, "N", "load-cell offset (tare)",
@@ -108,16 +206,17 @@ class ThrustMeasurement(Measurement):
         fs_all = uniform_rate(t_all)
         if source == "sidecar":
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, False
-        elif known:  # from a sampled command column: the step lies within the sample before
-            dt = 1.0 / fs_all if np.isfinite(fs_all) else 0.01
-            lo_t, hi_t, vary = t_cmd - 1.5 * dt, t_cmd + 0.25 * dt, True
+        elif known:  # from a sampled command column: the step lies between the samples around the midpoint
+            dt = self.commands.resolution_s[0]
+            lo_t, hi_t, vary = t_cmd - 1.0 * dt, t_cmd + 0.75 * dt, True
+            source = f"{source} column"
         else:
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, True
         self._add_nuisance("t_cmd", t_cmd, lo_t, hi_t, "s", "command time in the file's clock", source, vary=vary)
         self.command_known = known
         self.window = (t_cmd, t_cmd + self._duration)
         # fitted samples include the tare window before the command (it pins the tare); metrics use the window
-        sel = (t_all >= self.window[0] - TARE_S) & (t_all <= self.window[1])
+        sel = (t_all >= self.window[0] - self.tare_s) & (t_all <= self.window[1])
         self.t_s = t_all[sel]
         if self.t_s.size < 5:
             raise FitError(f"{trial.path}: trial {name!r}: only {self.t_s.size} samples in the comparison window "

@@ -23,7 +23,8 @@ def test_same_model_fits_to_the_noise_floor(make_thrust_trial, rng) -> None:
     # predict returns (t, predicted, measured) in the file clock
     t, pred, meas = prob.predict()["t1"]["thrust"]
     assert t[0] == pytest.approx(0.2, abs=1e-9) and t[-1] == pytest.approx(2.5, abs=1e-3)  # tare lead-in
-    assert prob.measurements[1].window == (pytest.approx(0.5), pytest.approx(2.5))
+    # the command column steps at 0.5 s: the command time is the midpoint of the samples around it (kinds.thrust)
+    assert prob.measurements[1].window == (pytest.approx(0.5 - 0.0005), pytest.approx(2.5 - 0.0005))
     assert np.sqrt(np.mean((pred - meas) ** 2)) == pytest.approx(0.02, rel=0.1)
 
 

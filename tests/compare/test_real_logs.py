@@ -18,16 +18,21 @@ def test_real_thrust_stand_exports_compare_end_to_end(name) -> None:
     """RCbenchmark exports (BOM, trailing commas, a non-monotonic first row) run through compare.
 
     These are multi-step throttle tests, not the single full-throttle step of docs/model.md §1, so the
-    fit is not expected to be good: the test checks that the command is found in the ESC column,
+    fit is not expected to be good: the test checks where the command time comes from,
     the noise floor is positive and every metric is finite.
     """
     path = real_log("thrust_stand", name)
     trials = load_trials([path], overrides={"kind": "thrust"})
     rep = compare(trials, "thrust", fit=["T_ss", "tau"])
     t = rep.trials[0]
-    assert t.nuisance["t_cmd"]["source"] == "esc column"
+    # xNova's steps are jumps; rcb1580's staircase starts with a ramp, which is not a step (kinds.thrust,
+    # as for ``fit thrust``): its command time is estimated against the model
+    expected = "esc column" if name.startswith("rcb_xNova") else "estimated"
+    assert t.nuisance["t_cmd"]["source"].startswith(expected)
     ch = t.channels["thrust"]
-    assert ch.n > 10 and ch.noise_floor > 0 and np.isfinite(ch.rmse) and np.isfinite(ch.fit_percent)
+    # a ramp has no step to place the model's: the estimated command may leave only the record's last samples
+    assert ch.n > (10 if expected == "esc column" else 2)
+    assert ch.noise_floor > 0 and np.isfinite(ch.rmse) and np.isfinite(ch.fit_percent)
     assert np.isfinite(rep.fit_summary["rss"])
     lb = t.residual_tests["thrust"]["ljung_box"]
     assert np.isfinite(lb["q"]) and lb["df"] >= 1
