@@ -232,6 +232,27 @@ def _points(geometry: str, vals: Mapping[str, float], ts: np.ndarray, ad: np.nda
             "plateau_mps2": plateau, "C_B_paper": C_B, "C_V_paper": C_V}
 
 
+def _despiked(f: np.ndarray, mag: np.ndarray, own_magnitude: bool, notes: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """``f`` with isolated single-sample outliers replaced, and the magnitude to match (noted)."""
+    f_clean, spikes = _despike(f)
+    if spikes.any():
+        mag = np.where(spikes, np.abs(f_clean) * mag / np.maximum(np.abs(f), 1e-12), mag) if own_magnitude \
+            else np.abs(f_clean)
+        f = f_clean
+    notes.append(f"despike: {int(spikes.sum())} isolated sample(s) replaced by the running median")
+    return f, mag
+
+
+def _skipped(ts: np.ndarray, skip_s: float, name: str, notes: list[str]) -> np.ndarray:
+    """The mask of the first ``skip_s`` after entry, left out of the global fit (noted)."""
+    excluded = ts < float(skip_s)
+    if np.count_nonzero(~excluded) < MIN_WINDOW_SAMPLES:
+        raise FitError(f"{name}: only {int(np.count_nonzero(~excluded))} samples after the skipped first "
+                       f"{skip_s:g} s of the window; expected at least {MIN_WINDOW_SAMPLES}", trial=name)
+    notes.append(f"the first {skip_s:g} s after entry ({int(excluded.sum())} samples) are left out of the global fit")
+    return excluded
+
+
 def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, file: str = "",
                      magnitude_mps2: np.ndarray | None = None, config: Mapping[str, Any] | None = None,
                      defaults: Mapping[str, Any] | None = None, max_depth_m: float | None = None,
@@ -287,14 +308,7 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     rate = 1.0 / float(np.median(np.diff(t)))
     notes: list[str] = []
     if despike:
-        f_clean, spikes = _despike(f)
-        if spikes.any():
-            if magnitude_mps2 is not None:
-                mag = np.where(spikes, np.abs(f_clean) * mag / np.maximum(np.abs(f), 1e-12), mag)
-            else:
-                mag = np.abs(f_clean)
-            f = f_clean
-        notes.append(f"despike: {int(spikes.sum())} isolated sample(s) replaced by the running median")
+        f, mag = _despiked(f, mag, magnitude_mps2 is not None, notes)
     geometry, vals = _drop_values(cfg, settings, name)
     g = vals["g"]
     # the impact is the largest reading; the free fall is the last quiet segment before it
@@ -346,14 +360,7 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
             pts.update(C_B_paper=math.nan, C_V_paper=math.nan, plateau_mps2=None)
             t_Cr = a_C = math.nan
             x_C = float(xs[-1])
-    excluded = None
-    if skip_s:
-        excluded = ts < float(skip_s)
-        if np.count_nonzero(~excluded) < MIN_WINDOW_SAMPLES:
-            raise FitError(f"{name}: only {int(np.count_nonzero(~excluded))} samples after the skipped first "
-                           f"{skip_s:g} s of the window; expected at least {MIN_WINDOW_SAMPLES}", trial=name)
-        notes.append(f"the first {skip_s:g} s after entry ({int(excluded.sum())} samples) are left out of the "
-                     "global fit")
+    excluded = _skipped(ts, skip_s, name, notes) if skip_s else None
     return Drop(file=file or name, name=name, geometry=geometry, values=vals, t_entry_s=float(t_e), v0_mps=float(v0),
                 v_source=speed.source, bias_mps2=ff.bias_mps2, t_s=ts, f_mps2=fs_, a_dec_mps2=ad, v_mps=vs, x_m=xs,
                 t_C_s=float(t_Cr), x_max_m=x_C if math.isfinite(x_C) else float(xs[-1]), a_C_mps2=a_C,

@@ -283,6 +283,27 @@ def _window_end(tab: Any, keep: np.ndarray, t_cmd: float, next_cmd: float | None
     return end
 
 
+def _paper_filter(filter_order: int, cutoff_hz: float, fs: float, ts: np.ndarray, who: str) -> ZeroPhaseButterworth:
+    """The §1.2 filter for a step's samples ``ts``; FitError with advice when it cannot be built or applied."""
+    try:
+        filt = ZeroPhaseButterworth(int(filter_order), float(cutoff_hz), fs)
+    except SuwaveError as exc:
+        if not int(filter_order) >= 1:
+            advice = "pass --filter-order 1 or more (the §1.2 filter is order 6)"
+        elif not 0 < float(cutoff_hz):
+            advice = "pass a positive --cutoff"
+        else:
+            advice = f"pass a cutoff below {0.5 * fs:.4g} Hz (--cutoff) for this {fs:.4g} Hz log"
+        raise FitError(f"{who}: {exc}; {advice}", trial=who) from None
+    min_len = max(filt.padlen + 1, int(math.ceil(3.0 / cutoff_hz * fs)))
+    if ts.size < min_len:
+        raise FitError(f"{who}: record of {ts.size} samples ({ts[-1] - ts[0]:.3g} s) from the tare to the end of "
+                       f"the step is too short for the order-{filter_order}, {cutoff_hz:g} Hz filter; expected at "
+                       f"least {min_len} samples (padding {filt.padlen}, 3/cutoff = {3.0 / cutoff_hz:.3g} s)",
+                       trial=who)
+    return filt
+
+
 def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *,
                     filter_order: int = 6, cutoff_hz: float = 8.0, t0_free: bool = True, t0_s: float | None = None,
                     t_end_s: float | None = None, name: str = "", step: int = 0,
@@ -339,22 +360,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
 
     # --- the paper procedure: filter (uniform grid), fit on t >= t_cmd - 0.1 s
     fs = sampling_rate(ts)
-    try:
-        filt = ZeroPhaseButterworth(int(filter_order), float(cutoff_hz), fs)
-    except SuwaveError as exc:
-        if not int(filter_order) >= 1:
-            advice = "pass --filter-order 1 or more (the §1.2 filter is order 6)"
-        elif not 0 < float(cutoff_hz):
-            advice = "pass a positive --cutoff"
-        else:
-            advice = f"pass a cutoff below {0.5 * fs:.4g} Hz (--cutoff) for this {fs:.4g} Hz log"
-        raise FitError(f"{who}: {exc}; {advice}", trial=who) from None
-    min_len = max(filt.padlen + 1, int(math.ceil(3.0 / cutoff_hz * fs)))
-    if ts.size < min_len:
-        raise FitError(f"{who}: record of {ts.size} samples ({ts[-1] - ts[0]:.3g} s) from the tare to the end of "
-                       f"the step is too short for the order-{filter_order}, {cutoff_hz:g} Hz filter; expected at "
-                       f"least {min_len} samples (padding {filt.padlen}, 3/cutoff = {3.0 / cutoff_hz:.3g} s)",
-                       trial=who)
+    filt = _paper_filter(filter_order, cutoff_hz, fs, ts, who)
     dts = np.diff(ts)
     if np.max(np.abs(dts - np.median(dts))) > 0.05 * np.median(dts):
         tu = uniform_time_base(ts[0], ts[-1], fs)

@@ -287,6 +287,22 @@ def _scan(fh: Any, size: int) -> tuple[dict, dict, dict, dict[str, Any], list[De
     return schemas, channels, msgs, info, defects
 
 
+def _find_decoder(factories: Any, encoding: str, schema: Any) -> tuple[Any, str]:
+    """The first factory's decoder for this message encoding and schema, or (None, why not)."""
+    why = "no decoder for this message/schema encoding"
+    for fac in factories:
+        try:
+            quiet = io.StringIO()  # mcap-ros2 prints schema errors
+            with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
+                decoder = fac.decoder_for(encoding, schema)
+        except Exception as exc:  # a factory rejecting the schema text
+            why = f"{type(exc).__name__}: {exc}"
+            decoder = None
+        if decoder is not None:
+            return decoder, why
+    return None, why
+
+
 def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
     """Read an MCAP file.
 
@@ -354,19 +370,9 @@ def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
         if rows is None:
             key = (ch.message_encoding, schema.encoding if schema else None, sname,
                    schema.data if schema else None)
-            decoder, why = cache.get(key, (None, "no decoder for this message/schema encoding"))
             if key not in cache:
-                for fac in factories:
-                    try:
-                        quiet = io.StringIO()  # mcap-ros2 prints schema errors
-                        with contextlib.redirect_stdout(quiet), contextlib.redirect_stderr(quiet):
-                            decoder = fac.decoder_for(ch.message_encoding, schema)
-                    except Exception as exc:  # a factory rejecting the schema text
-                        why = f"{type(exc).__name__}: {exc}"
-                        decoder = None
-                    if decoder is not None:
-                        break
-                cache[key] = (decoder, why)
+                cache[key] = _find_decoder(factories, ch.message_encoding, schema)
+            decoder, why = cache[key]
             if decoder is None:
                 defects.append(Defect(
                     "undecodable", f"channel {cid} (message encoding {ch.message_encoding!r}, schema "

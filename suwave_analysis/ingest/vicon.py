@@ -98,6 +98,50 @@ def _si_unit(unit: str) -> tuple[float, str] | None:
     return factor, si
 
 
+def _section_columns(head: list[str], names_row: list[str], units_row: list[str], data: np.ndarray,
+                     first_data_col: int, section: str, i_units: int
+                     ) -> tuple[list[str], dict[str, np.ndarray], dict[str, str], list[Defect]]:
+    """Columns of a section in SI: (owner of each column, columns, units, unit defects)."""
+    ncol = len(head)
+    # column names: a name applies from its column up to the next name
+    owner = [""] * ncol
+    current = ""
+    for j in range(first_data_col, ncol):
+        cell = names_row[j].strip() if j < len(names_row) else ""
+        if cell:
+            current = cell
+        owner[j] = current
+    columns: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    defects: list[Defect] = []
+    unknown: dict[str, list[str]] = {}
+    seen_units: set[str] = set()
+    for j in range(first_data_col, ncol):
+        comp = head[j].strip() or f"col{j + 1}"
+        key = _column_name(owner[j], comp, section)
+        if key in columns:
+            key = f"{key}#{j + 1}"
+        raw_unit = units_row[j].strip() if j < len(units_row) else ""
+        conv = _si_unit(raw_unit)
+        values = data[:, j]
+        if conv is None:
+            unknown.setdefault(raw_unit, []).append(key)
+            columns[key], units[key] = values, raw_unit
+        else:
+            factor, si = conv
+            columns[key], units[key] = values * factor if factor != 1.0 else values, si
+            if section == "trajectories":
+                seen_units.add(raw_unit)
+    for raw, keys in unknown.items():
+        defects.append(Defect("unknown_unit", f"unit {raw!r} of {len(keys)} column(s) not known; values kept "
+                              f"unconverted", channel=f"{section}/{keys[0]}", location=f"line {i_units + 1}",
+                              count=len(keys)))
+    if len(seen_units) > 1:
+        defects.append(Defect("mixed_units", f"units row mixes {', '.join(sorted(seen_units))}; each column "
+                              "converted to SI from its own unit", channel=section, location=f"line {i_units + 1}"))
+    return owner, columns, units, defects
+
+
 def _parse_section(lines: list[str], start: int, path: Path, delim: str) -> tuple[Table, list[Defect], int]:
     """Parse the section whose title is at ``lines[start]``; returns (table, defects, next line index)."""
     title = split_line(lines[start], delim)[0].strip()
@@ -168,42 +212,8 @@ def _parse_section(lines: list[str], start: int, path: Path, delim: str) -> tupl
         raise FormatError(path, f"line {line_no[k]}", found=f"frame {frames[k]:g} sub frame {sub[k]:g} "
                           f"after frame {frames[k - 1]:g} sub frame {sub[k - 1]:g}",
                           expected="frames in increasing order (no repeats)")
-    # column names: a name applies from its column up to the next name
-    owner = [""] * ncol
-    current = ""
-    for j in range(first_data_col, ncol):
-        cell = names_row[j].strip() if j < len(names_row) else ""
-        if cell:
-            current = cell
-        owner[j] = current
-    columns: dict[str, np.ndarray] = {}
-    units: dict[str, str] = {}
-    defects: list[Defect] = []
-    unknown: dict[str, list[str]] = {}
-    seen_units: set[str] = set()
-    for j in range(first_data_col, ncol):
-        comp = head[j].strip() or f"col{j + 1}"
-        key = _column_name(owner[j], comp, section)
-        if key in columns:
-            key = f"{key}#{j + 1}"
-        raw_unit = units_row[j].strip() if j < len(units_row) else ""
-        conv = _si_unit(raw_unit)
-        values = data[:, j]
-        if conv is None:
-            unknown.setdefault(raw_unit, []).append(key)
-            columns[key], units[key] = values, raw_unit
-        else:
-            factor, si = conv
-            columns[key], units[key] = values * factor if factor != 1.0 else values, si
-            if section == "trajectories":
-                seen_units.add(raw_unit)
-    for raw, keys in unknown.items():
-        defects.append(Defect("unknown_unit", f"unit {raw!r} of {len(keys)} column(s) not known; values kept "
-                              f"unconverted", channel=f"{section}/{keys[0]}", location=f"line {i_units + 1}",
-                              count=len(keys)))
-    if len(seen_units) > 1:
-        defects.append(Defect("mixed_units", f"units row mixes {', '.join(sorted(seen_units))}; each column "
-                              "converted to SI from its own unit", channel=section, location=f"line {i_units + 1}"))
+    owner, columns, units, defects = _section_columns(head, names_row, units_row, data, first_data_col, section,
+                                                      i_units)
     meta: dict[str, Any] = {"section": title, "rate_hz": rate, "sub_frames": n_sub, "first_frame": int(frames[0]),
                             "line": start + 1, "empty_cells": int(np.isnan(data[:, first_data_col:]).sum())}
     groups = [o for o in dict.fromkeys(owner[first_data_col:]) if o]

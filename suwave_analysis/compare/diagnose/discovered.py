@@ -119,6 +119,16 @@ def _strength(term: Discovered) -> str:
     return f"{name} = {term.coefficient_refit:.4g} +- {term.coefficient_stderr:.2g}{unit}"
 
 
+def _superseding(t: Discovered, fit: HypothesisFit, base_step: LadderStep) -> Discovered:
+    """The term ``t`` refitted alone on the baseline, with its delta BIC against the baseline rung."""
+    ne = max(fit.n_eff, 1.0)
+    d = ne * math.log(fit.rss / (base_step.rms_over_noise ** 2 * fit.n)) + fit.k * math.log(ne) \
+        - len(base_step.params) * math.log(ne)
+    k = _strength_key(t.effect)
+    return replace(t, rmse_refit=t.rmse_alone, delta_bic=d, significant=True,
+                   coefficient_refit=fit.values[k], coefficient_stderr=fit.stderr.get(k, float("nan")))
+
+
 def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: Any, ladder: Ladder,
                      results: Sequence[Any], discover: Callable[[HypothesisFit, Any], DiscoveryResult], th: Thresholds,
                      *, max_nfev: int = 200, unit: str = "", depth: int = 2,
@@ -205,12 +215,7 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
             if better:
                 t, fit = min(better, key=lambda tf: tf[0].delta_bic_alone)
                 base_step = ladder.steps[0]
-                ne = max(fit.n_eff, 1.0)
-                d = ne * math.log(fit.rss / (base_step.rms_over_noise ** 2 * fit.n)) + fit.k * math.log(ne) \
-                    - len(base_step.params) * math.log(ne)
-                k = _strength_key(t.effect)
-                superseding = replace(t, rmse_refit=t.rmse_alone, delta_bic=d, significant=True,
-                                      coefficient_refit=fit.values[k], coefficient_stderr=fit.stderr.get(k, float("nan")))
+                superseding = _superseding(t, fit, base_step)
                 report.terms = [superseding] + [x for x in report.terms if x.term != t.term]
                 words += (f" On its own the discovered term {t.term} ({t.words}) explains the data better than "
                           f"{prev.model}: the error falls from {base.rmse:.4g} to {t.rmse_alone:.4g} {unit} "
