@@ -1,0 +1,73 @@
+"""The data files of a pipeline's inputs, their sidecars and campaigns (what the cache keys hash)."""
+
+from __future__ import annotations
+
+from fnmatch import fnmatch
+from pathlib import Path
+from typing import Sequence
+
+from ..ingest.campaign import iter_data_files
+
+__all__ = ["discover", "sidecars_of", "campaign_of", "relname"]
+
+
+def discover(inputs: Sequence[Path], exclude: Sequence[str] = ()) -> list[tuple[Path, Path]]:
+    """Data files under ``inputs`` as ``(file, input_root)``, in sorted order per input.
+
+    The rules are the campaign loader's (:func:`suwave_analysis.ingest.campaign.iter_data_files`):
+    directories are recursed; sidecars, ``campaign.toml``, README/notes and hidden files are not data.
+    ``exclude`` globs are matched against the path relative to its input and against the file name.
+    """
+    out: list[tuple[Path, Path]] = []
+    seen: set[Path] = set()
+    for root in inputs:
+        root = Path(root)
+        base = root if root.is_dir() else root.parent
+        for f in iter_data_files([root]):
+            f = f.resolve()
+            rel = str(f.relative_to(base)) if base in f.parents else f.name
+            if f in seen or any(fnmatch(rel, pat) or fnmatch(f.name, pat) for pat in exclude):
+                continue
+            seen.add(f)
+            out.append((f, base))
+    return out
+
+
+def relname(path: Path, root: Path) -> str:
+    """A trial's name when stems repeat: its path from above the input, without suffix."""
+    try:
+        return str(path.relative_to(root.parent).with_suffix("")).replace("\\", "/")
+    except ValueError:
+        return str(path.with_suffix("")).replace("\\", "/")
+
+
+def sidecars_of(path: Path, root: Path) -> list[Path]:
+    """The sidecar ``<stem>.toml`` of ``path`` and every ``campaign.toml`` from its directory up to ``/``.
+
+    (The campaign loader takes the nearest ``campaign.toml`` at or above the file, so all are hashed.)
+    """
+    found = []
+    side = path.with_suffix(".toml")
+    if side.is_file():
+        found.append(side)
+    d = path.parent
+    while True:
+        camp = d / "campaign.toml"
+        if camp.is_file():
+            found.append(camp)
+        if d == d.parent:
+            break
+        d = d.parent
+    return found
+
+
+def campaign_of(path: Path, root: Path) -> Path:
+    """The campaign a file belongs to: the nearest directory above it with a campaign.toml, else its input."""
+    d = path.parent
+    while d == root or root in d.parents:
+        if (d / "campaign.toml").is_file():
+            return d
+        if d == root:
+            break
+        d = d.parent
+    return root
