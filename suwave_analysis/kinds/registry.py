@@ -50,6 +50,8 @@ class TrialKind:
     measures_force : bool
         The measured channel is itself a force or an acceleration (thrust, impact), so a missing force
         shows in it directly; otherwise (marker positions) only through the motion it changes.
+    analytic : bool
+        The base model is closed-form (no integration): every candidate effect is cheap to refit.
     doc : str
         One line: what a trial of this kind is.
     """
@@ -61,6 +63,7 @@ class TrialKind:
     fitted: tuple[str, ...] = ()
     results: tuple[str, ...] = ()
     measures_force: bool = False
+    analytic: bool = False
     doc: str = ""
 
     def __post_init__(self) -> None:

@@ -319,12 +319,125 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
     return fit
 
 
+def _plan_candidates(build: Callable[[tuple], Any], candidates: Sequence[Candidate], base: HypothesisFit,
+                     screen_on: bool, peaks: list[float], results: list[CandidateResult]
+                     ) -> list[tuple[Candidate, Any, list[str], dict[str, float], float, float]]:
+    """Each candidate's problem, free parameters, start and linearised evidence ``(delta BIC, rmse)``.
+
+    A candidate that cannot be built or screened is appended to ``results`` with its error.
+    """
+    plans: list[tuple[Candidate, Any, list[str], dict[str, float], float, float]] = []
+    for cand in candidates:
+        try:
+            prob = build(tuple(cand.effects()))
+            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in _problem_params(prob)]))
+            # start at the baseline optimum with the effect switched off (its null), unless the
+            # effect declares a start (a null where the gradient vanishes, e.g. a cosine tilt)
+            null_start = {k: v for k, v in cand.null.items() if v is not None}
+            start = {**base.values, **null_start, **cand.start}
+            lin_bic, lin_rmse = score_test(base, prob, cand, start) if screen_on else (-math.inf, math.nan)
+            for extra in (cand.multistart_values(peaks) if screen_on else []):
+                # a resonance screened at one frequency only says nothing about the others
+                lb, lr = score_test(base, prob, cand, {**start, **extra})
+                if lb < lin_bic:
+                    lin_bic, lin_rmse = lb, lr
+        except SuwaveError as exc:
+            results.append(CandidateResult(cand, None, float("nan"), float("nan"), float("nan"), 0.0, 0.0,
+                                           False, ["could not be built or screened"], error=str(exc)))
+            continue
+        plans.append((cand, prob, free, start, lin_bic, lin_rmse))
+    return plans
+
+
+def _verdict(base: HypothesisFit, sig: list[CandidateResult], results: list[CandidateResult], th: Thresholds,
+             unit: str, noise: float) -> tuple[str | None, str, float, list[str]]:
+    """The verdict (the best significant candidate, or None), its words, confidence and the tied candidates.
+
+    The confidence is the BIC weight of the best among the baseline and the significant candidates.
+    """
+    if sig:
+        best = sig[0]
+        dbics = np.array([0.0] + [c.delta_bic for c in sig])
+        w = np.exp(-0.5 * (dbics - dbics.min()))
+        conf = float(w[1] / w.sum())
+        verdict: str | None = best.candidate.name
+        words = (f"{best.candidate.name}: {best.candidate.description.rstrip('.')}. Adding it lowers the error from "
+                 f"{base.rmse:.4g} to {best.fit.rmse:.4g} {unit} (noise floor {noise:.4g}), "
+                 f"delta BIC {best.delta_bic:.1f} (n_eff {best.fit.n_eff:.0f}).")
+        # observationally (near-)equivalent candidates: e.g. a load-cell lag and a second rotor pole
+        # give the same step response; BIC differences of a few percent are numerical, not evidence
+        margin = max(th.tie_bic, th.tie_fraction * abs(best.delta_bic))
+        tied = [c.candidate.name for c in sig[1:] if c.delta_bic - best.delta_bic < margin]
+        if tied:
+            words += (f" {', '.join(tied)} explain{'s' if len(tied) == 1 else ''} the data almost as well "
+                      f"(delta BIC within {margin:.0f}): these data cannot separate them.")
+            conf = min(conf, 1.0 / (1 + len(tied)))
+        if best.fit.rms > th.explained_ratio:
+            words += (f" The error after it is still {best.fit.rms:.2f}x the noise floor: "
+                      f"something else is missing too (see the ladder and the discovered terms).")
+    else:
+        tied = []
+        verdict = None
+        if base.rms <= th.baseline_excess:
+            words = (f"no missing effect: the baseline error {base.rmse:.4g} {unit} is at the noise floor "
+                     f"({base.rms:.2f}x) and no candidate improves it significantly.")
+        else:
+            words = (f"no catalogue effect explains the residual ({base.rms:.2f}x the noise floor); "
+                     "see the discovered terms.")
+        best_bic = min((c.delta_bic for c in results if math.isfinite(c.delta_bic)), default=0.0)
+        conf = float(1.0 / (1.0 + math.exp(-0.5 * max(best_bic, -50.0) if best_bic < 0 else 0.0) + 1e-12)) \
+            if best_bic < 0 else 1.0
+        if base.rms <= th.baseline_excess:
+            conf = max(conf, 0.9)
+
+    return verdict, words, conf, tied
+
+
+def _discover(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: Any, ladder: Ladder,
+              results: list[CandidateResult], sig: list[CandidateResult],
+              discover: Callable[[HypothesisFit, Any], DiscoveryResult | None] | None, th: Thresholds,
+              max_nfev: int, unit: str, noise: float, verdict: str | None, words: str, conf: float,
+              tied: list[str]) -> tuple[DiscoveryResult | None, str | None, str | None, str, float, list[str]]:
+    """Discovery when no candidate explains the data: ``(discovery, error, verdict, words, confidence, tied)``.
+
+    A discovered term that alone beats every catalogue explanation replaces the verdict.
+    """
+    discovery_error: str | None = None
+    if verdict is None or (sig and sig[0].fit is not None and sig[0].fit.rms > th.explained_ratio):
+        disc = None
+        if discover is not None and base.rms > th.baseline_excess:
+            try:
+                disc, more, sup = discovered_rungs(build, base, base_problem, ladder, results, discover, th,
+                                                   max_nfev=max_nfev, unit=unit)
+            except (SuwaveError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+                # non-fatal, but visible: the explanation and the JSON's "discovery_error" say why
+                discovery_error = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SuwaveError) else str(exc)
+                words += f" (discovery failed: {discovery_error})"
+            else:
+                if sup is not None:
+                    # a discovered term alone beats every catalogue explanation: no catalogue effect is missing
+                    words = (f"no catalogue effect explains the residual as well as a discovered term: {sup.words} "
+                             f"(term {sup.term}, depends on {sup.depends_on}). The best catalogue effect, {verdict}, "
+                             f"lowers the error from {base.rmse:.4g} to {sig[0].fit.rmse:.4g} {unit} (noise floor "
+                             f"{noise:.4g}).")
+                    conf = float(1.0 / (1.0 + math.exp(min(0.5 * sup.delta_bic_alone, 50.0))))
+                    verdict, tied = None, []
+                elif disc.terms and verdict is None:
+                    top = disc.terms[0]
+                    words += (f" The residual is best explained by {top.words} (term {top.term}, depends on "
+                              f"{top.depends_on}).")
+                words += more
+    else:
+        disc = None
+    return disc, discovery_error, verdict, words, conf, tied
+
+
 def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate], *, model: str,
                   trials: Sequence[str] = (), thresholds: Thresholds | None = None,
                   discover: Callable[[HypothesisFit, Any], DiscoveryResult | None] | None = None,
                   findings: Callable[[HypothesisFit, Any], list[dict[str, Any]]] | None = None,
                   ladder_depth: int = 3, unit: str = "", max_nfev: int = 200, screen: bool | None = None,
-                  refit_top: int = 3) -> DiagnosisReport:
+                  refit_top: int = 3, analytic: bool = False) -> DiagnosisReport:
     """Diagnose which candidate effect a model is missing.
 
     Parameters
@@ -352,6 +465,8 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
         How many screened candidates with slow (plain-Python, reference-path) dynamics are refitted,
         best linearised delta BIC first; fast candidates (sensor effects, compiled effects, thrust) are
         all refitted when their linearised delta BIC is negative.
+    analytic : bool
+        The base model is closed-form (the kind's ``analytic``): no candidate is slow.
 
     Returns
     -------
@@ -370,29 +485,11 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
         peaks = list(peaks_of(base.values)) if callable(peaks_of) and any(c.frequency for c in candidates) else []
     except (SuwaveError, ValueError, ArithmeticError):
         peaks = []
-    plans: list[tuple[Candidate, Any, list[str], dict[str, float], float, float]] = []
-    for cand in candidates:
-        try:
-            prob = build(tuple(cand.effects()))
-            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in _problem_params(prob)]))
-            # start at the baseline optimum with the effect switched off (its null), unless the
-            # effect declares a start (a null where the gradient vanishes, e.g. a cosine tilt)
-            null_start = {k: v for k, v in cand.null.items() if v is not None}
-            start = {**base.values, **null_start, **cand.start}
-            lin_bic, lin_rmse = score_test(base, prob, cand, start) if screen_on else (-math.inf, math.nan)
-            for extra in (cand.multistart_values(peaks) if screen_on else []):
-                # a resonance screened at one frequency only says nothing about the others
-                lb, lr = score_test(base, prob, cand, {**start, **extra})
-                if lb < lin_bic:
-                    lin_bic, lin_rmse = lb, lr
-        except SuwaveError as exc:
-            results.append(CandidateResult(cand, None, float("nan"), float("nan"), float("nan"), 0.0, 0.0,
-                                           False, ["could not be built or screened"], error=str(exc)))
-            continue
-        plans.append((cand, prob, free, start, lin_bic, lin_rmse))
+    plans = _plan_candidates(build, candidates, base, screen_on, peaks, results)
+
     def is_slow(cand: Candidate) -> bool:
-        return model != "thrust" and any(e.has_dynamics() and getattr(e, "kernel", None) is None
-                                         for e in cand.effects() if hasattr(e, "has_dynamics"))
+        return not analytic and any(e.has_dynamics() and getattr(e, "kernel", None) is None
+                                    for e in cand.effects() if hasattr(e, "has_dynamics"))
 
     # fast candidates first (all refitted when promising), then the slow ones, each group by promise
     plans.sort(key=lambda p: (is_slow(p[0]), p[4]))
@@ -434,72 +531,14 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
 
     # verdict and its confidence (BIC weights among the baseline and the significant candidates)
     noise = float(getattr(base_problem, "noise_rms", None) or base.scale)
-    if sig:
-        best = sig[0]
-        dbics = np.array([0.0] + [c.delta_bic for c in sig])
-        w = np.exp(-0.5 * (dbics - dbics.min()))
-        conf = float(w[1] / w.sum())
-        verdict: str | None = best.candidate.name
-        words = (f"{best.candidate.name}: {best.candidate.description.rstrip('.')}. Adding it lowers the error from "
-                 f"{base.rmse:.4g} to {best.fit.rmse:.4g} {unit} (noise floor {noise:.4g}), "
-                 f"delta BIC {best.delta_bic:.1f} (n_eff {best.fit.n_eff:.0f}).")
-        # observationally (near-)equivalent candidates: e.g. a load-cell lag and a second rotor pole
-        # give the same step response; BIC differences of a few percent are numerical, not evidence
-        margin = max(th.tie_bic, th.tie_fraction * abs(best.delta_bic))
-        tied = [c.candidate.name for c in sig[1:] if c.delta_bic - best.delta_bic < margin]
-        if tied:
-            words += (f" {', '.join(tied)} explain{'s' if len(tied) == 1 else ''} the data almost as well "
-                      f"(delta BIC within {margin:.0f}): these data cannot separate them.")
-            conf = min(conf, 1.0 / (1 + len(tied)))
-        if best.fit.rms > th.explained_ratio:
-            words += (f" The error after it is still {best.fit.rms:.2f}x the noise floor: "
-                      f"something else is missing too (see the ladder and the discovered terms).")
-    else:
-        tied = []
-        verdict = None
-        if base.rms <= th.baseline_excess:
-            words = (f"no missing effect: the baseline error {base.rmse:.4g} {unit} is at the noise floor "
-                     f"({base.rms:.2f}x) and no candidate improves it significantly.")
-        else:
-            words = (f"no catalogue effect explains the residual ({base.rms:.2f}x the noise floor); "
-                     "see the discovered terms.")
-        best_bic = min((c.delta_bic for c in results if math.isfinite(c.delta_bic)), default=0.0)
-        conf = float(1.0 / (1.0 + math.exp(-0.5 * max(best_bic, -50.0) if best_bic < 0 else 0.0) + 1e-12)) \
-            if best_bic < 0 else 1.0
-        if base.rms <= th.baseline_excess:
-            conf = max(conf, 0.9)
+    verdict, words, conf, tied = _verdict(base, sig, results, th, unit, noise)
 
     tried = [c for c in results if c.fit is not None and math.isfinite(c.delta_bic)]
     ladder = build_ladder(build, base, sig, tried, problems, fit_fn=lambda p, lab, start, free: fit_hypothesis(
         p, lab, start=start, free=free, max_nfev=max_nfev, tol=1e-6), delta_bic=th.ladder_delta_bic,
         min_gain=th.min_gain, depth=ladder_depth, free_of=full_free, strength_z=strength_z, min_z=th.min_z)
-    discovery_error: str | None = None
-    if verdict is None or (sig and sig[0].fit is not None and sig[0].fit.rms > th.explained_ratio):
-        disc = None
-        if discover is not None and base.rms > th.baseline_excess:
-            try:
-                disc, more, sup = discovered_rungs(build, base, base_problem, ladder, results, discover, th,
-                                                   max_nfev=max_nfev, unit=unit)
-            except (SuwaveError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-                # non-fatal, but visible: the explanation and the JSON's "discovery_error" say why
-                discovery_error = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SuwaveError) else str(exc)
-                words += f" (discovery failed: {discovery_error})"
-            else:
-                if sup is not None:
-                    # a discovered term alone beats every catalogue explanation: no catalogue effect is missing
-                    words = (f"no catalogue effect explains the residual as well as a discovered term: {sup.words} "
-                             f"(term {sup.term}, depends on {sup.depends_on}). The best catalogue effect, {verdict}, "
-                             f"lowers the error from {base.rmse:.4g} to {sig[0].fit.rmse:.4g} {unit} (noise floor "
-                             f"{noise:.4g}).")
-                    conf = float(1.0 / (1.0 + math.exp(min(0.5 * sup.delta_bic_alone, 50.0))))
-                    verdict, tied = None, []
-                elif disc.terms and verdict is None:
-                    top = disc.terms[0]
-                    words += (f" The residual is best explained by {top.words} (term {top.term}, depends on "
-                              f"{top.depends_on}).")
-                words += more
-    else:
-        disc = None
+    disc, discovery_error, verdict, words, conf, tied = _discover(
+        build, base, base_problem, ladder, results, sig, discover, th, max_nfev, unit, noise, verdict, words, conf, tied)
     found = findings(base, base_problem) if findings is not None else []
     return DiagnosisReport(model=model, trials=list(trials), noise_rms=noise, baseline=base, candidates=results,
                            verdict_effect=verdict, explanation=words, confidence=conf, ladder=ladder,
@@ -538,4 +577,5 @@ def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence
     if not cands:
         raise ModelError(f"diagnose: no candidate effects for model {model!r}")
     return run_diagnosis(build, cands, model=model, trials=names, thresholds=thresholds,
-                         discover=discover_fn, findings=findings_fn, ladder_depth=ladder_depth, unit=unit)
+                         discover=discover_fn, findings=findings_fn, ladder_depth=ladder_depth, unit=unit,
+                         analytic=get_kind(model).analytic)
