@@ -246,6 +246,96 @@ def _spectral_meat(jac: np.ndarray, r: np.ndarray, smooth_bins: int | None) -> n
     return np.real(meat)
 
 
+class _Objective:
+    """The flattened residual as a function of the free parameters' vector; non-finite values raise."""
+
+    def __init__(self, residual: Residual, base: Mapping[str, float], names: list[str], trial: str | None) -> None:
+        self.residual, self.base, self.names, self.trial = residual, dict(base), list(names), trial
+
+    def values(self, x: np.ndarray) -> dict[str, float]:
+        vals = dict(self.base)
+        vals.update(zip(self.names, (float(v) for v in x)))
+        return vals
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        r = np.asarray(self.residual(self.values(x)), dtype=float).ravel()
+        if not np.all(np.isfinite(r)):
+            bad = int(np.count_nonzero(~np.isfinite(r)))
+            where = f"{self.trial}: " if self.trial else ""
+            raise FitError(f"{where}residual has {bad} non-finite values at "
+                           f"{ {k: round(v, 6) for k, v in self.values(x).items()} }; expected finite numbers",
+                           trial=self.trial)
+        return r
+
+
+def _held(r: np.ndarray, base: Mapping[str, float], units: dict[str, str], cov_method: str) -> FitResult:
+    """The result of a fit with no free parameter: the residual at the given values."""
+    return FitResult(dict(base), {k: 0.0 for k in base}, {k: (v, v) for k, v in base.items()}, np.zeros((0, 0)),
+                     [], r, r.size, 0, True, "no free parameters", units, cov_method, [], 1)
+
+
+def _start(free: list[Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(x0, lower, upper, span)`` of the free parameters, the start strictly inside finite bounds.
+
+    ``least_squares`` wants a start strictly inside finite bounds for 'trf': a start sitting on one is nudged.
+    """
+    x0 = np.array([s.value for s in free])
+    lb = np.array([s.lower for s in free])
+    ub = np.array([s.upper for s in free])
+    span = np.where(np.isfinite(ub - lb), ub - lb, 1.0)
+    return np.clip(x0, lb + 1e-9 * span, ub - 1e-9 * span), lb, ub, span
+
+
+def _covariance(jac: np.ndarray, r: np.ndarray, cov_method: str, hac_lags: int | None, clusters: np.ndarray | None,
+                absolute_sigma: bool, n_eff: float | None, notes: list[str]) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(covariance, standard errors, degrees of freedom of the t-quantile)`` of a fit (see :func:`least_squares_fit`).
+
+    A singular Jacobian gives NaN (noted in ``notes``).
+    """
+    n, k = jac.shape
+    dof = n - k
+    rss = float(r @ r)
+    # covariance via SVD of J (pseudo-inverse of JᵀJ with a relative singular-value cut, as curve_fit)
+    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    thresh = np.finfo(float).eps * max(jac.shape) * (sv[0] if sv.size else 0.0)
+    keep = sv > thresh
+    singular = not np.all(keep)
+    jtj_inv = (vt[keep].T / sv[keep] ** 2) @ vt[keep]
+    if cov_method == "hac":
+        lags = hac_lags if hac_lags is not None else int(math.ceil(4.0 * (n / 100.0) ** (2.0 / 9.0)))
+        cov = jtj_inv @ _hac_meat(jac, r, min(lags, n - 1)) @ jtj_inv * (n / dof if dof > 0 else math.inf)
+    elif cov_method == "spectral":
+        cov = jtj_inv @ _spectral_meat(jac, r, hac_lags) @ jtj_inv * (n / dof if dof > 0 else math.inf)
+    elif cov_method == "cluster":
+        labels = np.asarray(clusters).ravel() if clusters is not None else None
+        if labels is None or labels.size != n:
+            raise ParameterError(f"cov_method 'cluster' needs one cluster label per residual ({n})")
+        groups = np.unique(labels)
+        if groups.size < 3:
+            raise ParameterError(f"cov_method 'cluster' needs at least 3 clusters; got {groups.size}")
+        meat = np.zeros((k, k))
+        for gl in groups:
+            sel = labels == gl
+            sg = jac[sel].T @ r[sel]
+            meat += np.outer(sg, sg)
+        G_ = groups.size
+        cov = jtj_inv @ meat @ jtj_inv * (G_ / (G_ - 1)) * ((n - 1) / dof if dof > 0 else math.inf)
+    else:
+        s2 = 1.0 if absolute_sigma else (rss / dof if dof > 0 else math.inf)
+        cov = jtj_inv * s2
+    eff_dof = float(dof) if cov_method != "cluster" else float(np.unique(np.asarray(clusters)).size - 1)
+    if n_eff is not None:
+        if not 0 < n_eff <= n:
+            raise ParameterError(f"n_eff = {n_eff}; expected 0 < n_eff <= n = {n}")
+        cov = cov * (n / n_eff)
+        eff_dof = max(n_eff - k, 1.0)
+    if singular:
+        notes.append("Jacobian is singular: some parameters are not identifiable")
+        cov = np.full((k, k), np.nan)
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None)) if not singular else np.full(k, np.nan)
+    return cov, sd, eff_dof
+
+
 def least_squares_fit(
     residual: Residual,
     params: Any,
@@ -318,33 +408,14 @@ def least_squares_fit(
     if cov_method not in ("jacobian", "hac", "spectral", "cluster"):
         raise ParameterError(f"cov_method {cov_method!r}; expected 'jacobian', 'hac', 'spectral' or 'cluster'")
 
-    def values_of(x: np.ndarray) -> dict[str, float]:
-        vals = dict(base)
-        vals.update(zip(names, (float(v) for v in x)))
-        return vals
-
-    def fun(x: np.ndarray) -> np.ndarray:
-        r = np.asarray(residual(values_of(x)), dtype=float).ravel()
-        if not np.all(np.isfinite(r)):
-            bad = int(np.count_nonzero(~np.isfinite(r)))
-            raise FitError(f"{where}residual has {bad} non-finite values at "
-                           f"{ {k: round(v, 6) for k, v in values_of(x).items()} }; expected finite numbers",
-                           trial=trial)
-        return r
+    fun = _Objective(residual, base, names, trial)
+    values_of = fun.values
 
     units = {s.name: s.unit for s in specs if s.unit}
     if not free:
-        r = fun(np.array([]))
-        zero = {s.name: 0.0 for s in specs}
-        return FitResult(dict(base), zero, {k: (v, v) for k, v in base.items()}, np.zeros((0, 0)), [], r,
-                         r.size, 0, True, "no free parameters", units, cov_method, [], 1)
+        return _held(fun(np.array([])), base, units, cov_method)
 
-    x0 = np.array([s.value for s in free])
-    lb = np.array([s.lower for s in free])
-    ub = np.array([s.upper for s in free])
-    # least_squares wants a start strictly inside finite bounds for 'trf'; nudge a start sitting on one
-    span = np.where(np.isfinite(ub - lb), ub - lb, 1.0)
-    x0 = np.clip(x0, lb + 1e-9 * span, ub - 1e-9 * span)
+    x0, lb, ub, span = _start(free)
     if isinstance(x_scale, Mapping):
         x_scale = np.array([float(x_scale.get(n, 1.0)) for n in names])
     r0 = fun(x0)
@@ -352,69 +423,27 @@ def least_squares_fit(
     if n < k:
         raise FitError(f"{where}{n} residuals for {k} free parameters; expected at least as many residuals",
                        trial=trial)
+    extra = {} if jac_sparsity is None else {"jac_sparsity": jac_sparsity}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        extra = {} if jac_sparsity is None else {"jac_sparsity": jac_sparsity}
-        sol = optimize.least_squares(fun, x0, bounds=(lb, ub), x_scale=x_scale, loss=loss, method=method,
-                                     max_nfev=max_nfev, ftol=ftol, xtol=xtol, gtol=gtol, diff_step=diff_step,
-                                     **extra)
+        sol = optimize.least_squares(fun, x0, bounds=(lb, ub), x_scale=x_scale, loss=loss, method=method, **extra,
+                                     max_nfev=max_nfev, ftol=ftol, xtol=xtol, gtol=gtol, diff_step=diff_step)
     r = np.asarray(sol.fun, dtype=float)
     jac = sol.jac.toarray() if hasattr(sol.jac, "toarray") else np.asarray(sol.jac, dtype=float)
-    rss = float(r @ r)
-    dof = n - k
     notes = [str(sol.message)]
 
-    # covariance via SVD of J (pseudo-inverse of JᵀJ with a relative singular-value cut, as curve_fit)
-    _, sv, vt = np.linalg.svd(jac, full_matrices=False)
-    thresh = np.finfo(float).eps * max(jac.shape) * (sv[0] if sv.size else 0.0)
-    keep = sv > thresh
-    singular = not np.all(keep)
-    jtj_inv = (vt[keep].T / sv[keep] ** 2) @ vt[keep]
-    if cov_method == "hac":
-        lags = hac_lags if hac_lags is not None else int(math.ceil(4.0 * (n / 100.0) ** (2.0 / 9.0)))
-        cov = jtj_inv @ _hac_meat(jac, r, min(lags, n - 1)) @ jtj_inv * (n / dof if dof > 0 else math.inf)
-    elif cov_method == "spectral":
-        cov = jtj_inv @ _spectral_meat(jac, r, hac_lags) @ jtj_inv * (n / dof if dof > 0 else math.inf)
-    elif cov_method == "cluster":
-        labels = np.asarray(clusters).ravel() if clusters is not None else None
-        if labels is None or labels.size != n:
-            raise ParameterError(f"cov_method 'cluster' needs one cluster label per residual ({n})")
-        groups = np.unique(labels)
-        if groups.size < 3:
-            raise ParameterError(f"cov_method 'cluster' needs at least 3 clusters; got {groups.size}")
-        meat = np.zeros((k, k))
-        for gl in groups:
-            sel = labels == gl
-            sg = jac[sel].T @ r[sel]
-            meat += np.outer(sg, sg)
-        G_ = groups.size
-        cov = jtj_inv @ meat @ jtj_inv * (G_ / (G_ - 1)) * ((n - 1) / dof if dof > 0 else math.inf)
-    else:
-        s2 = 1.0 if absolute_sigma else (rss / dof if dof > 0 else math.inf)
-        cov = jtj_inv * s2
-    eff_dof = float(dof) if cov_method != "cluster" else float(np.unique(np.asarray(clusters)).size - 1)
-    if n_eff is not None:
-        if not 0 < n_eff <= n:
-            raise ParameterError(f"n_eff = {n_eff}; expected 0 < n_eff <= n = {n}")
-        cov = cov * (n / n_eff)
-        eff_dof = max(n_eff - k, 1.0)
-    if singular:
-        notes.append("Jacobian is singular: some parameters are not identifiable")
-        cov = np.full((k, k), np.nan)
-    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None)) if not singular else np.full(k, np.nan)
+    cov, sd, eff_dof = _covariance(jac, r, cov_method, hac_lags, clusters, absolute_sigma, n_eff, notes)
     tq = float(stats.t.ppf(0.975, eff_dof)) if eff_dof > 0 else math.inf
 
     vals = values_of(sol.x)
-    stderr = {s.name: 0.0 for s in specs}
-    ci = {name: (v, v) for name, v in vals.items()}
-    for name, v, e in zip(names, sol.x, sd):
-        stderr[name] = float(e)
-        ci[name] = (float(v - tq * e), float(v + tq * e))
+    stderr = {s.name: 0.0 for s in specs} | {name: float(e) for name, e in zip(names, sd)}
+    ci = {name: (v, v) for name, v in vals.items()} | {
+        name: (float(v - tq * e), float(v + tq * e)) for name, v, e in zip(names, sol.x, sd)}
     tol = 1e-6 * span
     at_bound = [nm for nm, v, lo, hi, tl in zip(names, sol.x, lb, ub, tol) if v - lo <= tl or hi - v <= tl]
     if at_bound:
         notes.append(f"at a bound: {', '.join(at_bound)}")
-    success = bool(sol.success) and not singular and bool(np.all(np.isfinite(sd)))
+    success = bool(sol.success) and bool(np.all(np.isfinite(sd)))  # a singular Jacobian gives NaN
     if raise_on_failure and not success:
         raise FitError(f"{where}fit did not converge: {'; '.join(notes)}", trial=trial)
     return FitResult(vals, stderr, ci, cov, names, r, n, k, success, "; ".join(notes), units, cov_method,
