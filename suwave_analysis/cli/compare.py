@@ -8,6 +8,7 @@ from typing import Any
 import click
 
 from ..errors import FitError, ParameterError
+from ..kinds.registry import kind_names
 from ._common import json_option, write_json
 
 
@@ -92,7 +93,7 @@ def _print(report: Any) -> None:
 
 @click.command("compare")
 @click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
-@click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
+@click.option("--model", "model", type=click.Choice(kind_names()), required=True,
               help="The model to compare with.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",
               help="Add an effect: a catalogue name or 'path/to/file.py:ClassName' (repeatable). The report "

@@ -7,6 +7,7 @@ from typing import Any
 
 import click
 
+from ..kinds.registry import kind_names
 from ._common import json_option, write_json
 
 
@@ -55,7 +56,7 @@ def _print(d: dict[str, Any]) -> None:
 
 @click.command("diagnose")
 @click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
-@click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
+@click.option("--model", "model", type=click.Choice(kind_names()), required=True,
               help="The model to diagnose.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",
               help="An effect already in the model (catalogue name or path/to/file.py:ClassName; repeatable).")

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from ..kinds.registry import kind_names
 from ._common import json_option, write_json
 
 
@@ -13,7 +14,7 @@ from ._common import json_option, write_json
 @click.argument("param")
 @click.option("--catalogue", "catalogue", type=click.Path(path_type=Path), default=Path("reports/catalogue.parquet"),
               show_default=True, help="The results catalogue (a Parquet dataset directory).")
-@click.option("--kind", type=click.Choice(["takeoff", "impact", "thrust"]), default=None,
+@click.option("--kind", type=click.Choice(kind_names()), default=None,
               help="Only this trial kind.")
 @click.option("--scope", type=click.Choice(["pooled", "trial"]), default=None,
               help="Only pooled (campaign) values or only per-trial values.")

@@ -416,5 +416,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [ImpactMeasurement(trial, model, f"{trial.name}/{tab.name}", tab.name, options) for tab in tabs]
 
 
-KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True,
+KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True, order=1,
                  doc="a drop test: an accelerometer through free fall, water entry and point C")

@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from ..errors import UnknownKindError
 
-__all__ = ["TrialKind", "kind_names", "get_kind", "kind_of", "make_model"]
+__all__ = ["TrialKind", "kind_names", "report_order", "get_kind", "kind_of", "make_model"]
 
 #: modules of this package that are infrastructure, not kinds
 _INFRASTRUCTURE = frozenset({"base", "registry", "trials", "config"})
@@ -52,6 +52,8 @@ class TrialKind:
         shows in it directly; otherwise (marker positions) only through the motion it changes.
     analytic : bool
         The base model is closed-form (no integration): every candidate effect is cheap to refit.
+    order : int
+        Place in reports (sections, tables, the steps of ``results.json``): lower first.
     doc : str
         One line: what a trial of this kind is.
     """
@@ -64,6 +66,7 @@ class TrialKind:
     results: tuple[str, ...] = ()
     measures_force: bool = False
     analytic: bool = False
+    order: int = 100
     doc: str = ""
 
     def __post_init__(self) -> None:
@@ -78,6 +81,11 @@ def kind_names() -> tuple[str, ...]:
     names = [m.name for m in pkgutil.iter_modules(_package_path())
              if not m.name.startswith("_") and m.name not in _INFRASTRUCTURE and not m.ispkg]
     return tuple(sorted(names))
+
+
+def report_order() -> tuple[str, ...]:
+    """The registered kinds in their report order (:attr:`TrialKind.order`, then name)."""
+    return tuple(sorted(kind_names(), key=lambda k: (get_kind(k).order, k)))
 
 
 def _package_path() -> list[str]:

@@ -427,5 +427,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [TakeoffMeasurement(trial, model, trial.name, options)]
 
 
-KIND = TrialKind("takeoff", TakeoffModel, _build, CONFIG_PARAMS, fitted=(), results=(),
+KIND = TrialKind("takeoff", TakeoffModel, _build, CONFIG_PARAMS, fitted=(), results=(), order=2,
                  doc="a motion-capture takeoff: wing, body and arm markers from rest to after the latch")

@@ -314,5 +314,5 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
 
 
 KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
-                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True,
+                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0,
                  doc="a thrust-stand step: load cell and ESC/command column")

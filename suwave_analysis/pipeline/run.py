@@ -32,6 +32,7 @@ import pandas as pd
 from .. import __version__
 from ..data import sha256_file
 from ..errors import PipelineError
+from ..kinds.registry import report_order
 from ..report import catalogue as catalogue_mod
 from ..report.html import render_report
 from ..report.summary import param_rows, summarize
@@ -262,7 +263,8 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
 
     elapsed, finished = time.perf_counter() - t_start, datetime.now(timezone.utc)
     trials = _trial_table(units, metas, outcomes)
-    outcomes.sort(key=lambda o: (_KIND_ORDER.get(o["kind"], 9), o["scope"] != "pooled", o["step"], o["trials"]))
+    order = {k: i for i, k in enumerate((*report_order(), "all"))}
+    outcomes.sort(key=lambda o: (order.get(o["kind"], len(order)), o["scope"] != "pooled", o["step"], o["trials"]))
     failures = _failures(trials, outcomes)
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
@@ -435,7 +437,7 @@ def _failures(trials: list[dict[str, Any]], outcomes: list[dict[str, Any]]) -> l
     return failures
 
 
-_KIND_ORDER = {"thrust": 0, "impact": 1, "takeoff": 2, "all": 3}
+
 
 
 def _info(cfg: StepConfig, scope: str, unit: Mapping[str, Any], names: list[str], files: list[str]

@@ -34,10 +34,11 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from ..errors import InputError, SchemaError
+from ..kinds.registry import kind_names, report_order
 
 __all__ = ["KINDS", "StepConfig", "PipelineSpec", "load_pipeline", "parse_pipeline"]
 
-KINDS = ("takeoff", "impact", "thrust")
+KINDS = kind_names()  #: the step tables a pipeline file may have: one per registered kind (kinds.registry)
 
 # keys a step table accepts: name -> (python types, description for messages)
 _STR_LIST = (list, "a list of strings")
@@ -243,7 +244,7 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
     resolved = _resolve_inputs(path, patterns)
 
     steps: list[StepConfig] = []
-    for kind in KINDS:
+    for kind in report_order():  # steps in the one order of the kinds (kinds.registry)
         if kind not in data:
             continue
         kind_table = data[kind]

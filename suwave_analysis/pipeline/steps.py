@@ -20,6 +20,8 @@ import importlib.util
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
+from ..kinds.registry import kind_names
+
 __all__ = ["Step", "register_step", "get_step", "registered_steps", "unregister_step", "step_kwargs"]
 
 StepFn = Callable[[Sequence[Any], Mapping[str, Any]], Any]
@@ -222,7 +224,7 @@ def _register_builtins() -> None:
     register_step(Step("impact", "fit", trial=_fit_impact, pooled=_fit_impact, figures=_impact_fit_figures,
                        requires=("suwave_analysis.fit.impact",),
                        doc="docs/model.md §3.3 per drop, and the global least-squares fit of C_B, C_V to all drops"))
-    for kind in ("takeoff", "impact", "thrust"):
+    for kind in kind_names():
         register_step(Step(kind, "compare", trial=_compare_fn(kind), figures=_compare_figures,
                            requires=("suwave_analysis.compare",),
                            doc="model vs measurement per trial: RMSE, fit %, where it fails"))

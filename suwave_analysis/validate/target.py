@@ -10,6 +10,7 @@ from typing import Any, Iterable, Mapping
 
 from ..data import Recording
 from ..errors import SuwaveError
+from ..kinds.registry import kind_names
 
 __all__ = ["Target", "collect_targets", "FLIGHT_FORMATS"]
 
@@ -129,7 +130,7 @@ def collect_targets(paths: Iterable[str | Path]) -> list[Target]:
                 tgt.error = exc
             if tgt.recording is not None:  # the data is fine: what failed is the sidecar or the kind
                 tgt.sidecar_error = err
-                hint = path.parent.name if path.parent.name in ("takeoff", "impact", "thrust") else None
+                hint = path.parent.name if path.parent.name in kind_names() else None
                 tgt.kind = hint or tgt.recording.kind  # so that the data checks still run
                 if tgt.recording.format in FLIGHT_FORMATS:  # autopilot/ROS logs need no trial kind
                     tgt.kind, tgt.sidecar_error = "flight", None

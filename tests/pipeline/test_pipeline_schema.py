@@ -28,7 +28,8 @@ def test_a_valid_pipeline_resolves_paths_steps_and_a_stable_hash(tmp_path: Path)
     spec = load_pipeline(_write(tmp_path, text), registered_steps())
     assert spec.name == "season"
     assert spec.inputs == ((tmp_path / "camp").resolve(), (tmp_path / "camp2").resolve())
-    assert [(s.kind, s.name) for s in spec.steps] == [("takeoff", "compare"), ("impact", "fit"), ("thrust", "fit")]
+    # in the kinds' report order (kinds.registry.report_order), whatever the file's order
+    assert [(s.kind, s.name) for s in spec.steps] == [("thrust", "fit"), ("impact", "fit"), ("takeoff", "compare")]
     assert dict(spec.steps_for("thrust")[0].settings) == {"filter_order": 4, "cutoff_hz": 10}
     assert spec.overrides == {"mass_kg": 0.6} and spec.exclude == ("*bad*",)
     again = load_pipeline(_write(tmp_path, text, "q.toml"), registered_steps())
