@@ -127,3 +127,10 @@ def test_a_fourth_kind_is_one_module(tmp_path: Path, monkeypatch: pytest.MonkeyP
     finally:
         sys.modules.pop("suwave_analysis.kinds.righting", None)
         registry.kind_names.cache_clear()
+
+
+def test_the_sidecar_schema_accepts_exactly_the_registered_kinds() -> None:
+    """ingest (below kinds/) keeps its own list of the ``kind`` values a sidecar may give; it must not drift."""
+    from suwave_analysis.ingest.sidecar import KINDS
+
+    assert sorted(KINDS) == list(kind_names())
