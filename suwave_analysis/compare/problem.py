@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError
+from ..ingest.campaign import Trial
 from ..models.params import Parameter, Parameters
 from ..kinds.base import Measurement, Phase, build_measurements, model_kind
 from ..kinds.registry import make_model
@@ -112,7 +113,7 @@ class ComparisonProblem:
         Set by :meth:`fit`.
     """
 
-    def __init__(self, trials: Sequence[Any], model: Any, fit: Sequence[str] | None = None, *,
+    def __init__(self, trials: Sequence[Trial], model: Any, fit: Sequence[str] | None = None, *,
                  options: Mapping[str, Any] | None = None,
                  measurements: Sequence[Measurement] | None = None) -> None:
         self.options = dict(options or {})

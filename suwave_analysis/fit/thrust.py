@@ -44,6 +44,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from ..errors import FitError, ParameterError, SuwaveError
+from ..ingest.campaign import Trial
 from ..models.thrust import thrust_params, thrust_step
 from ..signals.events import detect_onset, robust_std
 from ..signals.filters import ZeroPhaseButterworth, sampling_rate
@@ -416,7 +417,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
                          t_s=rel, raw_N=ys, filtered_N=filt_on_raw, notes=notes)
 
 
-def _fit_trial(trial: Any, **opts: Any) -> tuple[list[ThrustStepFit], list[tuple[str, SuwaveError]]]:
+def _fit_trial(trial: Trial, **opts: Any) -> tuple[list[ThrustStepFit], list[tuple[str, SuwaveError]]]:
     """Every step of one trial; a step that cannot be fitted is a failure, the others are kept."""
     tab, t, y, keep = thrust_table(trial)
     if t.size < 8:

@@ -25,6 +25,7 @@ from typing import Any, Callable, ClassVar, Mapping, Sequence
 import numpy as np
 
 from ..errors import FitError, SuwaveError
+from ..ingest.campaign import Trial
 from ..models.params import Parameter, Parameters
 from ..signals.noise import noise_floor, noise_floor_dof
 from .registry import kind_of
@@ -172,7 +173,7 @@ class Measurement:
     #: sidecar key -> (model parameter, conversion to SI)
     config_params: ClassVar[dict[str, tuple[str, Callable[[float], float]]]] = {}
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str | None = None,
+    def __init__(self, trial: Trial, model: Any, name: str, table: str | None = None,
                  options: Mapping[str, Any] | None = None) -> None:
         self.options = dict(options or {})
         self.trial = trial
@@ -315,7 +316,7 @@ def rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
     return out
 
 
-def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, Any] | None = None,
+def build_measurements(trials: Sequence[Trial], model: Any, options: Mapping[str, Any] | None = None,
                        failures: list[tuple[str, SuwaveError]] | None = None) -> list[Measurement]:
     """The measurements of ``trials`` seen by ``model`` (one per trial; one per drop table for impact).
 

@@ -44,6 +44,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..models.impact import ImpactModel
 from ..signals.events import detect_free_fall, detect_water_entry, robust_std
 from ..signals.noise import noise_floor
@@ -115,7 +116,7 @@ class EntrySpeed:
         return _SPEED_TOL[self.source]
 
 
-def accel_tables(trial: Any) -> list[Any]:
+def accel_tables(trial: Trial) -> list[Any]:
     """The drop tables of a trial (step 1): its ``accel`` table, else every accelerometer table."""
     rec = trial.recording
     if "accel" in rec.tables:
@@ -127,7 +128,7 @@ def accel_tables(trial: Any) -> list[Any]:
     return tabs
 
 
-def reference_tables(trial: Any, used: list[Any]) -> list[tuple[str, np.ndarray, np.ndarray]]:
+def reference_tables(trial: Trial, used: list[Any]) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Other accelerometer tables of the recording as (name, t_s, magnitude) for the free-fall window."""
     out = []
     for tab in trial.recording.tables.values():
@@ -138,7 +139,7 @@ def reference_tables(trial: Any, used: list[Any]) -> list[tuple[str, np.ndarray,
     return out
 
 
-def dive_axis(trial: Any, tab: Any, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def dive_axis(trial: Trial, tab: Any, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(t_s, f_axis, magnitude)`` of a drop table along the trial's ``decel_axis`` (step 2)."""
     axis = str(trial.get("decel_axis", "+x") or "+x").strip().lower()
     col = f"a_{axis[-1]}"
@@ -252,7 +253,7 @@ class ImpactMeasurement(Measurement):
     kind = "impact"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
+    def __init__(self, trial: Trial, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
                  references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> None:
         nose = trial.get("nose")
         if nose and getattr(model, "geometry", nose) != nose:
@@ -408,7 +409,7 @@ class ImpactMeasurement(Measurement):
         return [Phase("entry", w0, b[0]), Phase("peak", b[0], b[1]), Phase("point C", b[1], w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     tabs = accel_tables(trial)
     if len(tabs) == 1:
         refs = reference_tables(trial, tabs)

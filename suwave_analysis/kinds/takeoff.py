@@ -25,6 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # docs/model.md §6 (body, u, v, z in mm)
 from ..signals.offset import grid_offset, uniform_rate
 from ..models.takeoff import TakeoffModel
@@ -168,7 +169,7 @@ class TakeoffMeasurement(Measurement):
     kind = "takeoff"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, options: Mapping[str, Any] | None = None) -> None:
+    def __init__(self, trial: Trial, model: Any, name: str, options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, "trajectories", options)
         rec = trial.recording
         self.angle_channels: dict[str, str] = {}  # channel -> body ("W" | "B") of measured pitch angles
@@ -217,7 +218,7 @@ class TakeoffMeasurement(Measurement):
         self.window_s = max(0.05, 8.0 / fs) if np.isfinite(fs) else 0.05
 
     # ------------------------------------------------------------------ reading
-    def _read_markers(self, trial: Any, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def _read_markers(self, trial: Trial, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Vicon Nexus trajectories: every marker of the trial's marker set that is in the file."""
         tab = trial.recording.tables["trajectories"]
         subject = str(trial.get("subject", "SUWAVE") or "SUWAVE")
@@ -231,7 +232,7 @@ class TakeoffMeasurement(Measurement):
         return t, {m: np.column_stack([np.asarray(tab.columns[f"{subject}:{m}.{a}"], dtype=float) for a in "xyz"])
                    for m in self.markers}
 
-    def _read_poses(self, trial: Any, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def _read_poses(self, trial: Trial, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """ROS 2 PoseStamped of the wing and the body (``wing_topic``, ``body_topic``), on the union of their times.
 
         Each rigid body's origin is taken at the pivot Wo (the hinge), as a motion-capture bridge set up
@@ -423,7 +424,7 @@ class TakeoffMeasurement(Measurement):
                 Phase("latch", clip(tl - 0.02), clip(tl + 0.05)), Phase("post-latch", clip(tl + 0.05), w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     return [TakeoffMeasurement(trial, model, trial.name, options)]
 
 

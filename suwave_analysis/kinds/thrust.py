@@ -38,6 +38,7 @@ import numpy as np
 from scipy import signal as sps
 
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
@@ -76,7 +77,7 @@ class CommandTimes:
     resolution_s: tuple[float, ...] = ()
 
 
-def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+def thrust_table(trial: Trial) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     """``(table, t_s, thrust_N, rows)``: the thrust samples sorted, gaps and repeated times dropped (step 1)."""
     rec = trial.recording
     tab = rec.tables.get("thrust")
@@ -96,7 +97,7 @@ def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     return tab, t[uniq], y[uniq], keep[uniq]
 
 
-def command_times(trial: Any, tab: Any, rows: np.ndarray) -> CommandTimes:
+def command_times(trial: Trial, tab: Any, rows: np.ndarray) -> CommandTimes:
     """The command steps by the one precedence of step 2 (``rows`` as from :func:`thrust_table`).
 
     A command column with no step in it is an error (FitError naming its range): the log says where the
@@ -176,7 +177,7 @@ class ThrustMeasurement(Measurement):
     kind = "thrust"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str = "thrust",
+    def __init__(self, trial: Trial, model: Any, name: str, table: str = "thrust",
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, table, options)
         self._duration = float(self.options.get("duration_s", WINDOW_S))
@@ -309,7 +310,7 @@ class ThrustMeasurement(Measurement):
         return [Phase("onset", w0, a), Phase("rise", a, b), Phase("steady state", b, w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 

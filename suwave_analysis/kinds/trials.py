@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from ..errors import FitError, SuwaveError
+from ..ingest.campaign import Trial, iter_data_files, load_trials, read_trial
 
 __all__ = ["as_trials", "failure_dict", "nothing_fitted_reason", "name_table"]
 
@@ -19,8 +20,9 @@ def failure_dict(file: str, error: BaseException) -> dict[str, str]:
     return {"file": str(file), "error": str(error)}
 
 
-def as_trials(trials: Iterable[Any] | Any, kind: str, overrides: Mapping[str, Any] | None = None,
-              skipped: list[tuple[str, str]] | None = None) -> tuple[list[Any], list[tuple[str, SuwaveError]]]:
+def as_trials(trials: Iterable[Trial | str | PathLike] | Trial | str | PathLike, kind: str,
+              overrides: Mapping[str, Any] | None = None, skipped: list[tuple[str, str]] | None = None
+              ) -> tuple[list[Trial], list[tuple[str, SuwaveError]]]:
     """Normalise ``trials`` to Trial records of ``kind`` plus the failures met on the way.
 
     Parameters
@@ -39,7 +41,7 @@ def as_trials(trials: Iterable[Any] | Any, kind: str, overrides: Mapping[str, An
     """
     if isinstance(trials, (str, PathLike)) or hasattr(trials, "recording"):
         trials = [trials]
-    items: list[Any] = []
+    items: list[Trial] = []
     failures: list[tuple[str, SuwaveError]] = []
     paths: list[Path] = []
     for t in trials:
@@ -49,7 +51,6 @@ def as_trials(trials: Iterable[Any] | Any, kind: str, overrides: Mapping[str, An
             items.append(t)
     skip_other: set[str] = set()
     if paths:
-        from ..ingest.campaign import iter_data_files, load_trials, read_trial
 
         loaded, bad = load_trials(paths, dict(overrides or {}), on_error="collect")
         # files in a campaign directory that are of another kind are not this fit's business

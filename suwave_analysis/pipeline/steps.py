@@ -20,6 +20,7 @@ import importlib.util
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
+from ..ingest.campaign import Trial
 from ..kinds.registry import kind_names
 
 __all__ = ["Step", "register_step", "get_step", "registered_steps", "unregister_step", "step_kwargs"]
@@ -146,14 +147,14 @@ def _call_figures(module: str, calls: Sequence[tuple[str, str, tuple]]) -> list[
 _FIT_MODULE = "suwave_analysis.report.figures_fit"
 
 
-def _thrust_fit_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
+def _thrust_fit_figures(result: Any, trials: Sequence[Trial], scope: str, settings: Mapping[str, Any]) -> list:
     if scope != "trial":  # every log is drawn by its own per-trial task
         return []
     return _call_figures(_FIT_MODULE, [("thrust_fit_figure", "Thrust step: raw, filtered and fitted (Fig. 4)",
                                         (result,))])
 
 
-def _impact_fit_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
+def _impact_fit_figures(result: Any, trials: Sequence[Trial], scope: str, settings: Mapping[str, Any]) -> list:
     if scope == "trial":
         return _call_figures(_FIT_MODULE, [("impact_deceleration_figure", "Deceleration and model (Fig. 13)",
                                             (result,))])
@@ -162,7 +163,7 @@ def _impact_fit_figures(result: Any, trials: Sequence[Any], scope: str, settings
                                         (result,))])
 
 
-def _compare_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
+def _compare_figures(result: Any, trials: Sequence[Trial], scope: str, settings: Mapping[str, Any]) -> list:
     calls = []
     for t in trials:
         calls += [("overlay_figure", f"{t.name}: model vs measurement", (result, t.name)),
@@ -170,7 +171,7 @@ def _compare_figures(result: Any, trials: Sequence[Any], scope: str, settings: M
     return _call_figures("suwave_analysis.report.figures_compare", calls)
 
 
-def _diagnose_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
+def _diagnose_figures(result: Any, trials: Sequence[Trial], scope: str, settings: Mapping[str, Any]) -> list:
     figs = _call_figures("suwave_analysis.report.figures_diagnose",
                          [("ladder_figure", "Model ladder", (result,)),
                           ("candidates_figure", "Candidate effects (ΔBIC)", (result,))])
@@ -183,18 +184,18 @@ def _diagnose_figures(result: Any, trials: Sequence[Any], scope: str, settings: 
 
 # ------------------------------------------------------------------------------------------- built-in steps
 
-def _fit_thrust(trials: Sequence[Any], settings: Mapping[str, Any]) -> Any:
+def _fit_thrust(trials: Sequence[Trial], settings: Mapping[str, Any]) -> Any:
     from ..fit.thrust import fit_thrust
     return fit_thrust(list(trials), **step_kwargs(settings, ("filter_order", "cutoff_hz", "t0_free")))
 
 
-def _fit_impact(trials: Sequence[Any], settings: Mapping[str, Any]) -> Any:
+def _fit_impact(trials: Sequence[Trial], settings: Mapping[str, Any]) -> Any:
     from ..fit.impact import fit_impact
     return fit_impact(list(trials), **step_kwargs(settings, ()))
 
 
 def _compare_fn(kind: str) -> StepFn:
-    def run(trials: Sequence[Any], settings: Mapping[str, Any]) -> Any:
+    def run(trials: Sequence[Trial], settings: Mapping[str, Any]) -> Any:
         from ..compare import compare
         kw = step_kwargs(settings, ())
         if settings.get("effects"):
@@ -206,7 +207,7 @@ def _compare_fn(kind: str) -> StepFn:
 
 
 def _diagnose_fn(kind: str) -> StepFn:
-    def run(trials: Sequence[Any], settings: Mapping[str, Any]) -> Any:
+    def run(trials: Sequence[Trial], settings: Mapping[str, Any]) -> Any:
         from ..compare import diagnose
         kw = step_kwargs(settings, ())
         if settings.get("candidates"):

@@ -10,6 +10,7 @@ from typing import Any, Iterable, Mapping
 
 from ..data import Recording
 from ..errors import SuwaveError
+from ..ingest.campaign import Trial
 from ..kinds.registry import kind_names
 
 __all__ = ["Target", "collect_targets", "FLIGHT_FORMATS"]
@@ -49,7 +50,7 @@ class Target:
     sidecar_error: SuwaveError | None = None
     kind: str | None = None
     config: Mapping[str, Any] = field(default_factory=dict)
-    trial: Any = None
+    trial: Trial | None = None
 
     @cached_property
     def data_line0(self) -> int | None:

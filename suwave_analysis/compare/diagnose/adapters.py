@@ -21,6 +21,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError
+from ...ingest.campaign import Trial
 from ...kinds.base import rebind
 from ...kinds.registry import get_kind, make_model
 from ..discover.terms import DiscoveryResult
@@ -101,7 +102,7 @@ def _findings(view: ProblemView, values: Mapping[str, float]) -> list[dict[str, 
     return out
 
 
-def comparison_builder(trials: Sequence[Any], kind: str, *, effects: Sequence[Any] = (),
+def comparison_builder(trials: Sequence[Trial], kind: str, *, effects: Sequence[Any] = (),
                        fit: Sequence[str] | None = None):
     """``(build, discover, findings, unit, trial names)`` for :func:`run_diagnosis` on real trials.
 

@@ -38,6 +38,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError, ModelError, SuwaveError
+from ...ingest.campaign import Trial
 from ...kinds.registry import get_kind
 from .catalogue import Candidate, candidates_for
 from .discovered import discovered_rungs
@@ -546,7 +547,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
                            tied_with=tied, discovery_error=discovery_error)
 
 
-def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence[Any] = (),
+def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequence[Any] = (),
              fit: Sequence[str] | None = None, candidates: Sequence[str] | None = None,
              thresholds: Thresholds | None = None, ladder_depth: int = 3) -> DiagnosisReport:
     """Diagnose which physical effect ``model`` is missing on ``trials`` (library entry point).
