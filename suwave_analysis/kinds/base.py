@@ -30,7 +30,7 @@ from ..models.params import Parameter, Parameters
 from ..signals.noise import noise_floor, noise_floor_dof
 from .registry import kind_of
 
-__all__ = ["Phase", "event_error", "config_values", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
+__all__ = ["Phase", "event_error", "config_values", "LibraryTerm", "DirectLibrary", "finite_gradient", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,50 @@ def event_error(name: str, measured: float | None, predicted: float | None, unit
     m, p = _f(measured), _f(predicted)
     return {"event": name, "measured": m, "predicted": p,
             "error": None if m is None or p is None else p - m, "unit": unit}
+
+
+@dataclass(frozen=True)
+class LibraryTerm:
+    """A candidate term of direct discovery (``compare.discover``): what it depends on, in words, its unit."""
+
+    depends_on: str
+    words: str
+    unit: str
+
+
+@dataclass(frozen=True)
+class DirectLibrary:
+    """How a kind whose measured channel is a force is searched for a missing term (``compare.discover.direct``).
+
+    Attributes
+    ----------
+    terms : mapping of str to LibraryTerm
+        The library's candidate terms, by key.
+    columns : callable
+        ``columns(t_s, signals) -> {key: column}``: each term evaluated on the model's signals.
+    result_signals : callable
+        ``result_signals(simulation_result) -> signals`` for :attr:`columns`.
+    measured_signals : callable
+        ``measured_signals(get) -> signals``, ``get(name)`` a comparison's signal (zeros when absent); the
+        key ``"chan"`` is the predicted measured channel.
+    channel : str
+        The simulation result's attribute the terms are added to (``"thrust_N"``).
+    """
+
+    terms: Mapping[str, LibraryTerm]
+    columns: Callable[[np.ndarray, Mapping[str, np.ndarray]], dict[str, np.ndarray]]
+    result_signals: Callable[[Any], dict[str, np.ndarray]]
+    measured_signals: Callable[[Callable[[str], np.ndarray]], dict[str, np.ndarray]]
+    channel: str
+
+
+def finite_gradient(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``dy/dt`` over the finite samples of ``y`` (NaN elsewhere, all NaN with fewer than three)."""
+    out = np.full_like(np.asarray(y, float), np.nan)
+    ok = np.isfinite(y)
+    if ok.sum() >= 3:
+        out[ok] = np.gradient(np.asarray(y, float)[ok], np.asarray(t, float)[ok])
+    return out
 
 
 @dataclass(frozen=True)

@@ -50,7 +50,7 @@ from ..signals.events import detect_free_fall, detect_water_entry, robust_std
 from ..signals.noise import noise_floor
 from ..signals.offset import grid_offset, uniform_rate
 from ..units import G
-from .base import Measurement, Phase, event_error
+from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, finite_gradient
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
@@ -417,5 +417,51 @@ def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measure
     return [ImpactMeasurement(trial, model, f"{trial.name}/{tab.name}", tab.name, options) for tab in tabs]
 
 
-KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True, order=1,
+_T = LibraryTerm
+#: direct discovery's candidate terms on a drop: forces of the depth and velocity, sensor errors
+LIBRARY_TERMS = {
+    "const": _T("bias", "a constant offset of the accelerometer (bias)", "m/s^2"),
+    "t": _T("time", "a drift of the accelerometer growing with time", "m/s^3"),
+    "x": _T("x", "a force proportional to the depth x (buoyancy-like)", "1/s^2"),
+    "x2": _T("x", "a force proportional to the square of the depth (displaced volume)", "1/(m s^2)"),
+    "v": _T("v", "a force proportional to the entry velocity (linear damping)", "1/s"),
+    "absv_v": _T("v", "a drag force proportional to |v| v", "1/m"),
+    "x_v": _T("x*v", "a drag proportional to the wetted length (~x) times velocity (laminar friction)", "1/(m s)"),
+    "x2_v": _T("x^2*v", "a drag proportional to the wetted area (~x^2) times velocity (viscous)", "1/(m^2 s)"),
+    "x_absv_v": _T("x*v^2", "a force proportional to the frontal area (~x) times velocity squared", "1/m^2"),
+    "x2_absv_v": _T("x^2*v^2", "a force proportional to the wetted area (~x^2) times velocity squared", "1/m^3"),
+    "a_pred": _T("a_dec", "a force proportional to the deceleration (added mass / gain error)", "1"),
+    "x_a_pred": _T("x*a_dec", "an added mass growing with depth (x times deceleration)", "1/m"),
+    "d_pred": _T("lag", "a lag of the measured signal (sensor low-pass): coefficient = -delay", "s"),
+}
+
+
+def _library_columns(t: np.ndarray, signals: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The library on a drop's signals: ``x`` [m], ``v`` [m/s], ``pred`` (the predicted channel), ``a_dec``."""
+    x = np.asarray(signals["x"], float)
+    v = np.asarray(signals["v"], float)
+    pred = np.asarray(signals.get("pred", signals.get("a_dec", np.zeros_like(t))), float)
+    a = np.asarray(signals.get("a_dec", pred), float)
+    wet = x > 0
+    return {"const": np.ones_like(t), "t": t,
+            "x": np.where(wet, x, 0.0), "x2": np.where(wet, x ** 2, 0.0),
+            "v": np.where(wet, v, 0.0), "absv_v": np.where(wet, np.abs(v) * v, 0.0),
+            "x_v": np.where(wet, x * v, 0.0), "x2_v": np.where(wet, x ** 2 * v, 0.0),
+            "x_absv_v": np.where(wet, x * np.abs(v) * v, 0.0), "x2_absv_v": np.where(wet, x ** 2 * np.abs(v) * v, 0.0),
+            "a_pred": np.where(wet, a, 0.0), "x_a_pred": np.where(wet, x * a, 0.0), "d_pred": finite_gradient(t, pred)}
+
+
+def _result_signals(result: Any) -> dict[str, np.ndarray]:
+    a = np.nan_to_num(np.asarray(result.a_dec_mps2, float))
+    return {"x": np.nan_to_num(np.asarray(result.x_m, float)), "v": np.nan_to_num(np.asarray(result.v_mps, float)),
+            "a_dec": a, "pred": a}
+
+
+def _measured_signals(get: Any) -> dict[str, np.ndarray]:
+    return {"x": get("x"), "v": get("v"), "a_dec": get("a_dec"), "pred": get("a_dec"), "chan": get("specific_force")}
+
+
+LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "specific_force_mps2")
+
+KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True, order=1, library=LIBRARY,
                  doc="a drop test: an accelerometer through free fall, water entry and point C")

@@ -54,6 +54,8 @@ class TrialKind:
         The base model is closed-form (no integration): every candidate effect is cheap to refit.
     order : int
         Place in reports (sections, tables, the steps of ``results.json``): lower first.
+    library : DirectLibrary, optional
+        For a kind that ``measures_force``: the candidate terms of direct discovery (``compare.discover``).
     doc : str
         One line: what a trial of this kind is.
     """
@@ -67,6 +69,7 @@ class TrialKind:
     measures_force: bool = False
     analytic: bool = False
     order: int = 100
+    library: Any = None
     doc: str = ""
 
     def __post_init__(self) -> None:

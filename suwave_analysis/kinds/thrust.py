@@ -43,7 +43,7 @@ from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
 from ..signals.offset import grid_offset, uniform_rate
-from .base import Measurement, Phase, event_error
+from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, finite_gradient
 from .registry import TrialKind
 
 __all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
@@ -314,6 +314,40 @@ def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measure
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 
+_T = LibraryTerm
+#: direct discovery's candidate terms on a stand log: gain, drift, lag and shape errors of the thrust
+LIBRARY_TERMS = {
+    "const": _T("tare", "a constant offset of the load cell (tare)", "N"),
+    "T": _T("T", "a thrust gain error (force proportional to the thrust)", "1"),
+    "t_T": _T("time*T", "a thrust that decays with time at full throttle (battery sag)", "1/s"),
+    "T2": _T("T^2", "a force proportional to the square of the thrust", "1/N"),
+    "dT": _T("lag", "a lag on the thrust command: coefficient = -delay [s]", "s"),
+    "d2T": _T("d2T/dt2", "a second-order (inertial) response of the thrust", "s^2"),
+    "t": _T("time", "a drift of the load cell growing with time", "N/s"),
+}
+
+
+def _library_columns(t: np.ndarray, signals: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The library on a step's signals: ``T`` [N], the predicted thrust."""
+    T = np.asarray(signals["T"], float)
+    on = T > 0
+    t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
+    dT = finite_gradient(t, T)
+    return {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2, "dT": dT,
+            "d2T": finite_gradient(t, dT), "t": t}
+
+
+def _result_signals(result: Any) -> dict[str, np.ndarray]:
+    return {"T": np.asarray(result.thrust_N, float)}
+
+
+def _measured_signals(get: Any) -> dict[str, np.ndarray]:
+    T = get("T")
+    return {"T": T, "chan": T}
+
+
+LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "thrust_N")
+
 KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
-                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0,
+                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0, library=LIBRARY,
                  doc="a thrust-stand step: load cell and ESC/command column")

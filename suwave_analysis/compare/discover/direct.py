@@ -23,27 +23,22 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
+from ...kinds.registry import get_kind
 from ...models import _kernels as K
 from ...models.effects._filters import resonator2
 from ...models.effects.base import Effect
 from ...models.params import Parameter
 from .terms import DiscoveryResult, Term, discover_terms, signal_library, spectral_peaks
 
-__all__ = ["DirectTerm", "SensorMode", "WetForceTerm", "direct_discovery", "CHANNEL"]
+__all__ = ["DirectTerm", "SensorMode", "WetForceTerm", "direct_discovery"]
 
-#: the predicted channel a direct term is added to, per model kind
-CHANNEL = {"impact": "specific_force_mps2", "thrust": "thrust_N"}
 #: damping ratios of the resonance columns (one group per frequency: the best-fitting one is named)
 MODE_ZETAS = (0.02, 0.05, 0.15)
 
 
-def _result_signals(kind: str, result: Any) -> dict[str, np.ndarray]:
-    """The library's input signals from a simulation result (as ``direct_discovery`` builds them)."""
-    if kind == "thrust":
-        return {"T": np.asarray(result.thrust_N, float)}
-    a = np.nan_to_num(np.asarray(result.a_dec_mps2, float))
-    return {"x": np.nan_to_num(np.asarray(result.x_m, float)), "v": np.nan_to_num(np.asarray(result.v_mps, float)),
-            "a_dec": a, "pred": a}
+def _library(kind: str) -> Any:
+    """The kind's direct-discovery library (``kinds.<kind>.LIBRARY``)."""
+    return get_kind(kind).library
 
 
 class DirectTerm(Effect):
@@ -65,8 +60,9 @@ class DirectTerm(Effect):
         c = p["c"]
         if c == 0.0:
             return result
-        cols, _ = signal_library(self.kind, np.asarray(result.t_s, float), _result_signals(self.kind, result))
-        ch = CHANNEL[self.kind]
+        lib = _library(self.kind)
+        cols, _ = signal_library(self.kind, np.asarray(result.t_s, float), lib.result_signals(result))
+        ch = lib.channel
         y = np.asarray(getattr(result, ch), float)
         return result.replace(**{ch: y + c * np.nan_to_num(cols[self.key])})
 
@@ -154,7 +150,7 @@ class SensorMode(Effect):
     def measure(self, result: Any, p: Mapping[str, float]) -> Any:
         if p["g"] == 0.0:
             return result
-        ch = CHANNEL[self.kind]
+        ch = _library(self.kind).channel
         f = np.asarray(getattr(result, ch), float)
         y = resonator2(np.asarray(result.t_s, float), f, p["f_n"], p["zeta"])
         return result.replace(**{ch: f + p["g"] * (y - f)})
@@ -200,13 +196,8 @@ def _trial_series(kind: str, view: Any, values: Mapping[str, float]) -> list[tup
         s_ref = _reference_time(problem, values, trial)
         for ch, (t, r, sigma, _) in chans.items():
             s = np.asarray(t, float) - s_ref
-            if kind == "thrust":
-                T = np.nan_to_num(np.asarray(df["T"], float))
-                sig = {"T": T, "chan": T}
-            else:
-                get = lambda k: np.nan_to_num(np.asarray(df[k], float)) if k in df else np.zeros_like(s)  # noqa: E731
-                sig = {"x": get("x"), "v": get("v"), "a_dec": get("a_dec"), "pred": get("a_dec"),
-                       "chan": get("specific_force")}
+            get = lambda k: np.nan_to_num(np.asarray(df[k], float)) if k in df else np.zeros_like(s)  # noqa: E731
+            sig = _library(kind).measured_signals(get)
             out.append((s, -np.asarray(r, float), sig, sigma, rows[(trial, ch)]))
     return out
 
@@ -299,7 +290,7 @@ def direct_discovery(kind: str, view: Any, values: Mapping[str, float],
             eff = sensor_mode(kind, float(key.split("_")[1][3:]), zeta=float(key.rsplit("_z", 1)[1]))()
         elif key.startswith(("sin_", "cos_")):
             eff = None  # a steady disturbance is named, not refitted as a model term
-        elif kind == "impact" and key in FORCE_TERMS:
+        elif key in FORCE_TERMS and kind in WetForceTerm.kinds:
             eff = wet_force_term(key, d.coefficient, d.unit)
         else:
             eff = direct_term(kind, key, d.coefficient, d.unit)()

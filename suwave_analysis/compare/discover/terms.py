@@ -31,6 +31,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError
+from ...kinds.registry import get_kind
 
 __all__ = [
     "Term", "Discovered", "DiscoveryResult", "stlsq", "choose_threshold", "stability_selection",
@@ -424,47 +425,11 @@ def spectral_peaks(t_s: np.ndarray, y: np.ndarray, *, n_peaks: int = 2, f_min_hz
     return out
 
 
-def _deriv(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    out = np.full_like(y, np.nan)
-    ok = np.isfinite(y)
-    if ok.sum() >= 3:
-        out[ok] = np.gradient(y[ok], t[ok])
-    return out
-
-
 @dataclass(frozen=True)
 class _Spec:
     depends_on: str
     words: str
 
-
-# physical reading of a residual proportional to a function of a signal, per model kind
-_WORDS: dict[str, dict[str, _Spec]] = {
-    "impact": {
-        "const": _Spec("bias", "a constant offset of the accelerometer (bias)"),
-        "t": _Spec("time", "a drift of the accelerometer growing with time"),
-        "x": _Spec("x", "a force proportional to the depth x (buoyancy-like)"),
-        "x2": _Spec("x", "a force proportional to the square of the depth (displaced volume)"),
-        "v": _Spec("v", "a force proportional to the entry velocity (linear damping)"),
-        "absv_v": _Spec("v", "a drag force proportional to |v| v"),
-        "x_v": _Spec("x*v", "a drag proportional to the wetted length (~x) times velocity (laminar friction)"),
-        "x2_v": _Spec("x^2*v", "a drag proportional to the wetted area (~x^2) times velocity (viscous)"),
-        "x_absv_v": _Spec("x*v^2", "a force proportional to the frontal area (~x) times velocity squared"),
-        "x2_absv_v": _Spec("x^2*v^2", "a force proportional to the wetted area (~x^2) times velocity squared"),
-        "a_pred": _Spec("a_dec", "a force proportional to the deceleration (added mass / gain error)"),
-        "x_a_pred": _Spec("x*a_dec", "an added mass growing with depth (x times deceleration)"),
-        "d_pred": _Spec("lag", "a lag of the measured signal (sensor low-pass): coefficient = -delay"),
-    },
-    "thrust": {
-        "const": _Spec("tare", "a constant offset of the load cell (tare)"),
-        "T": _Spec("T", "a thrust gain error (force proportional to the thrust)"),
-        "t_T": _Spec("time*T", "a thrust that decays with time at full throttle (battery sag)"),
-        "T2": _Spec("T^2", "a force proportional to the square of the thrust"),
-        "dT": _Spec("lag", "a lag on the thrust command: coefficient = -delay [s]"),
-        "d2T": _Spec("d2T/dt2", "a second-order (inertial) response of the thrust"),
-        "t": _Spec("time", "a drift of the load cell growing with time"),
-    },
-}
 
 _RESONANCE = _Spec("resonance", "a resonance at {f:.1f} Hz (structure or mount)")
 
@@ -475,12 +440,14 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
 
     Parameters
     ----------
-    kind : {"impact", "thrust"}
+    kind : str
+        A kind whose :class:`~suwave_analysis.kinds.registry.TrialKind` declares a ``library``
+        (impact, thrust): its terms and their columns.
     t_s : ndarray
         Times [s] from the trial's reference event (entry, command): the drift terms grow from it.
     signals : mapping
-        Model signals at ``t_s``. Impact: ``x`` [m], ``v`` [m/s], ``pred`` (predicted measured
-        channel, m/s^2), optional ``a_dec``. Thrust: ``T`` [N] (predicted thrust), optional ``pred``.
+        Model signals at ``t_s``, as the kind's library reads them (impact: ``x`` [m], ``v`` [m/s],
+        ``pred``, ``a_dec``; thrust: ``T`` [N]).
     residual : ndarray, optional
         When given, sinusoid pairs at its spectral peaks are added (resonances).
 
@@ -489,36 +456,12 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
     columns, terms : dict, dict
     """
     t = np.asarray(t_s, float)
-    cols: dict[str, np.ndarray] = {}
-    if kind == "impact":
-        x = np.asarray(signals["x"], float)
-        v = np.asarray(signals["v"], float)
-        pred = np.asarray(signals.get("pred", signals.get("a_dec", np.zeros_like(t))), float)
-        a = np.asarray(signals.get("a_dec", pred), float)
-        wet = x > 0
-        cols = {
-            "const": np.ones_like(t), "t": t,
-            "x": np.where(wet, x, 0.0), "x2": np.where(wet, x ** 2, 0.0),
-            "v": np.where(wet, v, 0.0), "absv_v": np.where(wet, np.abs(v) * v, 0.0),
-            "x_v": np.where(wet, x * v, 0.0), "x2_v": np.where(wet, x ** 2 * v, 0.0),
-            "x_absv_v": np.where(wet, x * np.abs(v) * v, 0.0),
-            "x2_absv_v": np.where(wet, x ** 2 * np.abs(v) * v, 0.0),
-            "a_pred": np.where(wet, a, 0.0), "x_a_pred": np.where(wet, x * a, 0.0),
-            "d_pred": _deriv(t, pred),
-        }
-        units = {"const": "m/s^2", "t": "m/s^3", "x": "1/s^2", "x2": "1/(m s^2)", "v": "1/s",
-                 "absv_v": "1/m", "x_v": "1/(m s)", "x2_v": "1/(m^2 s)", "x_absv_v": "1/m^2", "x2_absv_v": "1/m^3", "a_pred": "1",
-                 "x_a_pred": "1/m", "d_pred": "s"}
-    elif kind == "thrust":
-        T = np.asarray(signals["T"], float)
-        on = T > 0
-        t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
-        cols = {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2,
-                "dT": _deriv(t, T), "d2T": _deriv(t, _deriv(t, T)), "t": t}
-        units = {"const": "N", "T": "1", "t_T": "1/s", "T2": "1/N", "dT": "s", "d2T": "s^2", "t": "N/s"}
-    else:
-        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")
-    terms = {k: Term(k, _WORDS[kind][k].depends_on, _WORDS[kind][k].words, units[k]) for k in cols}
+    lib = get_kind(kind).library
+    if lib is None:
+        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected a kind whose measured "
+                       "channel is a force (its TrialKind declares a library)")
+    cols = lib.columns(t, signals)
+    terms = {k: Term(k, lib.terms[k].depends_on, lib.terms[k].words, lib.terms[k].unit) for k in cols}
     if residual is not None:
         for f in spectral_peaks(t, residual, n_peaks=n_peaks):
             g = f"res{f:.1f}"
