@@ -91,9 +91,9 @@ def set_overrides(items: tuple[str, ...], kind: str) -> dict[str, Any]:
     checked = validate(overrides, "--set")
     vehicle = checked.get("vehicle") or {}
     if any(isinstance(v, Quantity) for v in vehicle.values()):
-        from ..models import get_model
+        from ..kinds.registry import make_model
 
-        spec = get_model(kind).params()
+        spec = make_model(kind).params()
         for name, value in vehicle.items():
             if name in spec:
                 spec[name].coerce(value)

@@ -8,6 +8,7 @@ from typing import Any
 import click
 
 from .. import progress
+from ..kinds.registry import kind_names
 from ._common import json_option, set_overrides, write_json
 
 
@@ -60,7 +61,7 @@ def _print(d: dict[str, Any]) -> None:
 
 @click.command("diagnose")
 @click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
-@click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
+@click.option("--model", "model", type=click.Choice(kind_names()), required=True,
               help="The model to diagnose.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",
               help="An effect already in the model (catalogue name or path/to/file.py:ClassName; repeatable).")
@@ -89,7 +90,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     from ..compare.diagnose import diagnose
     from ..compare.problem import load_trials_for
     from ..errors import FitError
-    from ..fit.trials import nothing_fitted_reason
+    from ..kinds.trials import nothing_fitted_reason
 
     skipped: list[tuple[str, str]] = []
     progress.status(f"diagnose {model}: reading the trials")
