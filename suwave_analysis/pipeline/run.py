@@ -107,6 +107,8 @@ class _Progress:
             self.task = self.bar.add_task("suwave run", total=0)
 
     def add(self, n: int = 1) -> None:
+        self.n_tasks = getattr(self, "n_tasks", 0) + n
+        heartbeat.status(f"{self.n_tasks} step tasks submitted, waiting for results")
         if self.bar:
             self.bar.update(self.task, total=(self.bar.tasks[0].total or 0) + n)
 
@@ -234,7 +236,6 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
             for i in metas:
                 if i not in trial_futs.values():
                     settle(i)
-            heartbeat.status(f"run {spec.name}: {len(trial_futs)} trial tasks submitted, waiting for the first")
             for fut in as_completed(list(trial_futs)):
                 i = trial_futs[fut]
                 res = fut.result()
