@@ -22,9 +22,12 @@ from ._common import json_option, write_json
               help="Results catalogue to append to (default: the pipeline's, else <out>/../catalogue.parquet; "
                    "'none' to skip).")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr (default: on a terminal).")
+@click.option("--static", "static", type=click.Choice(["png", "svg"]), default=None, is_flag=False,
+              flag_value="png", help="Also write every figure as a static PNG (default) or SVG file under "
+                                     "<out>/figures/, in the paper's style (default: the pipeline's report.static).")
 @json_option
 def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: str | None, force: bool,
-            catalogue: str | None, progress: bool | None, json_path: str | None) -> None:
+            catalogue: str | None, progress: bool | None, static: str | None, json_path: str | None) -> None:
     """Run PIPELINE (a pipelines/*.toml file): fits, comparisons and diagnoses per trial kind.
 
     Writes index.html (self-contained report), results.json and params.csv, and appends the fitted
@@ -36,7 +39,7 @@ def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: st
     from ..pipeline import run_pipeline
 
     res = run_pipeline(pipeline, out=out, workers=workers, scheduler=scheduler, force=force,
-                       progress=progress, catalogue=catalogue)
+                       progress=progress, catalogue=catalogue, static=static)
     summ = res.results["summary"]
     c = summ["counts"]
     click.echo(f"{res.results['pipeline']['name']}: {c['trials']} trials, {c['steps']} step results "

@@ -119,10 +119,29 @@ class DiagnosisReport:
     failures: list[dict[str, str]] = field(default_factory=list)
     tied_with: list[str] = field(default_factory=list)
     discovery_error: str | None = None
+    #: ``build(effects) -> problem view`` of the engine (not serialised): :meth:`predict` redraws a rung
+    build: Any = field(default=None, repr=False, compare=False)
 
     @property
     def missing_effect(self) -> str | None:
         return self.verdict_effect
+
+    def predict(self, rung: int) -> dict[str, dict[str, tuple]] | None:
+        """``{trial: {channel: (t_s, predicted, measured)}}`` of ladder rung ``rung`` at its fitted values.
+
+        None when the rung cannot be rebuilt (a discovered term, or a report without its engine).
+        """
+        step = self.ladder.steps[rung]
+        if self.build is None or step.effect_objs is None or not step.values:
+            return None
+        problem = getattr(self.build(step.effect_objs), "problem", None)
+        return None if problem is None or not hasattr(problem, "predict") else problem.predict(step.values)
+
+    def noise_floors(self) -> dict[str, dict[str, float]]:
+        """``{trial: {channel: sigma}}``: each measured channel's noise floor (SI), empty without the engine."""
+        problem = getattr(self.build(()), "problem", None) if self.build is not None else None
+        return {m.name: {c: float(ch.sigma) for c, ch in m.channels.items()}
+                for m in getattr(problem, "measurements", [])}
 
     def to_dict(self) -> dict[str, Any]:
         b = self.baseline
@@ -505,7 +524,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     return DiagnosisReport(model=model, trials=list(trials), noise_rms=noise, baseline=base, candidates=results,
                            verdict_effect=verdict, explanation=words, confidence=conf, ladder=ladder,
                            discovery=disc, findings=found, seconds=time.perf_counter() - t_start, unit=unit,
-                           tied_with=tied, discovery_error=discovery_error)
+                           tied_with=tied, discovery_error=discovery_error, build=build)
 
 
 def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence[Any] = (),

@@ -34,6 +34,10 @@ class LadderStep:
     delta_bic: float
     n_eff: float
     params: dict[str, dict[str, float]]
+    #: every parameter value of the rung's fit and the effect objects it adds (None: not rebuildable, e.g. a
+    #: discovered term); not serialised, kept for figures of the fitted rungs (:meth:`DiagnosisReport.predict`)
+    values: dict[str, float] = field(default_factory=dict, repr=False, compare=False)
+    effect_objs: tuple | None = field(default=None, repr=False, compare=False)
 
     @property
     def model(self) -> str:
@@ -60,18 +64,18 @@ class Ladder:
         return self.steps[-1]
 
 
-def _steps(rungs: list[tuple[tuple[str, ...], Any, list[str]]]) -> list[LadderStep]:
+def _steps(rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]]) -> list[LadderStep]:
     """Rungs -> steps, every BIC with the n_eff of the last (most complete) rung, so they compare."""
     ne = max(rungs[-1][1].n_eff, 1.0)
     out: list[LadderStep] = []
-    for effects, fit, names in rungs:
+    for effects, fit, names, objs in rungs:
         bic = ne * math.log(fit.rss / fit.n) + fit.k * math.log(ne)
         k = fit.k
         aicc = ne * math.log(fit.rss / fit.n) + 2 * k + (2 * k * (k + 1) / (ne - k - 1) if ne - k - 1 > 0 else math.inf)
         params = {n: {"value": fit.values[n], "stderr": fit.stderr.get(n, float("nan"))} for n in names
                   if n in fit.values}
         out.append(LadderStep(effects, fit.rmse, fit.rms, bic, aicc, bic - out[-1].bic if out else 0.0,
-                              fit.n_eff, params))
+                              fit.n_eff, params, dict(fit.values), objs))
     return out
 
 
@@ -105,7 +109,7 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
         no-effect value; a rung pays only when ``z >= min_z`` (the candidates' significance rule).
     """
     ladder = Ladder()
-    rungs: list[tuple[tuple[str, ...], Any, list[str]]] = [((), base, list(base.free))]
+    rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]] = [((), base, list(base.free), ())]
     if not significant:
         ladder.steps = _steps(rungs)
         ladder.stopped = "no significant candidate"
@@ -113,7 +117,7 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
     first = significant[0]
     chosen = [first]
     current = first.fit
-    rungs.append(((first.candidate.name,), current, list(current.free)))
+    rungs.append(((first.candidate.name,), current, list(current.free), tuple(first.candidate.effects())))
     pool = [c for c in tried if c is not first][:width]
     while len(chosen) < depth and pool:
         if current.rms ** 2 - 1.0 < min_gain and current.n_eff >= 0.5 * current.n:
@@ -163,7 +167,8 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
                 chosen.remove(old)
                 current = reduced
         names = list(current.free)
-        rungs.append((tuple(c.candidate.name for c in chosen), current, names))
+        rungs.append((tuple(c.candidate.name for c in chosen), current, names,
+                      tuple(e for c in chosen for e in c.candidate.effects())))
     ladder.steps = _steps(rungs)
     if not ladder.stopped:
         ladder.stopped = "depth reached" if len(chosen) >= depth else "no candidate left"

@@ -15,8 +15,6 @@ that looks complete. Every run appends its parameters to the results catalogue.
 
 from __future__ import annotations
 
-import base64
-import io
 import logging
 import os
 import platform
@@ -155,12 +153,6 @@ def trial_task(load: Mapping[str, Any], plan: Sequence[Mapping[str, Any]], figur
     return {"meta": meta, "outcomes": outcomes}
 
 
-def _figure_png(fig: Any, dpi: int) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
 def step_task(step: Step, scope: str, loads: Sequence[Mapping[str, Any]], picks: Sequence[tuple[int, int]],
               settings: Mapping[str, Any], info: Mapping[str, Any], figures: bool, dpi: int,
               ) -> dict[str, Any]:
@@ -184,10 +176,7 @@ def step_task(step: Step, scope: str, loads: Sequence[Mapping[str, Any]], picks:
                 more = f" (and {len(inner) - 1} more)" if len(inner) > 1 else ""
                 raise PipelineError(f"{inner[0]['error']}{more}", inner=inner)
         if figures and step.figures is not None and settings.get("figures", True):
-            import matplotlib
-            matplotlib.use("Agg", force=False)
-            for title, fig in step.figures(result, trials, scope, settings):
-                out["figures"].append({"title": title, "png": None if fig is None else _figure_png(fig, dpi)})
+            out["figures"] = list(step.figures(result, trials, scope, settings))  # specs: plain dicts
     except Exception as exc:  # noqa: BLE001
         out.update(status="failed", error=_error_dict(exc))
     out["elapsed_s"], out["cpu_s"] = time.perf_counter() - t0, time.process_time() - c0
@@ -305,7 +294,7 @@ def _default_out(spec: PipelineSpec) -> Path:
 def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | os.PathLike[str] | None = None,
                  workers: int | None = None, scheduler: str | None = None, client: Any = None,
                  force: bool = False, progress: bool | None = None,
-                 catalogue: str | os.PathLike[str] | None = None) -> RunResult:
+                 catalogue: str | os.PathLike[str] | None = None, static: bool | str | None = None) -> RunResult:
     """Run a pipeline and write its report.
 
     Parameters
@@ -326,6 +315,9 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         Show a progress bar on stderr (default: when stderr is a terminal).
     catalogue : path, optional
         Results catalogue (Parquet dataset); default the pipeline's, else ``<out>/../catalogue.parquet``.
+    static : bool or {"png", "svg"}, optional
+        Also write every figure as a static file under ``<out>/figures/`` (True means PNG); default the
+        pipeline's ``report.static``.
     """
     steps_reg = registered_steps()
     spec = pipeline if isinstance(pipeline, PipelineSpec) else load_pipeline(pipeline, steps_reg)
@@ -544,9 +536,24 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         catalogue_mod.append(cat_path, params, run_id=run_id, pipeline=spec.name, date=started,
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
-               for o in outcomes for f in o.get("figures", []) if f.get("png")]
+               for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    _write_figures(out_dir, figures, spec.report.get("static") if static is None else static, dpi)
     atomic_write(index, render_report(results, figures))
     return RunResult(out_dir, results, index, results_json, params_csv, cat_path, params)
+
+
+def _write_figures(out_dir: Path, figures: list[dict[str, Any]], static: bool | str | None, dpi: int) -> None:
+    """The data behind every figure (full resolution) as ``figure_data.parquet``; static files on request."""
+    from ..report.specs import figure_data_frame
+
+    frame = figure_data_frame(figures)
+    tmp = out_dir / "figure_data.parquet.tmp"
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, out_dir / "figure_data.parquet")
+    if static:
+        from ..report.static import write_static
+
+        write_static(figures, out_dir / "figures", "svg" if static == "svg" else "png", dpi=max(dpi, 150))
 
 
 _KIND_ORDER = {"thrust": 0, "impact": 1, "takeoff": 2, "all": 3}

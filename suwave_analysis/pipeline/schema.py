@@ -76,7 +76,8 @@ _PIPELINE_KEYS = {"name": (str, "a string"), "title": (str, "a string"), "descri
 _INPUT_KEYS = {"paths": _STR_LIST, "exclude": _STR_LIST, "overrides": (dict, "a table of sidecar keys")}
 _VALIDATE_KEYS = {"enabled": (bool, "true or false"), "rules": (str, "a rules file path"),
                   "baseline": (str, "a baseline file path")}
-_REPORT_KEYS = {"figures": (bool, "true or false"), "dpi": (int, "an integer")}
+_REPORT_KEYS = {"figures": (bool, "true or false"), "dpi": (int, "an integer"),
+                "static": ((bool, str), 'false, true, "png" or "svg"')}
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -277,8 +278,10 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
                 if p is not None and not p.exists():
                     raise SchemaError(path, f"validate.{k}", found=f"{v[k]!r} ({p} does not exist)",
                                       expected="an existing file, relative to the pipeline file")
-    report = {"figures": True, "dpi": 90}
+    report = {"figures": True, "dpi": 90, "static": False}
     report.update(_check_table(path, "report", data.get("report", {}), _REPORT_KEYS))
+    if report["static"] not in (True, False, "png", "svg"):
+        raise SchemaError(path, "report.static", found=repr(report["static"]), expected='false, true, "png" or "svg"')
 
     catalogue: Path | None | bool = None
     if "catalogue" in head:

@@ -7,8 +7,9 @@ callables with the same signature ``fn(trials, settings) -> result``, where ``re
 * ``pooled``: run once per campaign with every trial of the kind (pooled thrust fit, global impact fit,
   diagnosis), as its own task after the per-trial tasks.
 
-``figures(result, trials, scope, settings)`` returns ``[(title, matplotlib.figure.Figure), ...]`` drawn by
-the ``report/figures_*.py`` modules. The built-in steps call the library entry points named in the API
+``figures(result, trials, scope, settings)`` returns figure specs (plain dicts, :mod:`suwave_analysis.report.specs`)
+built by the ``report/specs_*.py`` modules; the report draws them with Bokeh, and with matplotlib on
+request (``--static``). The built-in steps call the library entry points named in the API
 contract (``fit.thrust.fit_thrust``, ``fit.impact.fit_impact``, ``compare.compare``, ``compare.diagnose``),
 imported only when the step runs; a step whose module is not installed is reported as skipped.
 """
@@ -23,7 +24,7 @@ from typing import Any, Callable, Mapping, Sequence
 __all__ = ["Step", "register_step", "get_step", "registered_steps", "unregister_step", "step_kwargs"]
 
 StepFn = Callable[[Sequence[Any], Mapping[str, Any]], Any]
-FigureFn = Callable[[Any, Sequence[Any], str, Mapping[str, Any]], list]
+FigureFn = Callable[[Any, Sequence[Any], str, Mapping[str, Any]], list]  # -> figure specs
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class Step:
     trial, pooled : callable, optional
         ``fn(trials, settings) -> result`` per trial / per campaign; at least one is given.
     figures : callable, optional
-        ``fn(result, trials, scope, settings) -> [(title, Figure), ...]``.
+        ``fn(result, trials, scope, settings) -> [figure spec, ...]`` (:mod:`suwave_analysis.report.specs`).
     param_exclude : tuple of str
         Keys of a *pooled* ``result.to_dict()`` whose subtrees are not catalogued (e.g. the per-log part
         of the pooled thrust fit, already catalogued by the per-trial tasks).
@@ -106,77 +107,50 @@ def step_kwargs(settings: Mapping[str, Any], keys: Sequence[str]) -> dict[str, A
 
 # ------------------------------------------------------------------------------------------------- figures
 
-def _as_list(obj: Any) -> list:
-    if obj is None:
-        return []
-    if isinstance(obj, (list, tuple)):
-        return list(obj)
-    if isinstance(obj, dict):
-        return list(obj.values())
-    return [obj]
+def _call_specs(module: str, calls: Sequence[tuple[str, str, tuple]]) -> list[dict[str, Any]]:
+    """``module.func(*args)`` for each ``(func, title, args)`` of ``calls``: the figure specs made.
 
-
-def _call_figures(module: str, calls: Sequence[tuple[str, str, tuple]]) -> list[tuple[str, Any]]:
-    """``module.func(*args)`` for each existing ``(func, title, args)`` of ``calls``, keeping the figures made.
-
-    A figure module that is not there, or a function it lacks, gives no figure; a function that raises
-    is left out too (figures never break a run), its error kept in the title for the report's log.
+    A function may return one spec or a list. One that raises gives an empty spec whose title keeps
+    the error, for the report's log (figures never break a run).
     """
-    try:
-        mod = importlib.import_module(module)
-    except ImportError:
-        return []
-    out: list[tuple[str, Any]] = []
+    mod = importlib.import_module(module)
+    out: list[dict[str, Any]] = []
     for func, title, args in calls:
-        fn = getattr(mod, func, None)
-        if fn is None:
-            continue
         try:
-            made = _as_list(fn(*args))
+            made = getattr(mod, func)(*args)
         except Exception as exc:  # noqa: BLE001 - a broken figure must not fail the analysis
-            out.append((f"{title} (figure failed: {type(exc).__name__}: {exc})", None))
+            out.append({"id": func, "title": f"{title} (figure failed: {type(exc).__name__}: {exc})",
+                        "panels": []})
             continue
-        for i, fig in enumerate(made):
-            out.append((title if len(made) == 1 else f"{title} ({i + 1})", fig))
+        out.extend(made if isinstance(made, list) else [made])
     return out
 
 
-_FIT_MODULE = "suwave_analysis.report.figures_fit"
+_SPECS_FIT = "suwave_analysis.report.specs_fit"
 
 
 def _thrust_fit_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
-    if scope != "trial":  # every log is drawn by its own per-trial task
+    if scope == "trial":  # one figure of every log, drawn by the pooled fit (no near-identical copies)
         return []
-    return _call_figures(_FIT_MODULE, [("thrust_fit_figure", "Thrust step: raw, filtered and fitted (Fig. 4)",
-                                        (result,))])
+    return _call_specs(_SPECS_FIT, [("thrust_spec", "Fig. 4", (result,))])
 
 
 def _impact_fit_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
-    if scope == "trial":
-        return _call_figures(_FIT_MODULE, [("impact_deceleration_figure", "Deceleration and model (Fig. 13)",
-                                            (result,))])
-    return _call_figures(_FIT_MODULE, [("impact_fit_figure",
-                                        "All drops and the global fit: deceleration (Fig. 13), peaks (Fig. 14)",
-                                        (result,))])
+    if scope == "trial":  # every drop is in the pooled Fig. 13
+        return []
+    return _call_specs(_SPECS_FIT, [("impact_decel_spec", "Fig. 13", (result,)),
+                                    ("impact_peaks_spec", "Fig. 14", (result,))])
 
 
 def _compare_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
-    calls = []
-    for t in trials:
-        calls += [("overlay_figure", f"{t.name}: model vs measurement", (result, t.name)),
-                  ("residual_figure", f"{t.name}: residuals and noise band", (result, t.name))]
-    return _call_figures("suwave_analysis.report.figures_compare", calls)
+    return _call_specs("suwave_analysis.report.specs_compare",
+                       [("compare_spec", f"{t.name}: model vs measurement", (result, t.name)) for t in trials])
 
 
 def _diagnose_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
-    figs = _call_figures("suwave_analysis.report.figures_diagnose",
-                         [("ladder_figure", "Model ladder", (result,)),
-                          ("candidates_figure", "Candidate effects (ΔBIC)", (result,))])
-    if not any(f is not None for _, f in figs):  # no diagnosis figures: draw the ladder from the JSON contract
-        from ..report.figures_pipeline import ladder_figure
-        fig = ladder_figure(result.to_dict())
-        figs = [] if fig is None else [("Model ladder (RMSE per step)", fig)]
-    return figs
+    kind = trials[0].kind if trials else "model"
+    return _call_specs("suwave_analysis.report.specs_compare",
+                       [("story_specs", "before and after", (result, str(kind)))])
 
 
 # ------------------------------------------------------------------------------------------- built-in steps

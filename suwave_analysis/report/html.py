@@ -1,16 +1,19 @@
-"""The pipeline report: one self-contained HTML page from a run's results.
+"""The pipeline report: one self-contained, offline HTML page from a run's results and figure specs.
 
-The page has no external resource (figures are base64 PNG ``data:`` URIs, styles and the script are
-inline, and a Content-Security-Policy forbids anything else). Every string that comes from data (file
-names, notes, error messages, parameter names) goes through :func:`html.escape`.
+The page needs no network and no server: the Bokeh core script is inline once, every figure is a Bokeh
+JSON document embedded when it nears the viewport (:mod:`.interactive`), styles are inline and a
+Content-Security-Policy forbids anything else. Every string that comes from data (file names, notes,
+error messages, parameter names) goes through :func:`html.escape`; figure JSON is escaped for
+``<script>`` (:func:`~.interactive.json_for_script`).
 
-Layout: a summary up front (what was fitted with uncertainty; which model fails where; which effect is
-missing and how much it explains), then one section per trial kind (trials, step results and figures),
-the failures, and a provenance block (input files with sha256, package version, pipeline hash, date).
+Layout: a summary (what was fitted, with units and uncertainty; where the *base* models fail; which
+effect is missing), then one section per trial kind that opens with its story (the diagnosis before
+and after, the effect's physics, equation and parameters), then its fits (the paper's figures with our
+fit on top) and the per-trial comparisons; validation, failures and provenance last. Tables are
+:mod:`.tables` rows for people; the findings table sorts by any column (click its header).
 
-A small inline script marks ``<body>`` for automated checks: ``data-figures-loaded="true"`` once every
-``<img>`` is complete with a natural width, ``data-figures-total``/``data-figures-ok`` counts, and
-``data-script-errors`` with any ``window.onerror`` message.
+``<body>`` carries ``data-figures-total``, ``data-figures-ok``, ``data-figures-loaded`` and
+``data-script-errors`` for automated checks (see :data:`~.interactive.EMBED_SCRIPT`).
 """
 
 from __future__ import annotations
@@ -19,40 +22,13 @@ import html
 import math
 from typing import Any, Iterable, Mapping, Sequence
 
+from . import tables as T
+from .html_parts import (CSS, CSP, HEAD_SCRIPT, SORT_SCRIPT, equation_html, fmt, param_table, raw, sortable,
+                         table, unit_text)
+
 __all__ = ["render_report"]
 
 _KINDS = ("thrust", "impact", "takeoff")
-_CSS = """
-body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:0 auto;max-width:1100px;
-padding:1em 2em;color:#222;line-height:1.4}
-h1{margin-bottom:.1em}h2{border-bottom:2px solid #ddd;padding-bottom:.2em;margin-top:1.6em}
-.sub{color:#666;margin-top:0}table{border-collapse:collapse;margin:.5em 0 1em;font-size:.9em}
-th,td{border:1px solid #ddd;padding:.25em .5em;text-align:left;vertical-align:top}th{background:#f4f4f4}
-td.num{text-align:right;font-variant-numeric:tabular-nums}.ok{color:#1e7b34}.failed{color:#b3261e}
-.skipped{color:#8a6d00}.box{border:1px solid #ddd;border-radius:6px;padding:.6em 1em;margin:.8em 0}
-.headline{background:#eef6ff;border-color:#b8d8f8}.err{background:#fff3f2;border-color:#f3c2bd}
-figure{display:inline-block;margin:.5em 1em .5em 0;max-width:100%}figure img{max-width:100%;height:auto}
-figcaption{font-size:.85em;color:#555}code,.mono{font-family:ui-monospace,Menlo,Consolas,monospace;
-font-size:.85em}details{margin:.4em 0}.small{font-size:.85em;color:#555}
-"""
-_HEAD_SCRIPT = """
-window.__suwaveErrors=[];
-window.addEventListener('error',function(ev){window.__suwaveErrors.push(String(ev.message||ev));
-if(document.body){document.body.setAttribute('data-script-errors',window.__suwaveErrors.join(' | '));}});
-"""
-_TAIL_SCRIPT = """
-(function(){
-function check(){var imgs=document.images,ok=0;
-for(var i=0;i<imgs.length;i++){if(imgs[i].complete&&imgs[i].naturalWidth>0){ok++;}}
-var b=document.body;b.setAttribute('data-figures-total',String(imgs.length));
-b.setAttribute('data-figures-ok',String(ok));
-b.setAttribute('data-figures-loaded',ok===imgs.length?'true':'false');
-b.setAttribute('data-script-errors',window.__suwaveErrors.join(' | '));}
-if(document.readyState==='complete'){check();}else{window.addEventListener('load',check);}
-})();
-"""
-_CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "
-        "base-uri 'none'; form-action 'none'")
 
 
 def e(value: Any) -> str:
@@ -60,204 +36,246 @@ def e(value: Any) -> str:
     return html.escape("" if value is None else str(value), quote=True)
 
 
-def _fmt(x: Any, digits: int = 4) -> str:
-    if isinstance(x, bool) or x is None:
-        return "" if x is None else str(x)
-    if isinstance(x, (int, float)):
-        if isinstance(x, float) and not math.isfinite(x):
-            return ""
-        return f"{x:.{digits}g}"
-    return str(x)
+class _Figures:
+    """The figure specs of a run, their Bokeh documents and the HTML that embeds them."""
+
+    def __init__(self, specs: Sequence[Mapping[str, Any]]) -> None:
+        from .interactive import figure_items
+
+        self.specs = [s for s in specs if s.get("panels")]
+        self.items = figure_items(self.specs) if self.specs else {}
+        self.used: set[str] = set()
+
+    def select(self, kind: str, step: str, scope: str | None = None, trials: Sequence[str] | None = None
+               ) -> list[Mapping[str, Any]]:
+        return [s for s in self.specs if s.get("kind") == kind and s.get("step") == step
+                and (scope is None or s.get("scope") == scope)
+                and (trials is None or list(s.get("trials", [])) == list(trials))]
+
+    def html(self, spec: Mapping[str, Any]) -> str:
+        from .interactive import embed_html
+
+        uid = spec["id"]
+        n = 2
+        while uid in self.used:  # the same id twice (two campaigns): keep the page's ids unique
+            uid, n = f"{spec['id']}-{n}", n + 1
+        self.used.add(uid)
+        height = sum(int(p.get("height", 220)) + 30 for p in spec["panels"])
+        notes = "".join(f'<p class="note">{e(n)}</p>' for n in spec.get("notes", []))
+        return (f'<figure class="ifig"><div class="ftitle">{e(spec["title"])}</div>'
+                f"{embed_html(uid, self.items[spec['id']], height)}"
+                f"<figcaption>{e(spec.get('caption', ''))}</figcaption>{notes}</figure>")
 
 
-def _table(headers: Sequence[str], rows: Iterable[Sequence[Any]], num: Sequence[bool] | None = None) -> str:
-    num = num or [False] * len(headers)
-    out = ["<table><thead><tr>", *(f"<th>{e(h)}</th>" for h in headers), "</tr></thead><tbody>"]
-    n = 0
-    for row in rows:
-        n += 1
-        out.append("<tr>")
-        for cell, is_num in zip(row, num):
-            if isinstance(cell, _Raw):
-                out.append(f"<td>{cell.html}</td>")
-            else:
-                out.append(f'<td class="num">{e(_fmt(cell))}</td>' if is_num else f"<td>{e(_fmt(cell))}</td>")
-        out.append("</tr>")
-    out.append("</tbody></table>")
-    return "".join(out) if n else '<p class="small">(none)</p>'
-
-
-class _Raw:
-    """Already-escaped HTML for a table cell."""
-
-    def __init__(self, html_text: str) -> None:
-        self.html = html_text
-
-
-def _status(s: str | None) -> _Raw:
-    s = s or ""
-    return _Raw(f'<span class="{e(s)}">{e(s)}</span>')
-
-
-def _ci(lo: Any, hi: Any) -> str:
-    return f"[{_fmt(lo)}, {_fmt(hi)}]" if lo is not None and hi is not None else ""
+def _fitted_rows(results: Mapping[str, Any], pooled_only: bool) -> list[dict[str, Any]]:
+    rows = []
+    for o in results.get("steps", []):
+        if o.get("status") == "ok" and o["step"] == "fit" and (o["scope"] == "pooled") == pooled_only:
+            for r in T.step_params(o):
+                rows.append(dict(r, kind=o["kind"]))
+    return rows
 
 
 def _summary(results: Mapping[str, Any]) -> str:
     summ = results.get("summary", {})
     c = summ.get("counts", {})
     out = ['<h2 id="summary">Summary</h2>']
-    lines = summ.get("headline") or []
     status = (f"{c.get('trials', 0)} trials ({c.get('trials_failed', 0)} failed); {c.get('steps', 0)} step results "
               f"({c.get('steps_failed', 0)} failed, {c.get('steps_skipped', 0)} skipped, "
               f"{c.get('steps_cached', 0)} from cache)")
     out.append('<div class="box headline"><p><b>' + e(status) + "</b></p>")
-    if lines:
-        out.append("<ul>" + "".join(f"<li>{e(s)}</li>" for s in lines) + "</ul>")
+    if summ.get("headline"):
+        out.append("<ul>" + "".join(f"<li>{e(s)}</li>" for s in summ["headline"]) + "</ul>")
     out.append("</div>")
 
     out.append("<h3>What was fitted</h3>")
-    fitted = summ.get("fitted", [])
-    pooled = [r for r in fitted if r["scope"] == "pooled"]
-    shown = pooled or fitted
-    out.append(_table(["kind", "scope", "campaign", "trial", "parameter", "value", "stderr", "95 % interval"],
-                      ([r["kind"], r["scope"], r["campaign"], "" if r["scope"] == "pooled" else r["trial"],
-                        r["param"], r["value"], r["stderr"], _ci(r["ci95_lo"], r["ci95_hi"])] for r in shown),
-                      [False] * 5 + [True, True, False]))
-    if pooled and len(fitted) > len(pooled):
-        per = [r for r in fitted if r["scope"] != "pooled"]
-        out.append(f"<details><summary>Per-trial fits ({len(per)} values)</summary>")
-        out.append(_table(["kind", "trial", "parameter", "value", "stderr", "95 % interval"],
-                          ([r["kind"], r["trial"], r["param"], r["value"], r["stderr"],
-                            _ci(r["ci95_lo"], r["ci95_hi"])] for r in per), [False] * 3 + [True, True, False]))
-        out.append("</details>")
-
-    out.append("<h3>Where the models fail</h3>")
-    failing = summ.get("failing", [])
-    if failing:
-        n = summ.get("n_failing", len(failing))
-        groups = summ.get("failing_by_phase", [])
-        out.append(f'<p class="small">{n} significant finding(s): error well above the noise floor of its '
-                   "channel. Per physical phase (the worst channels first; time in the file's clock):</p>")
-        out.append(_table(["model", "phase", "trials", "worst channels", "max error / noise", "from [s]", "to [s]"],
-                          ([g["kind"], g["phase"], f"{len(g['trials'])} of {g.get('n_trials_of_kind') or '?'}",
-                            ", ".join(g["channels"]), g["max_ratio"], g["t_start_s"], g["t_end_s"]]
-                           for g in groups), [False] * 4 + [True] * 3))
-        out.append(f"<details><summary>The {min(n, 50)} largest findings</summary>")
-        out.append(_table(["kind", "trial", "phase", "channel", "from [s]", "to [s]", "RMSE", "noise RMS",
-                           "ratio"],
-                          ([f["kind"], f["trial"], f["phase"], f["channel"], f["t_start_s"], f["t_end_s"],
-                            f["rmse"], f["noise_rms"], f["ratio"]] for f in failing),
-                          [False] * 4 + [True] * 5))
-        out.append("</details>")
-    else:
-        ran = any(o.get("step") in ("compare", "diagnose") and o.get("status") == "ok"
-                  for o in results.get("steps", []))
-        out.append("<p>No significant finding: the models explain the data within the noise.</p>" if ran
-                   else '<p class="small">No comparison ran.</p>')
-
+    pooled = _fitted_rows(results, True)
+    effects = [dict(r, kind=v["kind"]) for v in summ.get("missing_effects", []) if v.get("missing_effect")
+               for r in T.effect_params(v["kind"], {"effect": v["missing_effect"], "params": v.get("params")})]
+    out.append(param_table(pooled + effects, extra=("kind",)) if pooled or effects
+               else '<p class="small">No fit ran.</p>')
+    per = _fitted_rows(results, False)
+    if per:
+        out.append(f"<details><summary>Per-trial fits ({len(per)} values)</summary>"
+                   f"{param_table(per, extra=('kind', 'trial'))}</details>")
+    out.append(_failing(results))
     out.append("<h3>Missing effects</h3>")
     missing = summ.get("missing_effects", [])
     if not missing:
         out.append('<p class="small">No diagnosis ran.</p>')
-    for v in missing:
-        name = v.get("missing_effect")
-        head = e(f"{v['kind']} ({v.get('campaign') or 'campaign'}, {len(v.get('trials', []))} trials): ")
-        head += f"missing effect <code>{e(name)}</code>" if name else "no missing effect"
-        out.append(f'<div class="box"><p><b>{head}</b></p>')
-        if v.get("explanation"):
-            out.append(f"<p>{e(v['explanation'])}</p>")
+    else:
+        items = []
+        for v in missing:
+            name = v.get("missing_effect")
+            what = (f'missing effect <a href="#story-{e(v["kind"])}"><code>{e(name)}</code></a>' if name
+                    else "no missing effect found")
+            bits = [] if v.get("reduction_pct") is None else [f"the error falls by {v['reduction_pct']:.0f} %"]
+            items.append(f"<li><b>{e(v['kind'])}</b> ({len(v.get('trials', []))} trials): {what}"
+                         f"{e(': ' + bits[0]) if bits else ''}</li>")
+        out.append("<ul>" + "".join(items) + "</ul>")
+    return "".join(out)
+
+
+def _failing(results: Mapping[str, Any]) -> str:
+    summ = results.get("summary", {})
+    steps = results.get("steps", [])
+    with_effects = sorted({k for o in steps if o.get("step") == "compare" and o.get("status") == "ok"
+                           for k in [o["kind"]] if (o.get("result") or {}).get("effects")})
+    out = ["<h3>Where the base models fail</h3>"]
+    rows = T.finding_rows(steps)
+    ran = any(o.get("step") in ("compare", "diagnose") and o.get("status") == "ok" for o in steps)
+    if not rows:
+        out.append("<p>No significant finding: the models explain the data within the noise.</p>" if ran
+                   else '<p class="small">No comparison ran.</p>')
+        return "".join(out)
+    note = ("These findings are those of the <b>base model</b> (docs/model.md without added effects), as the "
+            "compare step ran it" + (f" (with effects for {e(', '.join(with_effects))})" if with_effects else "")
+            + "; each kind's section shows what the missing effect changes. A finding is a channel and phase "
+            "whose error is well above the channel's noise floor.")
+    out.append(f'<p class="small">{note}</p>')
+    groups = summ.get("failing_by_phase", [])
+    out.append(table(["model", "phase", "trials", "worst channels", "max error / noise", "from [s]", "to [s]"],
+                     ([g["kind"], g["phase"], f"{len(g['trials'])} of {g.get('n_trials_of_kind') or '?'}",
+                       ", ".join(g["channels"]), g["max_ratio"], g["t_start_s"], g["t_end_s"]] for g in groups),
+                     [False] * 4 + [True] * 3))
+    out.append(f"<details><summary>All {len(rows)} findings (sortable: click a column)</summary>")
+    out.append(sortable(["kind", "trial", "channel", "phase", "window (file clock) [s]", "error / noise", "RMSE",
+                         "unit"],
+                        ([f["kind"], f["trial"], f["channel"], f["phase"],
+                          (f"{fmt(f['t_start_s'])} – {fmt(f['t_end_s'])}", f["t_start_s"]), f["ratio"], f["rmse"],
+                          unit_text(f["unit"])] for f in rows), [False] * 5 + [True, True, False]))
+    out.append("</details>")
+    return "".join(out)
+
+
+def _verdict(kind: str, results: Mapping[str, Any]) -> Mapping[str, Any] | None:
+    for v in (results.get("summary") or {}).get("missing_effects", []):
+        if v.get("kind") == kind:
+            return v
+    return None
+
+
+def _diagnosis_result(kind: str, results: Mapping[str, Any]) -> Mapping[str, Any]:
+    for o in results.get("steps", []):
+        if o.get("kind") == kind and o.get("step") == "diagnose" and o.get("status") == "ok":
+            return o.get("result") or {}
+    return {}
+
+
+def _story(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
+    v = _verdict(kind, results)
+    if v is None:
+        return ""
+    res = _diagnosis_result(kind, results)
+    name = v.get("missing_effect")
+    out = [f'<div class="box story" id="story-{e(kind)}">']
+    unit = unit_text(v.get("unit"))
+    if name:
+        cand = next((c for c in res.get("candidates", []) if c.get("effect") == name), {})
+        out.append(f"<h3>The diagnosis: the {e(kind)} model is missing <code>{e(name)}</code></h3>")
+        if cand.get("description"):
+            out.append(f"<p><b>Physics:</b> {e(cand['description'])}</p>")
+        eq = _equation(kind, name)
+        if eq:
+            out.append(f'<p class="eq"><b>Equation:</b> {eq}</p>')
         bits = []
-        unit = f" {v['unit']}" if v.get("unit") else ""
-        if v.get("rmse_before") is not None:
-            bits.append(f"RMSE without it {_fmt(v['rmse_before'])}{unit}")
-        if v.get("rmse_after") is not None:
-            bits.append(f"with it {_fmt(v['rmse_after'])}{unit}")
+        if v.get("rmse_before") is not None and v.get("rmse_after") is not None:
+            bits.append(f"RMSE {fmt(v['rmse_before'])} {unit} with the base model, {fmt(v['rmse_after'])} {unit} "
+                        f"with {name}")
+        if v.get("noise_rms") is not None:
+            bits.append(f"noise floor {fmt(v['noise_rms'])} {unit}")
         if v.get("reduction_pct") is not None:
             bits.append(f"the error falls by {v['reduction_pct']:.0f} %")
         if v.get("delta_bic") is not None:
-            bits.append(f"ΔBIC {_fmt(v['delta_bic'])}")
-        if v.get("noise_rms") is not None:
-            bits.append(f"noise floor {_fmt(v['noise_rms'])}{unit}")
-        if v.get("confidence") is not None:
-            bits.append(f"confidence {_fmt(v['confidence'])}")
-        if bits:
-            out.append(f"<p>{e('; '.join(bits))}.</p>")
-        if v.get("params"):
-            out.append(_table(["fitted parameter of the effect", "value", "stderr"],
-                              ([k, p.get("value"), p.get("stderr")] for k, p in v["params"].items()),
-                              [False, True, True]))
-        if v.get("ladder"):
-            out.append(_table(["ladder step", "RMSE", "BIC"],
-                              ([s.get("model"), s.get("rmse"), s.get("bic")] for s in v["ladder"]),
-                              [False, True, True]))
-        if v.get("discovered"):
-            out.append(_table(["discovered term", "depends on", "coefficient", "RMSE"],
-                              ([d.get("term"), d.get("depends_on"), d.get("coefficient"), d.get("rmse")]
-                               for d in v["discovered"]), [False, False, True, True]))
-        out.append("</div>")
-    return "".join(out)
-
-
-def _figures_html(figs: Sequence[Mapping[str, Any]]) -> str:
-    out = []
-    for f in figs:
-        alt = f"{f['title']} ({', '.join(f.get('trials', []))})"
-        out.append(f'<figure><img alt="{e(alt)}" src="data:image/png;base64,{e(f["png"])}">'
-                   f"<figcaption>{e(alt)}</figcaption></figure>")
-    return "".join(out)
-
-
-def _step_block(o: Mapping[str, Any], figs: Sequence[Mapping[str, Any]]) -> str:
-    from .summary import param_rows
-
-    who = "all trials of " + (o.get("campaign_name") or "the campaign") if o["scope"] == "pooled" \
-        else ", ".join(o.get("trials", []))
-    out = [f'<div class="box"><h4>{e(o["step"])} ({e(o["scope"])}): {e(who)} '
-           f'<span class="{e(o["status"])}">[{e(o["status"])}{" (cached)" if o.get("cached") else ""}]</span></h4>']
-    if o.get("error"):
-        out.append(f'<p class="{e(o["status"])}">{e(o["error"].get("type"))}: {e(o["error"].get("message"))}</p>')
-    rows = param_rows(o, ("logs",) if o["scope"] == "pooled" and o["kind"] == "thrust" else ())
-    params = [r for r in rows if r["quantity"] == "parameter"]
-    errors = [r for r in rows if r["quantity"] == "error"]
-    if params:
-        out.append(_table(["parameter", "where", "value", "stderr", "95 % interval"],
-                          ([r["param"], r["path"], r["value"], r["stderr"], _ci(r["ci95_lo"], r["ci95_hi"])]
-                           for r in params[:60]), [False, False, True, True, False]))
-    if errors:
-        out.append(f"<details><summary>Errors ({len(errors)})</summary>")
-        out.append(_table(["error", "where", "value"], ([r["param"], r["path"], r["value"]] for r in errors[:200]),
-                          [False, False, True]))
+            bits.append(f"ΔBIC {fmt(v['delta_bic'])}")
+        out.append(f"<p>{e('; '.join(bits))}.</p>")
+        out.append(param_table(T.effect_params(kind, cand or {"effect": name, "params": v.get("params")})))
+    else:
+        out.append(f"<h3>The diagnosis: no missing effect found for the {e(kind)} model</h3>")
+        if v.get("explanation"):
+            out.append(f"<p>{e(v['explanation'])}</p>")
+    stories = figs.select(kind, "diagnose")
+    if stories:
+        out.append(figs.html(stories[0]))
+        if len(stories) > 1:
+            out.append(f"<details><summary>The other {len(stories) - 1} trials, before and after</summary>"
+                       + "".join(figs.html(s) for s in stories[1:]) + "</details>")
+    ladder = [s for s in v.get("ladder") or [] if isinstance(s, Mapping)]
+    if len(ladder) > 1:  # a one-rung ladder says nothing the sentence above does not
+        out.append(table([f"ladder rung", f"RMSE [{unit}]", "error / noise", "ΔBIC vs previous rung"],
+                         ([s.get("model"), s.get("rmse"), s.get("rms_over_noise"), s.get("delta_bic")]
+                          for s in ladder), [False, True, True, True]))
+    cands = [c for c in res.get("candidates", []) if isinstance(c, Mapping)]
+    if cands:
+        out.append(f"<details><summary>All {len(cands)} candidate effects</summary>")
+        out.append(sortable(["effect", "category", "ΔBIC", f"RMSE [{unit}]", "significant", "why not"],
+                            ([c.get("effect"), c.get("kind"), c.get("delta_bic"), c.get("rmse"),
+                              "yes" if c.get("significant") else "no", "; ".join(c.get("reasons") or [])]
+                             for c in cands), [False, False, True, True, False, False]))
         out.append("</details>")
-    out.append(_figures_html(figs))
     out.append("</div>")
     return "".join(out)
 
 
-def _kind_section(kind: str, results: Mapping[str, Any], figures: Sequence[Mapping[str, Any]]) -> str:
+def _equation(kind: str, effect: str) -> str:
+    try:
+        from ..models.effects import load_effect
+
+        return equation_html(getattr(load_effect(effect, kind), "equation", "") or "")
+    except Exception:  # noqa: BLE001 - not a catalogue effect: no equation to show
+        return ""
+
+
+def _trials_table(kind: str, results: Mapping[str, Any]) -> str:
+    trials = [t for t in results.get("trials", []) if t.get("kind") == kind]
+    names = sorted({s for t in trials for s in t.get("steps", {})})
+    return table(["trial", "file", "notes", *names],
+                 ([t["name"], t["file"].rsplit("/", 1)[-1], t.get("notes", ""),
+                   *(raw(f'<span class="{e(t.get("steps", {}).get(n))}">{e(t.get("steps", {}).get(n))}</span>')
+                     for n in names)] for t in trials))
+
+
+def _step_error(o: Mapping[str, Any]) -> str:
+    err = o.get("error") or {}
+    return (f'<p class="{e(o["status"])}">{e(o["step"])} ({e(", ".join(o.get("trials", [])))}): '
+            f'{e(err.get("type"))}: {e(err.get("message"))}</p>') if o.get("status") != "ok" else ""
+
+
+def _kind_section(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
     trials = [t for t in results.get("trials", []) if t.get("kind") == kind]
     steps = [o for o in results.get("steps", []) if o.get("kind") == kind]
     if not trials and not steps:
         return ""
-    out = [f'<h2 id="{e(kind)}">{e(kind.capitalize())} trials</h2>']
-    names = sorted({s for t in trials for s in t.get("steps", {})})
-    out.append(_table(["trial", "file", "notes", *names],
-                      ([t["name"], t["file"].rsplit("/", 1)[-1], t.get("notes", ""),
-                        *(_status(t.get("steps", {}).get(n)) for n in names)] for t in trials)))
-    order = {"fit": 0, "compare": 1, "diagnose": 2}
-    steps = sorted(steps, key=lambda o: (order.get(o["step"], 9), o["scope"] != "pooled", o.get("trials", [])))
-    for name in dict.fromkeys(o["step"] for o in steps):
-        group = [o for o in steps if o["step"] == name]
-        per_trial = [o for o in group if o["scope"] == "trial"]
-        for o in group:
-            if o["scope"] == "trial" and o is per_trial[0]:  # many trials: folded, open when few
-                out.append(f"<details{' open' if len(per_trial) <= 6 else ''}><summary>{e(name)} per trial "
-                           f"({len(per_trial)} trials)</summary>")
-            mine = [f for f in figures if f.get("kind") == kind and f.get("step") == o["step"]
-                    and f.get("scope") == o["scope"] and list(f.get("trials", [])) == list(o.get("trials", []))]
-            out.append(_step_block(dict(o, campaign_name=str(o.get("campaign", "")).rsplit("/", 1)[-1]), mine))
-            if o["scope"] == "trial" and o is per_trial[-1]:
-                out.append("</details>")
+    out = [f'<h2 id="{e(kind)}">{e(kind.capitalize())} trials</h2>', _story(kind, results, figs)]
+    out.append(f"<details><summary>The {len(trials)} trials and their steps</summary>"
+               f"{_trials_table(kind, results)}</details>")
+    out.extend(_step_error(o) for o in steps)
+    fits = [o for o in steps if o["step"] == "fit" and o.get("status") == "ok"]
+    pooled = [o for o in fits if o["scope"] == "pooled"]
+    for o in pooled:
+        out.append(f"<h3>Fit over {len(o.get('trials', []))} trials</h3>")
+        out.append(param_table(T.step_params(o)))
+        out.extend(figs.html(s) for s in figs.select(kind, "fit", "pooled", o.get("trials")))
+    compares = [o for o in steps if o["step"] == "compare" and o.get("status") == "ok"]
+    per_fit = {tuple(o["trials"]): o for o in fits if o["scope"] == "trial"}
+    if compares or per_fit:
+        out.append("<h3>Per trial: model vs measurement</h3>")
+    for o in compares or per_fit.values():
+        tname = ", ".join(o["trials"])
+        body = []
+        fo = per_fit.get(tuple(o["trials"]))
+        if o["step"] == "compare":
+            body.extend(figs.html(s) for s in figs.select(kind, "compare", "trial", o["trials"]))
+            for t in (o.get("result") or {}).get("trials", []):
+                body.append(table(["channel", "unit", "RMSE", "noise floor", "error / noise", "fit"],
+                                  ([r["channel"], unit_text(r["unit"]), r["rmse"], r["noise"], r["ratio"], r["fit"]]
+                                   for r in T.channel_rows(t)), [False, False, True, True, True, False]))
+            rows = T.step_params(o) + (T.step_params(fo) if fo else [])
+        else:
+            rows = T.step_params(o)
+        if rows:
+            body.append(param_table(rows, extra=("role",)))
+        out.append(f"<details><summary>{e(tname)}</summary>{''.join(body)}</details>")
     return "".join(out)
 
 
@@ -276,9 +294,10 @@ def _validation(results: Mapping[str, Any]) -> str:
     out.append(f'<p><span class="{"ok" if v.get("passed") else "failed"}">{e(verdict)}</span> '
                f"(exit code {e(v.get('exit_code'))}; {e(counts)}).</p>")
     if v.get("problems"):
-        out.append(_table(["file", "check", "status", "message"],
-                          ([str(f.get("file", "")).rsplit("/", 1)[-1], f.get("check"), _status(f.get("status")),
-                            f.get("message")] for f in v["problems"])))
+        out.append(table(["file", "check", "status", "message"],
+                         ([str(f.get("file", "")).rsplit("/", 1)[-1], f.get("check"),
+                           raw(f'<span class="{e(f.get("status"))}">{e(f.get("status"))}</span>'), f.get("message")]
+                          for f in v["problems"])))
     return "".join(out)
 
 
@@ -286,34 +305,28 @@ def _failures(results: Mapping[str, Any]) -> str:
     fails = results.get("failures", [])
     out = ['<h2 id="failures">Failures</h2>']
     if not fails:
-        out.append("<p>None: every trial and step completed.</p>")
-        return "".join(out)
+        return "".join(out) + "<p>None: every trial and step completed.</p>"
     out.append('<div class="box err">')
-    out.append(_table(["kind", "step", "trial", "file", "error"],
-                      ([f.get("kind"), f.get("step"), f.get("trial"), f.get("file"),
-                        f"{(f.get('error') or {}).get('type')}: {(f.get('error') or {}).get('message')}"]
-                       for f in fails)))
-    out.append("</div>")
-    return "".join(out)
+    out.append(table(["kind", "step", "trial", "file", "error"],
+                     ([f.get("kind"), f.get("step"), f.get("trial"), str(f.get("file") or "").rsplit("/", 1)[-1],
+                       f"{(f.get('error') or {}).get('type')}: {(f.get('error') or {}).get('message')}"]
+                      for f in fails)))
+    return "".join(out) + "</div>"
 
 
 def _provenance(results: Mapping[str, Any]) -> str:
-    prov = results.get("provenance", {})
-    run = results.get("run", {})
-    pipe = results.get("pipeline", {})
-    out = ['<h2 id="provenance">Provenance</h2>']
-    out.append(_table(["", ""], [
+    prov, run, pipe = results.get("provenance", {}), results.get("run", {}), results.get("pipeline", {})
+    cache = run.get("cache") or {}
+    out = ['<h2 id="provenance">Provenance</h2>', table(["", ""], [
         ["pipeline file", pipe.get("file")], ["pipeline sha256", prov.get("pipeline_sha256")],
         ["package version", prov.get("package_version")], ["python", run.get("python")],
-        ["run id", run.get("id")], ["date (UTC)", prov.get("date_utc")],
-        ["elapsed [s]", run.get("elapsed_s")],
+        ["run id", run.get("id")], ["date (UTC)", prov.get("date_utc")], ["elapsed [s]", run.get("elapsed_s")],
         ["workers", f"{run.get('workers')} ({run.get('scheduler')})"],
-        ["cache", f"{(run.get('cache') or {}).get('hits', 0)} hits, {(run.get('cache') or {}).get('misses', 0)} "
-                  f"computed{' (--force)' if run.get('forced') else ''}"],
-    ]))
-    out.append(_table(["input file", "role", "sha256"],
-                      ([p.get("path"), p.get("role"), _Raw(f'<span class="mono">{e(p.get("sha256"))}</span>')]
-                       for p in prov.get("inputs", []))))
+        ["cache", f"{cache.get('hits', 0)} hits, {cache.get('misses', 0)} computed"
+                  f"{' (--force)' if run.get('forced') else ''}"]])]
+    out.append(table(["input file", "role", "sha256"],
+                     ([p.get("path"), p.get("role"), raw(f'<span class="mono">{e(p.get("sha256"))}</span>')]
+                      for p in prov.get("inputs", []))))
     return "".join(out)
 
 
@@ -325,28 +338,30 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
     results : mapping
         The ``results.json`` document of the run (with its ``summary``).
     figures : sequence of mapping
-        ``{"title", "png" (base64), "kind", "step", "scope", "trials"}`` per figure.
+        Figure specs (:mod:`.specs`) with the ``kind``, ``step``, ``scope`` and ``trials`` of their step.
     """
-    pipe = results.get("pipeline", {})
-    run = results.get("run", {})
+    from .interactive import EMBED_SCRIPT, bokeh_js
+
+    pipe, run = results.get("pipeline", {}), results.get("run", {})
+    figs = _Figures(figures)
     title = pipe.get("title") or pipe.get("name") or "suwave report"
     nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *_KINDS, "validation", "failures",
                                                                 "provenance"))
+    body = [_summary(results), *(_kind_section(k, results, figs) for k in _KINDS), _validation(results),
+            _failures(results), _provenance(results)]
+    js = bokeh_js() if figs.specs else ""
     parts = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-        f'<meta http-equiv="Content-Security-Policy" content="{_CSP}">',
+        f'<meta http-equiv="Content-Security-Policy" content="{CSP}">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{e(title)}</title><style>{_CSS}</style><script>{_HEAD_SCRIPT}</script></head>",
+        f"<title>{e(title)}</title><style>{CSS}</style><script>{HEAD_SCRIPT}</script></head>",
         '<body data-figures-loaded="pending" data-script-errors="">',
         f"<h1>{e(title)}</h1>",
         f'<p class="sub">pipeline <code>{e(pipe.get("name"))}</code> · run {e(run.get("id"))} · '
         f'{e(run.get("started_utc"))} · suwave-analysis {e(run.get("package_version"))}</p>',
         f"<p class=\"small\">{e(pipe.get('description', ''))}</p>" if pipe.get("description") else "",
-        f"<nav>{nav}</nav>",
-        _summary(results),
-        *(_kind_section(k, results, figures) for k in _KINDS),
-        _validation(results),
-        _failures(results), _provenance(results),
-        f"<script>{_TAIL_SCRIPT}</script></body></html>",
+        f"<nav>{nav}</nav>", *body,
+        f"<script>{js}</script>" if js else "",
+        f"<script>{SORT_SCRIPT}{EMBED_SCRIPT}</script></body></html>",
     ]
     return "\n".join(p for p in parts if p)

@@ -72,12 +72,14 @@ def fake_diagnose(trials, settings):
 
 
 def fake_figures(result, trials, scope, settings):
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(3, 2))
-    ax = fig.add_subplot()
-    ax.plot([0, 1, 2], [0, 1, 0.5])
-    ax.set_title(f"{scope} <fig>")
-    return [(f"fake {scope} figure", fig)]
+    from suwave_analysis.report.specs import figure_spec, panel, series
+    names = "-".join(t.name for t in trials)
+    t = np.linspace(0.0, 2.0, 50)
+    return [figure_spec(f"fake-{scope}-{names}", f"fake {scope} figure <fig>",
+                        [panel("a", "m/s^2", [series("measured </script><b>x</b>", t, np.sin(t), "dots"),
+                                              series("model", t, np.sin(t) * 0.9)]),
+                         panel("residual", "m/s^2", [series("residual", t, np.sin(t) * 0.1)],
+                               bands=[{"y0": -0.05, "y1": 0.05}])])]
 
 
 class FakeSteps:

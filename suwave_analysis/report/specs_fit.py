@@ -1,0 +1,116 @@
+"""Figure specs of the fits, as the paper draws them, with our fit on top.
+
+* :func:`thrust_spec` -- Fig. 4: raw (tared), filtered and fitted thrust of every step against time
+  from the command, residual below (one figure for all logs of the pooled fit).
+* :func:`impact_decel_spec` -- Fig. 13: deceleration of each drop against time from entry, the global
+  fit at each drop's fitted entry time.
+* :func:`impact_peaks_spec` -- Fig. 14: peak deceleration and maximum depth against entry speed, the
+  drops and the fitted model, with the systematic offset of the drops from the model stated.
+
+The model curves are the fit reports' own predictions at the fitted values (``model_N``, ``simulate``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .specs import figure_spec, panel, series
+
+__all__ = ["thrust_spec", "impact_decel_spec", "impact_peaks_spec", "offset_note"]
+
+_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"]
+
+
+def thrust_spec(report: Any, max_steps: int = 8) -> dict[str, Any]:
+    """Fig. 4 for every step of a (pooled) :class:`ThrustFitReport`: raw, filtered, fitted; residual."""
+    steps = list(report.logs)[:max_steps]
+    top, bottom = [], []
+    for i, st in enumerate(steps):
+        c = _COLOURS[i % len(_COLOURS)]
+        label = Path(st.file).stem + (f" step {st.step}" if st.step else "")
+        top.append(series(f"{label} raw", st.t_s, st.raw_N, "line", c, 0.6))
+        top.append(series(f"{label} filtered", st.t_s, st.filtered_N, "line", c, 1.6))
+        tt = np.linspace(st.t_s[0], st.t_s[-1], 1000)
+        top.append(series(f"{label} fit", tt, st.model_N(tt), "dash", "#111111", 1.2))
+        bottom.append(series(f"{label} raw − fit", st.t_s,
+                             st.raw_N - st.model_N() - st.fit.values.get("offset", 0.0), "line", c, 0.8))
+    notes = []
+    if steps:
+        v = steps[0].fit.values
+        notes.append(f"First step: T_ss = {v['T_ss']:.3f} N, τ = {v['tau'] * 1e3:.1f} ms, "
+                     f"t0 = {v['t0'] * 1e3:.1f} ms (model: T(t) = T_ss (1 − e^(−(t − t0)/τ)) for t > t0).")
+    return figure_spec("thrust-fig4", "Fig. 4: thrust steps, raw, filtered and fitted",
+                       [panel("thrust (tared)", "N", top, height=300),
+                        panel("raw − fit", "N", bottom, height=140)],
+                       x_label="time from the throttle command",
+                       caption="Thin: raw tared thrust; thick: zero-phase filtered; dashed: the fitted first-order "
+                               "step; lower panel: residual of the raw signal.", notes=notes)
+
+
+def impact_decel_spec(report: Any, max_drops: int = 12) -> dict[str, Any]:
+    """Fig. 13: measured deceleration (solid) and the global fit (dashed) of every drop, by entry speed."""
+    order = sorted(range(len(report.drops)), key=lambda i: report.drops[i].v0_mps)[:max_drops]
+    vals = report.result.values if report.result is not None else None
+    lines = []
+    for j, i in enumerate(order):
+        d, c = report.drops[i], _COLOURS[j % len(_COLOURS)]
+        lines.append(series(f"{d.v0_mps:.2f} m/s measured", d.t_s, d.a_dec_mps2, "line", c, 1.0))
+        if vals is not None:
+            shift = report.entry_offset_s(i)
+            t = np.linspace(0.0, max(float(d.t_s[-1]) - shift, 1e-3), 400)
+            a = np.asarray(d.simulate(vals["C_B"], vals["C_V"], t).a_dec_mps2, float)
+            lines.append(series(f"{d.v0_mps:.2f} m/s model", t + shift, a, "dash", c, 1.4))
+    notes = [f"Global fit: C_B = {vals['C_B']:.3f}, C_V = {vals['C_V']:.1f} kg/m³."] if vals else []
+    return figure_spec("impact-fig13", "Fig. 13: deceleration of each drop and the global fit",
+                       [panel("deceleration a_dec", "m/s^2", lines, height=340)], x_label="time from water entry",
+                       caption="Solid: measured; dashed: the model at the global C_B, C_V, at each drop's fitted "
+                               "entry time. Click a legend entry to hide it.", notes=notes)
+
+
+def offset_note(what: str, measured: np.ndarray, model: np.ndarray) -> str | None:
+    """One line on a systematic offset of the drops from the model (mean ratio − 1), when over 2 %."""
+    ok = np.isfinite(measured) & np.isfinite(model) & (np.abs(model) > 0)
+    if not ok.any():
+        return None
+    rel = measured[ok] / model[ok] - 1.0
+    mean, spread = float(np.mean(rel)), float(np.std(rel))
+    if abs(mean) < 0.02:
+        return None
+    side = "above" if mean > 0 else "below"
+    systematic = abs(mean) > 2.0 * spread
+    return (f"Measured {what} sit {abs(mean) * 100:.0f} % {side} the model on average (spread ±"
+            f"{spread * 100:.0f} %): {'a systematic offset, not noise' if systematic else 'scattered'}; "
+            "the fit weights the deceleration traces, not this summary, so an offset here points at what the "
+            "model leaves out (entry-speed estimate, added mass, an unmodelled drag term) rather than at the fit.")
+
+
+def impact_peaks_spec(report: Any) -> dict[str, Any]:
+    """Fig. 14: peak deceleration and maximum depth against entry speed, drops (dots) and the model."""
+    drops = sorted(report.drops, key=lambda d: d.v0_mps)
+    v = np.array([d.v0_mps for d in drops], float)
+    peak = np.array([d.peak_decel_mps2 for d in drops], float)
+    depth = np.array([d.x_max_m for d in drops], float)
+    top = [series("peak deceleration (drops)", v, peak, "dots", "#1f77b4")]
+    bottom = [series("maximum depth (drops)", v, depth, "dots", "#d62728")]
+    notes = []
+    if report.result is not None and drops:
+        vals = dict(drops[0].values, C_B=report.result.values["C_B"], C_V=report.result.values["C_V"])
+        model = drops[0].model()
+        grid = np.linspace(max(0.5, v.min() * 0.9), v.max() * 1.05, 25)
+        sims = [model.simulate(vals, v0=float(v0)) for v0 in grid]
+        top.append(series("model (fitted)", grid, [r.peak_decel_mps2 for r in sims], "line", "#1f77b4"))
+        bottom.append(series("model (fitted)", grid, [r.x_max_m for r in sims], "line", "#d62728"))
+        at = [model.simulate(vals, v0=float(v0)) for v0 in v]
+        for what, meas, mod in (("peak decelerations", peak, np.array([r.peak_decel_mps2 for r in at])),
+                                ("maximum depths", depth, np.array([r.x_max_m for r in at]))):
+            note = offset_note(what, meas, mod)
+            if note:
+                notes.append(note)
+    return figure_spec("impact-fig14", "Fig. 14: peak deceleration and maximum depth against entry speed",
+                       [panel("peak deceleration", "m/s^2", top, height=220),
+                        panel("maximum depth", "m", bottom, height=220)],
+                       x_label="entry speed", x_unit="m/s",
+                       caption="Dots: drops; lines: the model at the global fit.", notes=notes)
