@@ -28,7 +28,7 @@ import array
 import struct
 from bisect import bisect_left
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -139,10 +139,17 @@ def _parse_fmt(body: bytes) -> DFType | None:
     return DFType(ftype, name_s, flen, fmt_s, columns)
 
 
+_BLOCK = 1 << 23  # bytes per header-search block: the masks stay small however large the log
+
+
 def _headers(data: np.ndarray) -> np.ndarray:
-    """Offsets p with ``data[p:p+2] == A3 95`` and a type byte after them (one n-byte mask at a time)."""
-    first = np.flatnonzero(data[:-2] == HEAD1)
-    return first[data[first + 1] == HEAD2].astype(np.int64)
+    """Offsets p with ``data[p:p+2] == A3 95`` and a type byte after them (one block-sized mask at a time)."""
+    n = data.size - 2
+    parts = []
+    for a in range(0, max(n, 0), _BLOCK):
+        first = np.flatnonzero(data[a:min(a + _BLOCK, n)] == HEAD1) + a
+        parts.append(first[data[first + 1] == HEAD2].astype(np.int64))
+    return np.concatenate(parts) if parts else np.zeros(0, np.int64)
 
 
 def _walk(buf: bytes, data: np.ndarray) -> tuple[list[int], list[int], dict[int, list[tuple[int, DFType]]],
@@ -210,7 +217,7 @@ def _fast_walk(buf: bytes, data: np.ndarray) -> tuple[Any, Any, dict[int, list[t
     if n < 3:
         return _walk(buf, data)
     cand = _headers(data)
-    tids = data[cand + 2].astype(np.int64)
+    tids = data[cand + 2]  # uint8: a type id per candidate, a byte each
     nc = cand.size
     fmt_idx = np.flatnonzero((tids == FMT_ID) & (cand + 89 <= n))
     parsed: dict[int, DFType] = {}
@@ -234,15 +241,19 @@ def _fast_walk(buf: bytes, data: np.ndarray) -> tuple[Any, Any, dict[int, list[t
                 defpos[d.type_id], lens[d.type_id] = cand[k], d.length
         if any(len(v) > 1 for v in distinct.values()) or (lens[lens > 0] < 3).any():
             return _walk(buf, data)  # formats change along the log: walk it the exact way
-        L = lens[tids]
-        known = (defpos[tids] < cand) & (L > 0)
-        ends = cand + L
+        ends = lens[tids]
+        known = ends > 0
+        known &= defpos[tids] < cand
+        ends += cand
         succ = np.arange(1, nc + 1, dtype=np.int64)
         kk = np.flatnonzero(known)
         succ[kk] = np.searchsorted(cand, ends[kk], side="left")
+        del kk
         trunc = known & (ends > n)
+        del ends
         succ[trunc] = nc
-        succ_l = array.array("q", succ.astype(np.int64).tobytes())  # compact, fast to index from Python
+        succ_l = array.array("q", succ.tobytes())  # compact, fast to index from Python
+        del succ
         path = array.array("q")
         i = 0
         while i < nc:
@@ -265,7 +276,7 @@ def _fast_walk(buf: bytes, data: np.ndarray) -> tuple[Any, Any, dict[int, list[t
         truncated = int(cand[rec[-1]])
         rec = rec[:-1]
     pos = cand[rec]
-    tid = tids[rec]
+    tid = tids[rec].astype(np.int64)
     defs: dict[int, list[tuple[int, DFType]]] = {}
     for k in sorted(use):
         defs.setdefault(parsed[k].type_id, []).append((int(cand[k]), parsed[k]))
@@ -316,13 +327,20 @@ def _decode_type(buf: np.ndarray, pos: np.ndarray, d: DFType) -> dict[str, np.nd
     return cols
 
 
-def decode_columns(buf: bytes) -> DataFlashColumns:
+#: types always decoded, whatever ``only`` says (units, parameters, modes, events and text messages)
+ALWAYS_DECODED = frozenset({"FMT", "FMTU", "UNIT", "MULT", "PARM", "MSG", "MODE", "EV"})
+
+
+def decode_columns(buf: bytes, only: Callable[[str], bool] | None = None) -> DataFlashColumns:
     """Decode a DataFlash binary log held in memory.
 
     Parameters
     ----------
     buf : bytes
         The whole file.
+    only : callable, optional
+        ``only(type_name) -> bool``: decode just these types (and :data:`ALWAYS_DECODED`); the others
+        keep their offsets (so :attr:`DataFlashColumns.counts` still counts them) but no columns.
 
     Returns
     -------
@@ -366,6 +384,10 @@ def decode_columns(buf: bytes) -> DataFlashColumns:
         for name, segs in by_name.items():
             if name in out.types and out.types[name].type_id != tid:
                 raise ColumnarUnsupported(f"two type ids share the name {name!r}")
+            if only is not None and name not in ALWAYS_DECODED and not only(name):
+                out.types[name] = segs[-1][0]
+                out.offsets[name] = np.sort(np.concatenate([p for _, p in segs]))
+                continue
             try:
                 decoded = [(_decode_type(data, p, d), p) for d, p in segs]
             except _Undecodable as exc:

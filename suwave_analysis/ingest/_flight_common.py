@@ -37,6 +37,8 @@ def newline_conversion(buf: bytes | bytearray | memoryview) -> tuple[int, int, i
     a share of :data:`CRLF_MIN_FRACTION` after a CR are required (for uniformly random bytes the chance of
     that is below 1e-30). ``None`` when the file does not look converted.
     """
+    if not hasattr(buf, "count"):  # a read-only mmap: count block by block, never copying the file
+        return _newlines_blocks(buf)
     buf = bytes(buf) if isinstance(buf, memoryview) else buf
     n_lf = buf.count(b"\n")
     if n_lf < CRLF_MIN_LF:
@@ -45,6 +47,26 @@ def newline_conversion(buf: bytes | bytearray | memoryview) -> tuple[int, int, i
     if n_crlf < CRLF_MIN_FRACTION * n_lf:
         return None
     return buf.find(b"\r\n"), n_lf, n_crlf
+
+
+def _newlines_blocks(buf: Any, block: int = 1 << 23) -> tuple[int, int, int] | None:
+    """:func:`newline_conversion` of a buffer without ``bytes`` methods (an ``mmap``), in blocks."""
+    import numpy as np
+
+    data = np.frombuffer(buf, dtype=np.uint8)
+    n_lf = n_crlf = 0
+    first = -1
+    for a in range(0, data.size, block):
+        d = data[a:min(a + block + 1, data.size)]  # one byte of overlap: a CR-LF across the boundary
+        n_lf += int(np.count_nonzero(d[:block] == 10))
+        pair = np.flatnonzero((d[:-1] == 13) & (d[1:] == 10))
+        n_crlf += int(pair.size)
+        if first < 0 and pair.size:
+            first = a + int(pair[0])
+    del data
+    if n_lf < CRLF_MIN_LF or n_crlf < CRLF_MIN_FRACTION * n_lf:
+        return None
+    return first, n_lf, n_crlf
 
 
 def check_newline_conversion(path: Path, buf: bytes | bytearray | memoryview, what: str) -> None:

@@ -35,7 +35,7 @@ import io
 import math
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -94,9 +94,9 @@ def _si(label: str) -> tuple[float, str]:
         return 1.0, label or "?"
 
 
-def decode(buf: bytes) -> col.DataFlashColumns:
+def decode(buf: bytes, only: Callable[[str], bool] | None = None) -> col.DataFlashColumns:
     """Columnar decode of a binary log held in memory (see :func:`._dataflash_columnar.decode_columns`)."""
-    return col.decode_columns(buf)
+    return col.decode_columns(buf, only)
 
 
 def decode_pymavlink(path: Path, text: bool = False) -> col.DataFlashColumns:
@@ -310,7 +310,8 @@ def _is_text(head: bytes) -> bool:
     return printable >= 0.97 * len(sample)
 
 
-def read_dataflash(path: str | Path, *, engine: str = "auto") -> Recording:
+def read_dataflash(path: str | Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None
+                   ) -> Recording:
     """Read a DataFlash log (binary or text).
 
     Parameters
@@ -320,12 +321,31 @@ def read_dataflash(path: str | Path, *, engine: str = "auto") -> Recording:
     engine : {"auto", "columnar", "pymavlink"}
         ``auto`` uses the columnar decoder for binary logs and falls back to pymavlink where it cannot
         decode; ``pymavlink`` forces message-by-message decoding.
+    tables : callable, optional
+        ``tables(type_name) -> bool``: the columnar decoder makes tables of these message types only
+        (a quick look at a large log: less memory and time); every type is still counted in
+        ``Recording.messages``. The pymavlink paths decode everything.
     """
     path = Path(path)
+    if tables is not None and path.is_file() and path.stat().st_size > 0:
+        # a selective read (a quick look at a possibly large log): map the file rather than copy it; the
+        # decoded columns are copies, so the map closes once the recording is built
+        import mmap
+
+        try:
+            with open(path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+                return _read_buffer(path, mm, engine, tables)
+        except (OSError, ValueError):
+            pass  # not mappable (a pipe, a special file system): read it whole below
     try:
         buf = path.read_bytes()
     except OSError as exc:
         raise FormatError(path, problem=f"cannot read: {exc.strerror or exc}") from None
+    return _read_buffer(path, buf, engine, tables)
+
+
+def _read_buffer(path: Path, buf: Any, engine: str, tables: Callable[[str], bool] | None) -> Recording:
+    """:func:`read_dataflash` on the file's content (``bytes`` or a read-only ``mmap``)."""
     check_not_empty(path, len(buf), "a DataFlash log")
     sha = hashlib.sha256(buf).hexdigest()
     if _is_text(buf[:65536]):
@@ -340,7 +360,7 @@ def read_dataflash(path: str | Path, *, engine: str = "auto") -> Recording:
         check_newline_conversion(path, buf, "a binary DataFlash log")
     if engine != "pymavlink":
         try:
-            dec = decode(buf)
+            dec = decode(buf, tables)
             return build_recording(path, dec, fmt_name="dataflash", decoder="columnar", sha256=sha)
         except col.ColumnarUnsupported as exc:
             if engine == "columnar":
@@ -369,9 +389,9 @@ class DataFlashIngester:
             return 0.7
         return 0.0
 
-    def read(self, path: Path, *, engine: str = "auto") -> Recording:
+    def read(self, path: Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
-        return read_dataflash(path, engine=engine)
+        return read_dataflash(path, engine=engine, tables=tables)
 
 
 register(DataFlashIngester())

@@ -27,7 +27,8 @@ from ..errors import ChannelNotFoundError
 from .html_parts import CSP, CSS, HEAD_SCRIPT, SORT_SCRIPT, fmt, sortable, table
 from .specs import figure_spec, panel, series
 
-__all__ = ["PlotDef", "PLOTS", "resolve_channel", "plot_specs", "summary_html", "quicklook_html", "write_quicklook"]
+__all__ = ["PlotDef", "PLOTS", "resolve_channel", "plot_specs", "summary_html", "quicklook_html", "wanted_tables",
+           "write_quicklook"]
 
 Source = tuple[str, str]  # (table regex, column regex), both full matches
 
@@ -281,6 +282,35 @@ def quicklook_html(recs: Sequence[Recording], channels: Sequence[str] = (),
     return "\n".join(p for p in parts if p)
 
 
+def wanted_tables(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS) -> Any:
+    """``wanted(type_name) -> bool``: the message types the panels and ``channels`` can use.
+
+    Catch-all table patterns (``.*``) are left out: a log whose reader honours the filter (DataFlash)
+    names its types, and the fallback panels of a file no standard panel fits read every table.
+    """
+    pats = [re.compile(t) for pd in plots for t, _ in pd.sources if not re.fullmatch(t, "zz_no_such_table")]
+    heads = {re.split(r"[.\[/]", c, maxsplit=1)[0] for c in channels}
+
+    def wanted(name: str) -> bool:
+        return name in heads or any(p.fullmatch(name) or p.fullmatch(f"{name}[0]") for p in pats)
+
+    return wanted
+
+
+def _read(path: Path, format: str | None, channels: Sequence[str]) -> Recording:
+    """Read a file; formats whose reader takes ``tables`` (DataFlash) decode only what the panels use."""
+    import inspect
+
+    from ..ingest import registry
+
+    ing = registry.get(format) if format else registry.detect(path)
+    if "tables" in inspect.signature(ing.read).parameters:
+        rec = ing.read(path, tables=wanted_tables(channels))
+        if any(_find(rec, pd) for pd in PLOTS) or channels:
+            return rec
+    return ing.read(path)
+
+
 def write_quicklook(paths: Sequence[str | Path], out: str | Path | None = None, channels: Sequence[str] = (),
                     format: str | None = None) -> Path:
     """Read ``paths`` (any format the ingest registry detects) and write their quick-look page.
@@ -301,9 +331,7 @@ def write_quicklook(paths: Sequence[str | Path], out: str | Path | None = None, 
     Path
         The page written (atomically: a temporary file renamed).
     """
-    from ..ingest.registry import read
-
-    recs = [read(p, format=format) for p in paths]
+    recs = [_read(Path(p), format, channels) for p in paths]
     target = Path(out) if out is not None else Path.cwd() / f"{Path(paths[0]).stem}.html"
     page = quicklook_html(recs, channels)
     target.parent.mkdir(parents=True, exist_ok=True)
