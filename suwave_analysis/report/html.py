@@ -264,6 +264,7 @@ def _kind_section(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
         tname = ", ".join(o["trials"])
         body = []
         fo = per_fit.get(tuple(o["trials"]))
+        body.extend(figs.html(s) for s in figs.select(kind, "fit", "trial", o["trials"]))
         if o["step"] == "compare":
             body.extend(figs.html(s) for s in figs.select(kind, "compare", "trial", o["trials"]))
             for t in (o.get("result") or {}).get("trials", []):

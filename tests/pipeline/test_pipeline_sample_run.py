@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-import re
-import shutil
-import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -13,9 +11,11 @@ import pytest
 
 from suwave_analysis.cli import main
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from browser import embed_all, need_browser, open_page, shot  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLE = ROOT / "sample_logs"
-CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None)
 pytestmark = pytest.mark.slow
 
 
@@ -85,15 +85,26 @@ def test_a_rerun_comes_from_the_cache(sample_run, tmp_path: Path) -> None:
 
 
 @pytest.mark.browser
-def test_the_sample_report_renders_in_chromium(sample_run, tmp_path: Path) -> None:
-    if CHROMIUM is None:
-        pytest.skip("chromium is not installed (.ci/system-deps installs it with apt-get)")
+def test_the_sample_report_renders_in_chromium(sample_run) -> None:
+    """Budget (<= 6 MB, load <= 2 s), every figure renders, no console error; screenshots of the story."""
+    need_browser()
     out, _ = sample_run
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000", "--dump-dom",
-           (out / "index.html").as_uri()]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
-    attrs = dict(re.findall(r'([\w-]+)="([^"]*)"', re.search(r"<body[^>]*>", proc.stdout).group(0)))
-    assert int(attrs["data-figures-total"]) > 0
-    assert attrs["data-figures-loaded"] == "true" and attrs["data-script-errors"] == ""
+    index = out / "index.html"
+    size = index.stat().st_size
+    print(f"sample report: {size / 1e6:.2f} MB")
+    assert size <= 6e6
+    page_text = index.read_text(encoding="utf-8")
+    take = page_text.index('id="takeoff"')
+    assert take < page_text.index('id="story-takeoff"') < page_text.index('class="bkfig" data-fig="takeoff-story-')
+    assert page_text.index('data-fig="takeoff-story-') < page_text.index("The 3 trials and their steps", take)
+    for width, height, name in ((1280, 900, "sample_report_desktop"), (390, 844, "sample_report_phone")):
+        with open_page(index, width, height) as (page, errors, load_s):
+            print(f"{name}: load event after {load_s:.2f} s")
+            assert load_s <= 2.0
+            page.locator("#story-takeoff").scroll_into_view_if_needed()
+            page.wait_for_selector("#story-takeoff .bkfig[data-rendered]", timeout=60_000)
+            shot(page, f"{name}_takeoff_story")
+            state = embed_all(page)
+            assert state["figuresOk"] == state["figuresTotal"] and int(state["figuresTotal"]) >= 10
+            assert state["scriptErrors"] == "" and errors == []
+            assert page.evaluate("document.documentElement.scrollWidth") <= width
