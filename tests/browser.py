@@ -51,8 +51,12 @@ def open_page(path: Path, width: int = 1280, height: int = 900) -> Iterator[tupl
 def embed_all(page: object, timeout_ms: int = 120_000) -> dict[str, str]:
     """Embed every figure now and wait for the outcome; returns the body's ``data-*`` counters."""
     page.evaluate("window.suwaveEmbedAll && window.suwaveEmbedAll()")
-    page.wait_for_function("document.body.dataset.figuresLoaded !== 'pending'", timeout=timeout_ms)
-    return page.evaluate("Object.assign({}, document.body.dataset)")
+    t_end = time.perf_counter() + timeout_ms / 1000.0
+    while True:  # polled from here: the page's policy forbids the eval behind page.wait_for_function
+        state = page.evaluate("Object.assign({}, document.body.dataset)")
+        if state.get("figuresLoaded") != "pending" or time.perf_counter() > t_end:
+            return state
+        page.wait_for_timeout(200)
 
 
 def shot(page: object, name: str) -> Path:
