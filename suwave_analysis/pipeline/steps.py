@@ -149,8 +149,30 @@ def _compare_figures(result: Any, trials: Sequence[Any], scope: str, settings: M
 
 def _diagnose_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
     kind = trials[0].kind if trials else "model"
-    return _call_specs("suwave_analysis.report.specs_compare",
-                       [("story_specs", "before and after", (result, str(kind)))])
+    specs = _call_specs("suwave_analysis.report.specs_compare", [("story_specs", "before and after", (result, str(kind)))])
+    if kind == "takeoff":
+        specs += _call_specs(_SPECS_FIT, [("takeoff_range_spec", "Figs. 8-9", (_qc_sweeps(result),))])
+    return specs
+
+
+def _qc_sweeps(diag: Any) -> list[tuple[str, dict[str, Any]]]:
+    """The acceptable-qC sweep (docs/model.md, Figs. 8-9) of the base model and of the best ladder rung."""
+    import math
+
+    from ..compare.problem import resolve_model
+    from ..models.sweep import acceptable_range
+
+    out = []
+    rungs = [diag.ladder.steps[0]] + ([diag.ladder.steps[-1]] if len(diag.ladder.steps) > 1 else [])
+    for step in rungs:
+        if step.effect_objs is None:
+            continue
+        model = resolve_model("takeoff")
+        for e in step.effect_objs:
+            model = model + e
+        values = {k: v for k, v in step.values.items() if k in model.params() and k != "qC"}
+        out.append((step.model, acceptable_range(model, "qC", math.radians(-12.0), 0.0, points=49, params=values)))
+    return out
 
 
 # ------------------------------------------------------------------------------------------- built-in steps

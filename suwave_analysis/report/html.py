@@ -189,17 +189,21 @@ def _story(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
         if v.get("delta_bic") is not None:
             bits.append(f"ΔBIC {fmt(v['delta_bic'])}")
         out.append(f"<p>{e('; '.join(bits))}.</p>")
-        out.append(param_table(T.effect_params(kind, cand or {"effect": name, "params": v.get("params")})))
+        params = param_table(T.effect_params(kind, cand or {"effect": name, "params": v.get("params")}))
     else:
+        params = ""
         out.append(f"<h3>The diagnosis: no missing effect found for the {e(kind)} model</h3>")
         if v.get("explanation"):
             out.append(f"<p>{e(v['explanation'])}</p>")
-    stories = figs.select(kind, "diagnose")
-    if stories:
+    specs = figs.select(kind, "diagnose")
+    stories = [s for s in specs if "-story-" in s["id"]]
+    if stories:  # the picture first: before, after and the residuals, above the fold
         out.append(figs.html(stories[0]))
-        if len(stories) > 1:
-            out.append(f"<details><summary>The other {len(stories) - 1} trials, before and after</summary>"
-                       + "".join(figs.html(s) for s in stories[1:]) + "</details>")
+    out.append(params)
+    if len(stories) > 1:
+        out.append(f"<details><summary>The other {len(stories) - 1} trials, before and after</summary>"
+                   + "".join(figs.html(s) for s in stories[1:]) + "</details>")
+    out.extend(figs.html(s) for s in specs if "-story-" not in s["id"])
     ladder = [s for s in v.get("ladder") or [] if isinstance(s, Mapping)]
     if len(ladder) > 1:  # a one-rung ladder says nothing the sentence above does not
         out.append(table([f"ladder rung", f"RMSE [{unit}]", "error / noise", "ΔBIC vs previous rung"],

@@ -43,7 +43,8 @@ border-left:3px solid #f0b400;padding:.3em .6em;margin:.3em 0}
 code,.mono{font-family:ui-monospace,Menlo,Consolas,monospace;font-size:.85em;word-break:break-all}
 details{margin:.4em 0}summary{cursor:pointer}.small{font-size:.85em;color:#555}
 @media (max-width:700px){body{padding:.5em .7em;font-size:15px}table{font-size:.8em}
-th,td{padding:.2em .3em;overflow-wrap:anywhere}td:first-child{min-width:7em}h1{font-size:1.3em;overflow-wrap:anywhere}}
+th,td{padding:.2em .3em;min-width:4.5em;overflow-wrap:break-word}td:first-child{min-width:9em}
+h1{font-size:1.3em;overflow-wrap:anywhere}}
 """
 
 CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'; "

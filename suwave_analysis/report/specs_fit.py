@@ -19,7 +19,7 @@ import numpy as np
 
 from .specs import figure_spec, panel, series
 
-__all__ = ["thrust_spec", "impact_decel_spec", "impact_peaks_spec", "offset_note"]
+__all__ = ["thrust_spec", "impact_decel_spec", "impact_peaks_spec", "offset_note", "takeoff_range_spec"]
 
 _COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"]
 
@@ -114,3 +114,34 @@ def impact_peaks_spec(report: Any) -> dict[str, Any]:
                         panel("maximum depth", "m", bottom, height=220)],
                        x_label="entry speed", x_unit="m/s",
                        caption="Dots: drops; lines: the model at the global fit.", notes=notes)
+
+
+def takeoff_range_spec(sweeps: list[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
+    """Figs. 8-9: latch angle against the cruise angle qC, per model, the success band and the acceptable ranges.
+
+    Parameters
+    ----------
+    sweeps : list of (label, result)
+        ``(model label, models.sweep.acceptable_range(...) result)``, the base model first.
+    """
+    colours = ["#888888", "#1f77b4", "#2ca02c", "#9467bd"]
+    lines, spans, notes = [], [], []
+    for i, (label, res) in enumerate(sweeps):
+        tab = res["table"]
+        latch = tab["latch_angle_deg"].to_numpy(float)
+        lines.append(series(label, np.radians(tab["qC_deg"].to_numpy(float)), np.radians(latch),
+                            "dash" if i == 0 else "line", colours[i % len(colours)]))
+        rng = res.get("acceptable_range")
+        if rng:
+            spans.append({"x0": rng[0], "x1": rng[1], "color": colours[i % len(colours)], "alpha": 0.15})
+            lo, hi = res["acceptable_range_deg"]
+            notes.append(f"{label}: acceptable qC from {lo:.2f}° to {hi:.2f}° (width {hi - lo:.2f}°).")
+        else:
+            notes.append(f"{label}: no acceptable qC in the swept range.")
+    band = [{"y0": np.radians(40.0), "y1": np.radians(60.0), "label": "success band 40–60°"}]
+    return figure_spec("takeoff-fig8-9", "Figs. 8–9: takeoff outcome against the cruise angle qC",
+                       [panel("wing angle qW at latch", "rad", lines, height=300, spans=spans, bands=band)],
+                       x_label="cruise angle qC", x_unit="rad",
+                       caption="Latch angle against qC for the base model (dashed) and the model with the fitted "
+                               "effect; grey band: the success band; shaded: each model's acceptable qC range "
+                               "(bisected edges). A missing latch is a gap.", notes=notes)
