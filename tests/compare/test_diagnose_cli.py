@@ -52,3 +52,29 @@ def test_cli_json_to_stdout_and_bad_candidate(campaign, capsys):
     assert {c["effect"] for c in d["candidates"]} == {"battery_sag", "prop_wash"}
     assert main(["diagnose", str(campaign), "--model", "thrust", "--candidate", "no_such_effect"]) == 2
     assert "no_such_effect" in capsys.readouterr().err
+
+
+def test_the_story_redraws_each_rung_at_its_fitted_values(campaign):
+    """DiagnosisReport.predict: the base and the battery_sag rung; the rung's residual sits at the noise floor."""
+    import numpy as np
+
+    from suwave_analysis.compare import diagnose
+    from suwave_analysis.ingest.campaign import load_trials
+    from suwave_analysis.report.specs_compare import story_specs
+
+    rep = diagnose(load_trials([campaign]), model="thrust", fit=["T_ss", "tau"])
+    assert [s.model for s in rep.ladder.steps][:2] == ["base", "base + battery_sag"]
+    base, best = rep.predict(0), rep.predict(len(rep.ladder.steps) - 1)
+    sigma = rep.noise_floors()
+    trial = next(iter(base))
+    chan = next(iter(base[trial]))
+    t, p0, y = base[trial][chan]
+    r0 = np.sqrt(np.nanmean((np.asarray(p0) - y) ** 2))
+    r1 = np.sqrt(np.nanmean((np.asarray(best[trial][chan][1]) - y) ** 2))
+    assert r1 < r0 and r1 < 1.5 * sigma[trial][chan]
+    specs = story_specs(rep, "thrust")
+    assert len(specs) == len(base)
+    names = [s["name"] for s in specs[0]["panels"][0]["series"]]
+    assert names[:3] == ["measured", "base", "base + battery_sag"]
+    assert specs[0]["panels"][1]["bands"][0]["y1"] == sigma[specs[0]["title"].split(":")[0]][
+        specs[0]["panels"][0]["y_label"]]
