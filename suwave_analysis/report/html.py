@@ -19,8 +19,7 @@ fit on top) and the per-trial comparisons; validation, failures and provenance l
 from __future__ import annotations
 
 import html
-import math
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 from . import tables as T
 from .html_parts import (CSS, CSP, HEAD_SCRIPT, SORT_SCRIPT, equation_html, fmt, param_table, raw, sortable,
@@ -40,10 +39,11 @@ class _Figures:
     """The figure specs of a run, their Bokeh documents and the HTML that embeds them."""
 
     def __init__(self, specs: Sequence[Mapping[str, Any]]) -> None:
-        from .interactive import figure_items
+        from .interactive import bokeh_layout
+        from bokeh.embed import json_item
 
         self.specs = [s for s in specs if s.get("panels")]
-        self.items = figure_items(self.specs) if self.specs else {}
+        self.items = {id(s): json_item(bokeh_layout(s)) for s in self.specs}  # two campaigns may share an id
         self.used: set[str] = set()
 
     def select(self, kind: str, step: str, scope: str | None = None, trials: Sequence[str] | None = None
@@ -63,7 +63,7 @@ class _Figures:
         height = sum(int(p.get("height", 220)) + 30 for p in spec["panels"])
         notes = "".join(f'<p class="note">{e(n)}</p>' for n in spec.get("notes", []))
         return (f'<figure class="ifig"><div class="ftitle">{e(spec["title"])}</div>'
-                f"{embed_html(uid, self.items[spec['id']], height)}"
+                f"{embed_html(uid, self.items[id(spec)], height)}"
                 f"<figcaption>{e(spec.get('caption', ''))}</figcaption>{notes}</figure>")
 
 

@@ -71,20 +71,23 @@ def impact_decel_spec(report: Any, max_drops: int = 12) -> dict[str, Any]:
 
 
 def offset_note(what: str, measured: np.ndarray, model: np.ndarray) -> str | None:
-    """One line on a systematic offset of the drops from the model (mean ratio − 1), when over 2 %."""
+    """One line on how the drops sit against the model: the mean ratio − 1, its spread, systematic or not.
+
+    Systematic: the mean offset is over 2 % and over twice the spread of the drops around it.
+    """
     ok = np.isfinite(measured) & np.isfinite(model) & (np.abs(model) > 0)
     if not ok.any():
         return None
     rel = measured[ok] / model[ok] - 1.0
     mean, spread = float(np.mean(rel)), float(np.std(rel))
-    if abs(mean) < 0.02:
-        return None
     side = "above" if mean > 0 else "below"
-    systematic = abs(mean) > 2.0 * spread
-    return (f"Measured {what} sit {abs(mean) * 100:.0f} % {side} the model on average (spread ±"
-            f"{spread * 100:.0f} %): {'a systematic offset, not noise' if systematic else 'scattered'}; "
-            "the fit weights the deceleration traces, not this summary, so an offset here points at what the "
-            "model leaves out (entry-speed estimate, added mass, an unmodelled drag term) rather than at the fit.")
+    head = (f"Measured {what} sit {abs(mean) * 100:.1f} % {side} the model on average (spread ±"
+            f"{spread * 100:.1f} % over {int(ok.sum())} drops)")
+    if abs(mean) < 0.02 or abs(mean) <= 2.0 * spread:
+        return head + ": no systematic offset."
+    return (head + ": a systematic offset, not noise. The fit weights the deceleration traces, not this summary; "
+            "an offset here points at what the model leaves out (the entry-speed estimate, added mass, an "
+            "unmodelled drag term) rather than at the fit.")
 
 
 def impact_peaks_spec(report: Any) -> dict[str, Any]:

@@ -110,7 +110,9 @@ def test_equations_render_as_unicode_html() -> None:
     assert "&lt;<i>x</i>&gt;" in h  # data are escaped
 
 
-def test_offset_note_names_a_systematic_offset_only() -> None:
+def test_offset_note_says_whether_the_offset_is_systematic() -> None:
     model = np.array([0.3, 0.35, 0.4, 0.45])
-    assert "10 % above" in offset_note("maximum depths", model * 1.10, model)
-    assert offset_note("maximum depths", model * 1.005, model) is None
+    assert "10.0 % above" in offset_note("maximum depths", model * 1.10, model)
+    assert "systematic offset, not noise" in offset_note("maximum depths", model * 1.10, model)
+    assert offset_note("maximum depths", model * 1.005, model).endswith("no systematic offset.")
+    assert offset_note("maximum depths", np.array([np.nan]), np.array([1.0])) is None
