@@ -537,6 +537,11 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
                for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    seen: dict[str, int] = {}
+    for f in figures:  # one id per figure (two campaigns, two steps): file names and page anchors stay unique
+        n = seen[f["id"]] = seen.get(f["id"], 0) + 1
+        if n > 1:
+            f["id"] = f"{f['id']}-{n}"
     _write_figures(out_dir, figures, spec.report.get("static") if static is None else static, dpi)
     atomic_write(index, render_report(results, figures))
     return RunResult(out_dir, results, index, results_json, params_csv, cat_path, params)

@@ -174,8 +174,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
             ps = [r for r in fitted if r["scope"] == "pooled" and r["kind"] == o["kind"]
                   and r["trial"] == ", ".join(o.get("trials", []))][:4]
             if ps:
-                vals = ", ".join(f"{r['param']} = {r['value']:.4g}" + (f" ± {r['stderr']:.2g}" if _num(r["stderr"])
-                                                                       else "") for r in ps)
+                vals = ", ".join(_headline_value(o["kind"], r) for r in ps)
                 headline.append(f"{o['kind']} fit over {len(o.get('trials', []))} trials: {vals}")
     for v in missing:
         if v["missing_effect"]:
@@ -203,6 +202,16 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
             "validation": validation,
             "failing_by_phase": by_phase,
             "missing_effects": missing, "headline": headline}
+
+
+def _headline_value(kind: str, r: Mapping[str, Any]) -> str:
+    """``T_ss = 8.5 ± 0.0012 N``: the parameter's symbol, value, stderr and unit (dimensionless: no unit)."""
+    from .tables import describe
+
+    d = describe(kind, str(r["param"]))
+    unit = "" if d["unit"] in (None, "", "1") else f" {d['unit']}"
+    err = f" ± {r['stderr']:.2g}" if _num(r["stderr"]) else ""
+    return f"{d['symbol']} = {r['value']:.4g}{err}{unit}"
 
 
 def _by_phase(failing: list[dict[str, Any]], results: Mapping[str, Any]) -> list[dict[str, Any]]:

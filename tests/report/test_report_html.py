@@ -29,7 +29,7 @@ def evil_report(tmp_path_factory) -> Path:
     f.with_suffix(".toml").write_text(f'notes = "{EVIL}"\n', encoding="utf-8")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") \
             as cluster, distributed.Client(cluster) as client, FakeSteps(figures=True):
-        res = run_pipeline(write_pipeline(root), out=root / "out", client=client)
+        res = run_pipeline(write_pipeline(root), out=root / "out", client=client, static="png")
     assert res.exit_code == 0, res.failures
     return res.index_html
 
@@ -57,6 +57,17 @@ def test_the_report_is_self_contained_and_tells_the_story(evil_report: Path) -> 
         assert text in page, text
     # the summary comes before the per-kind sections
     assert page.index('id="summary"') < page.index('id="impact"') < page.index('id="provenance"')
+
+
+def test_static_figures_and_the_full_resolution_data_are_written(evil_report: Path) -> None:
+    import pandas as pd
+
+    out = evil_report.parent
+    pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert len(pngs) >= 3 and all((out / "figures" / p).stat().st_size > 1000 for p in pngs)
+    data = pd.read_parquet(out / "figure_data.parquet")
+    assert {"figure", "panel", "series", "x", "y", "unit"} <= set(data.columns)
+    assert (data.groupby(["figure", "panel", "series"]).size() == 50).all()  # every point, not decimated
 
 
 def test_render_report_without_results_still_renders() -> None:
