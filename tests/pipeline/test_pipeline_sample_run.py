@@ -101,8 +101,12 @@ def test_the_sample_report_renders_in_chromium(sample_run) -> None:
         with open_page(index, width, height) as (page, errors, load_s):
             print(f"{name}: load event after {load_s:.2f} s")
             assert load_s <= 2.0
-            page.locator("#story-takeoff").scroll_into_view_if_needed()
+            page.evaluate("document.getElementById('takeoff').scrollIntoView()")  # the section at the top
             page.wait_for_selector("#story-takeoff .bkfig[data-rendered]", timeout=60_000)
+            page.wait_for_timeout(300)
+            fold = page.evaluate("""(function(){var f=document.querySelector('#story-takeoff .bkfig');
+                return f.getBoundingClientRect().top;})()""")
+            assert fold < height  # the story's picture starts above the fold of the takeoff section
             shot(page, f"{name}_takeoff_story")
             state = embed_all(page)
             assert state["figuresOk"] == state["figuresTotal"] and int(state["figuresTotal"]) >= 10
