@@ -152,7 +152,7 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
 def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | os.PathLike[str] | None = None,
                  workers: int | None = None, scheduler: str | None = None, client: Any = None,
                  force: bool = False, progress: bool | None = None,
-                 catalogue: str | os.PathLike[str] | None = None) -> RunResult:
+                 catalogue: str | os.PathLike[str] | None = None, static: bool | str | None = None) -> RunResult:
     """Run a pipeline and write its report.
 
     Parameters
@@ -173,6 +173,9 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         Show a progress bar on stderr (default: when stderr is a terminal).
     catalogue : path, optional
         Results catalogue (Parquet dataset); default the pipeline's, else ``<out>/../catalogue.parquet``.
+    static : bool or {"png", "svg"}, optional
+        Also write every figure as a static file under ``<out>/figures/`` (True means PNG); default the
+        pipeline's ``report.static``.
     """
     steps_reg = registered_steps()
     spec = pipeline if isinstance(pipeline, PipelineSpec) else load_pipeline(pipeline, steps_reg)
@@ -385,7 +388,13 @@ def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict
         catalogue_mod.append(cat_path, params, run_id=run_id, pipeline=spec.name, date=started,
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
-               for o in outcomes for f in o.get("figures", []) if f.get("png")]
+               for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    seen: dict[str, int] = {}
+    for f in figures:  # one id per figure (two campaigns, two steps): file names and page anchors stay unique
+        n = seen[f["id"]] = seen.get(f["id"], 0) + 1
+        if n > 1:
+            f["id"] = f"{f['id']}-{n}"
+    _write_figures(out_dir, figures, spec.report.get("static") if static is None else static, dpi)
     atomic_write(index, render_report(results, figures))
     return RunResult(out_dir, results, index, results_json, params_csv, cat_path, params)
 
@@ -437,6 +446,18 @@ def _failures(trials: list[dict[str, Any]], outcomes: list[dict[str, Any]]) -> l
     return failures
 
 
+def _write_figures(out_dir: Path, figures: list[dict[str, Any]], static: bool | str | None, dpi: int) -> None:
+    """The data behind every figure (full resolution) as ``figure_data.parquet``; static files on request."""
+    from ..report.specs import figure_data_frame
+
+    frame = figure_data_frame(figures)
+    tmp = out_dir / "figure_data.parquet.tmp"
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, out_dir / "figure_data.parquet")
+    if static:
+        from ..report.static import write_static
+
+        write_static(figures, out_dir / "figures", "svg" if static == "svg" else "png", dpi=max(dpi, 150))
 
 
 
