@@ -174,8 +174,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     catalogue : path, optional
         Results catalogue (Parquet dataset); default the pipeline's, else ``<out>/../catalogue.parquet``.
     static : bool or {"png", "svg"}, optional
-        Also write every figure as a static file under ``<out>/figures/`` (True means PNG); default the
-        pipeline's ``report.static``.
+        Also write every figure under ``<out>/figures/`` (True: PNG); default the pipeline's ``report.static``.
     """
     steps_reg = registered_steps()
     spec = pipeline if isinstance(pipeline, PipelineSpec) else load_pipeline(pipeline, steps_reg)
@@ -190,7 +189,6 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
     code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
-
     units, provenance_inputs = _units(spec, overrides, code)
 
     outcomes: list[dict[str, Any]] = []
@@ -266,12 +264,11 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
 
     elapsed, finished = time.perf_counter() - t_start, datetime.now(timezone.utc)
     trials = _trial_table(units, metas, outcomes)
-    order = {k: i for i, k in enumerate((*report_order(), "all"))}
-    outcomes.sort(key=lambda o: (order.get(o["kind"], len(order)), o["scope"] != "pooled", o["step"], o["trials"]))
+    _sort_outcomes(outcomes)
     failures = _failures(trials, outcomes)
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started)
+    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi)
 
 
 def _store(outcome: dict[str, Any], cache: Cache, outcomes: list[dict[str, Any]]) -> int:
@@ -369,9 +366,15 @@ def _pooled_jobs(units: list[dict[str, Any]], metas: Mapping[int, Mapping[str, A
     return jobs, hits
 
 
+def _sort_outcomes(outcomes: list[dict[str, Any]]) -> None:
+    """Report order: kinds in their declared order, pooled before per-trial, then step and trial names."""
+    order = {k: i for i, k in enumerate((*report_order(), "all"))}
+    outcomes.sort(key=lambda o: (order.get(o["kind"], len(order)), o["scope"] != "pooled", o["step"], o["trials"]))
+
+
 def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict[str, Any],
                    outcomes: list[dict[str, Any]], steps_reg: Mapping[Any, Step], catalogue: Any, run_id: str,
-                   started: datetime) -> "RunResult":
+                   started: datetime, static: bool | str | None, dpi: int) -> "RunResult":
     """``results.json``, ``params.csv``, the catalogue rows, then ``index.html`` (last, atomically)."""
     rows = []
     for o in outcomes:

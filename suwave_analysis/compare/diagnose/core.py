@@ -127,10 +127,7 @@ class DiagnosisReport:
         return self.verdict_effect
 
     def predict(self, rung: int) -> dict[str, dict[str, tuple]] | None:
-        """``{trial: {channel: (t_s, predicted, measured)}}`` of ladder rung ``rung`` at its fitted values.
-
-        None when the rung cannot be rebuilt (a discovered term, or a report without its engine).
-        """
+        """``{trial: {channel: (t_s, predicted, measured)}}`` of rung ``rung``; None if it cannot be rebuilt."""
         step = self.ladder.steps[rung]
         if self.build is None or step.effect_objs is None or not step.values:
             return None
