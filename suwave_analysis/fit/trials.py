@@ -64,7 +64,8 @@ def as_trials(trials: Iterable[Any] | Any, kind: str, overrides: Mapping[str, An
     kept = []
     for t in items:
         if getattr(t, "kind", kind) != kind:
-            if str(t.path) in skip_other:
+            # a flight log's segments of another kind are not this fit's business either
+            if str(t.path) in skip_other or getattr(t, "segment", None) is not None:
                 if skipped is not None:
                     skipped.append((str(t.path), str(t.kind)))
                 continue

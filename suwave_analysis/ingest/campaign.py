@@ -27,10 +27,12 @@ from typing import Any, Iterable, Literal, Mapping, overload
 from ..data import Recording
 from ..errors import InputError, SchemaError, SuwaveError
 from . import registry
+from .channels import FLIGHT_FORMATS, map_channels
 from .sidecar import DEFAULT_MARKERS, DEFAULTS, KINDS, load_toml, validate
 
 __all__ = ["Trial", "ResolvedConfig", "load_trials", "resolve_config", "iter_data_files", "is_data_file",
-           "find_campaign_file", "read_trial", "parse_overrides"]
+           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "split_selector",
+           "crop_segment"]
 
 CAMPAIGN_FILE = "campaign.toml"
 #: suffixes that are never measurement files
@@ -75,10 +77,12 @@ def iter_data_files(paths: Iterable[str | PathLike[str]] | str | PathLike[str]) 
                            and not any(part.startswith((".", "__")) for part in f.relative_to(p).parts[:-1]))
         elif p.is_file():
             found = [p] if p.suffix.lower() != ".toml" else []
+        elif split_selector(p)[1] is not None and split_selector(p)[0].is_file():
+            found = [p]  # LOG#SELECTOR: segments of a flight log
         else:
             raise InputError(p, problem="no such file or directory")
         for f in found:
-            key = f.resolve()
+            key = f if "#" in f.name and not f.exists() else f.resolve()
             if key not in seen:
                 seen.add(key)
                 out.append(f)
@@ -200,6 +204,12 @@ def resolve_config(
                 for name, v in value.items():
                     vehicle[name] = v
                     sources[f"vehicle.{name}"] = src
+            elif key == "channels":
+                chans = dict(config.get("channels", {}))
+                chans.update(value)
+                config["channels"] = chans
+                for name in value:
+                    sources[f"channels.{name}"] = src
             elif key in ("markers", "name", "description"):
                 continue
             else:
@@ -244,7 +254,11 @@ class Trial:
         Free text.
     sources : mapping of str to str
         Where each resolved key came from: ``"override"``, ``"sidecar:<path>"``, ``"campaign:<path>"``,
-        ``"directory:<path>"`` or ``"default"``.
+        ``"directory:<path>"``, ``"default"``, or for a flight-log segment ``"segment:..."`` /
+        ``"log state ..."``.
+    segment : Segment, optional
+        For a trial cut from a flight log: its segment (kind, number, time window); ``name`` is then
+        ``"<log>#<kind><n>"`` and ``recording`` holds the standard tables over the window only.
     """
 
     path: Path
@@ -255,6 +269,7 @@ class Trial:
     vehicle: Mapping[str, float] = field(default_factory=dict)
     notes: str = ""
     sources: Mapping[str, str] = field(default_factory=dict)
+    segment: Any = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "path", Path(self.path))
@@ -269,13 +284,15 @@ class Trial:
 
     def __reduce__(self):  # mapping proxies do not pickle (process pools): rebuild from plain dicts
         return (Trial, (self.path, self.name, self.kind, self.recording, _plain(self.config), dict(self.vehicle),
-                        self.notes, dict(self.sources)))
+                        self.notes, dict(self.sources), self.segment))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly summary: the recording summary plus name, kind, config, sources, vehicle."""
         out = self.recording.summary()
         out.update(name=self.name, kind=self.kind, config=_plain(self.config), sources=dict(self.sources),
                    vehicle=dict(self.vehicle), notes=self.notes)
+        if self.segment is not None:
+            out["segment"] = self.segment.to_dict()
         return out
 
 
@@ -285,11 +302,14 @@ def _plain(obj: Any) -> Any:
     return obj
 
 
-def read_recording(path: Path, config: Mapping[str, Any], format: str | None = None) -> Recording:
+def read_recording(path: Path, config: Mapping[str, Any], format: str | None = None,
+                   sources: Mapping[str, str] | None = None) -> Recording:
     """Read ``path`` with the ingester forced by ``format`` (or the config's ``format`` key), or detected.
 
     Sidecar keys that are ingester options (``sample_rate_hz``, ``accel_range_g``, ``thrust_capacity_N``)
-    are passed to ingesters whose ``read`` accepts them.
+    are passed to ingesters whose ``read`` accepts them. A flight log gets the standard analysed tables of
+    :func:`~.channels.map_channels` (``[channels]`` declarations from the config; ``sources`` say where
+    they came from).
     """
     fmt = format or config.get("format")
     ing = registry.get(fmt) if fmt else registry.detect(path)
@@ -299,15 +319,117 @@ def read_recording(path: Path, config: Mapping[str, Any], format: str | None = N
     except (TypeError, ValueError):  # pragma: no cover - builtins without a signature
         params, accepts_any = {}, False
     opts = {k: config[k] for k in _READ_OPTIONS if k in config and (k in params or accepts_any)}
-    return ing.read(Path(path), **opts)
+    rec = ing.read(Path(path), **opts)
+    if rec.format in FLIGHT_FORMATS:
+        rec = map_channels(rec, config.get("channels"), where=_channels_where(config, sources),
+                           accel_range_g=config.get("accel_range_g"))
+    return rec
+
+
+def _channels_where(config: Mapping[str, Any], sources: Mapping[str, str] | None) -> str:
+    srcs = sorted({v for k, v in (sources or {}).items() if k.startswith("channels.")})
+    return ", ".join(srcs) if srcs else "channels"
+
+
+def split_selector(path: str | PathLike[str]) -> tuple[Path, str | None]:
+    """``"flight.bin#impact2"`` -> ``(Path("flight.bin"), "impact2")``; a path without ``#`` -> ``(path, None)``.
+
+    A name that contains ``#`` and exists as a file is a file, not a selector.
+    """
+    text = str(path)
+    if "#" not in text or Path(text).exists():
+        return Path(text), None
+    base, _, sel = text.rpartition("#")
+    return Path(base), sel or None
+
+
+def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | None = None,
+                   selector: str | None = None, name: str | None = None) -> list[Trial]:
+    """The trials cut from one flight log: one per segment, ``<log>#<kind><n>`` (see :mod:`.segments`).
+
+    Parameters
+    ----------
+    path : path
+        The log (``LOG#SELECTOR`` also accepted).
+    overrides : mapping, optional
+        Command-line keys; ``kind`` (or a sidecar's ``kind``) keeps only segments of that kind,
+        ``segment`` chooses segments (``"impact2"``, ``"impact1-4,thrust"``).
+    selector : str, optional
+        Segment selector; wins over the ``segment`` key.
+    name : str, optional
+        Prefix of the trial names (default: the log's stem).
+
+    Raises
+    ------
+    InputError
+        The log gives no segment (the reason says what is missing), or the selector chooses none.
+    """
+    from . import segments as seg
+
+    path, sel_in_path = split_selector(path)
+    res = resolve_config(path, overrides, require_kind=False)
+    rec = read_recording(path, res.config, sources=res.sources)
+    if rec.format not in FLIGHT_FORMATS:
+        raise InputError(path, problem=f"not a flight log (format {rec.format})",
+                         expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
+    found = seg.find_segments(rec, name or path.stem)
+    if not found:
+        raise InputError(path, problem="refused: no segment", found=seg.refusal(rec),
+                         expected="dives (free fall + entry) or throttle steps")
+    selector = selector or sel_in_path or res.config.get("segment")
+    chosen = seg.select(found, selector)
+    if res.kind is not None:
+        chosen = [s for s in chosen if s.kind == res.kind]
+    if not chosen:
+        have = ", ".join(s.label for s in found)
+        raise InputError(path, problem="no segment chosen",
+                         found=f"selector {selector!r}, kind {res.kind!r}", expected=f"one of {have}")
+    extra = tuple(n for n, tb in rec.tables.items() if tb.meta.get("schema") in
+                  ("geometry_msgs/msg/PoseStamped", "nav_msgs/msg/Odometry"))
+    out = []
+    for s in chosen:
+        config, sources = dict(res.config), dict(res.sources)
+        config["kind"], sources["kind"] = s.kind, f"segment:{s.info.get('trigger', 'free fall and entry')}"
+        if s.kind == "impact":
+            if "entry_speed_mps" in s.info and "impact_velocity_mps" not in config:
+                config["impact_velocity_mps"] = float(s.info["entry_speed_mps"])
+                sources["impact_velocity_mps"] = str(s.info["entry_speed_source"])
+            if sources.get("decel_axis") == "default":
+                config["decel_axis"] = "-x"
+                sources["decel_axis"] = "segment: vehicle axes FRD, nose-first dive (-x reads +g at rest)"
+        elif s.kind == "takeoff" and "t_command_s" not in config:
+            config["t_command_s"], sources["t_command_s"] = s.t_event_s, f"segment:{s.info.get('trigger')}"
+        cropped = crop_segment(rec, s, extra if s.kind == "takeoff" else ())
+        out.append(Trial(path=path, name=s.name, kind=s.kind, recording=cropped, config=config,
+                         vehicle=res.vehicle, notes=res.notes, sources=sources, segment=s))
+    return out
+
+
+def crop_segment(rec: Recording, segment: Any, extra: tuple[str, ...] = ()) -> Recording:
+    """The recording of one segment: standard tables (and ``extra`` ones) over its window."""
+    from .segments import crop
+
+    return crop(rec, segment.t0_s, segment.t1_s, extra)
+
+
+def _is_flight_log(path: Path) -> bool:
+    try:
+        return registry.detect(path).name in FLIGHT_FORMATS
+    except SuwaveError:
+        return False
 
 
 def read_trial(path: str | PathLike[str], overrides: Mapping[str, Any] | None = None,
                name: str | None = None) -> Trial:
     """Resolve the configuration of ``path`` and read it into a :class:`Trial`."""
-    path = Path(path)
+    path, sel = split_selector(path)
+    if sel is not None or _is_flight_log(path):
+        trials = segment_trials(path, overrides, sel)
+        if len(trials) > 1:
+            raise InputError(path, problem=f"{len(trials)} segments", expected="one: choose it with LOG#KINDn")
+        return trials[0]
     res = resolve_config(path, overrides)
-    rec = read_recording(path, res.config)
+    rec = read_recording(path, res.config, sources=res.sources)
     return Trial(path=path, name=name or path.stem, kind=str(res.kind), recording=rec, config=res.config,
                  vehicle=res.vehicle, notes=res.notes, sources=res.sources)
 
@@ -343,12 +465,17 @@ def load_trials(paths, overrides=None, *, on_error="raise"):
     files = iter_data_files(paths)
     stems: dict[str, int] = {}
     for f in files:
-        stems[f.stem] = stems.get(f.stem, 0) + 1
+        stem = split_selector(f)[0].stem
+        stems[stem] = stems.get(stem, 0) + 1
     trials: list[Trial] = []
     failures: list[tuple[Path, SuwaveError]] = []
     for f in files:
-        name = f.stem if stems[f.stem] == 1 else str(f.with_suffix("")).replace("\\", "/")
+        base, sel = split_selector(f)
+        name = base.stem if stems[base.stem] == 1 else str(base.with_suffix("")).replace("\\", "/")
         try:
+            if sel is not None or _is_flight_log(base):
+                trials.extend(segment_trials(base, overrides, sel, name=name))
+                continue
             trials.append(read_trial(f, overrides, name=name))
         except SuwaveError as exc:
             if on_error == "raise":

@@ -118,11 +118,13 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "sample_rate_hz": (_positive, "sample rate for files with no time column [Hz]"),
     "accel_range_g": (_positive, "accelerometer full scale [g] (clipping check)"),
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
+    "segment": (_string, "flight logs: the segments to analyse, e.g. 'impact2', 'impact1-4,thrust', 'all'"),
 }
 TABLE_KEYS = {
     "vehicle": "model-parameter overrides by docs/model.md symbol, SI (e.g. T_ss = 8.3)",
     "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm",
     "hidden_effect": "truth written by the synthetic generator (never read by the analysis)",
+    "channels": "flight logs: analysed channel sources, e.g. accel_x = 'IMU[0].AccX', accel_axes = 'x,-y,-z'",
 }
 #: extra keys a campaign.toml may carry
 CAMPAIGN_KEYS = {"name": (_string, "campaign name"), "description": (_string, "campaign description")}
@@ -173,6 +175,10 @@ def validate(doc: Mapping[str, Any], path: str | Path, *, campaign: bool = False
             out[key] = _vehicle(value, path)
         elif key == "markers":
             out[key] = _markers(value, path)
+        elif key == "channels":
+            from .channels import validate_channels
+
+            out[key] = validate_channels(value, str(path))
         elif key == "hidden_effect":
             if not isinstance(value, Mapping):
                 raise SchemaError(path, "key 'hidden_effect'", found=_found(value), expected="a table")

@@ -500,6 +500,72 @@ float64 y
 float64 z"""
 
 
+_ODOMETRY = """std_msgs/Header header
+string child_frame_id
+geometry_msgs/PoseWithCovariance pose
+geometry_msgs/TwistWithCovariance twist
+================================================================================
+MSG: std_msgs/Header
+builtin_interfaces/Time stamp
+string frame_id
+================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+================================================================================
+MSG: geometry_msgs/PoseWithCovariance
+Pose pose
+float64[36] covariance
+================================================================================
+MSG: geometry_msgs/Pose
+Point position
+Quaternion orientation
+================================================================================
+MSG: geometry_msgs/Point
+float64 x
+float64 y
+float64 z
+================================================================================
+MSG: geometry_msgs/Quaternion
+float64 x 0
+float64 y 0
+float64 z 0
+float64 w 1
+================================================================================
+MSG: geometry_msgs/TwistWithCovariance
+Twist twist
+float64[36] covariance
+================================================================================
+MSG: geometry_msgs/Twist
+Vector3  linear
+Vector3  angular
+================================================================================
+MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z"""
+
+_WRENCH = """std_msgs/Header header
+geometry_msgs/Wrench wrench
+================================================================================
+MSG: std_msgs/Header
+builtin_interfaces/Time stamp
+string frame_id
+================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+================================================================================
+MSG: geometry_msgs/Wrench
+Vector3  force
+Vector3  torque
+================================================================================
+MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z"""
+
+
 def _stamp(t_ns: int) -> dict[str, int]:
     return {"sec": int(t_ns // 1_000_000_000), "nanosec": int(t_ns % 1_000_000_000)}
 
@@ -509,6 +575,8 @@ def write_mcap_ros2(
     poses: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
     imu: tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
     *,
+    odometry: tuple[str, np.ndarray, np.ndarray] | None = None,
+    wrench: tuple[str, np.ndarray, np.ndarray] | None = None,
     start_ns: int = 1_700_000_000_000_000_000,
     frame_id: str = "world",
 ) -> Path:
@@ -522,6 +590,11 @@ def write_mcap_ros2(
     imu : tuple, optional
         ``(topic, t_s, orientation_xyzw (n, 4), angular_velocity_radps (n, 3), linear_acceleration_mps2
         (n, 3))`` as ``sensor_msgs/msg/Imu`` (linear acceleration is specific force, as ROS's REP 145 says).
+    odometry : tuple, optional
+        ``(topic, t_s, linear_velocity_mps (n, 3))`` as ``nav_msgs/msg/Odometry`` (twist in the child frame
+        ``base_link``, pose at the origin): an estimator's state.
+    wrench : tuple, optional
+        ``(topic, t_s, force_N (n, 3))`` as ``geometry_msgs/msg/WrenchStamped`` (a load cell).
     start_ns : int
         Epoch of ``t_s = 0`` [ns since the UNIX epoch].
     frame_id : str
@@ -558,6 +631,27 @@ def write_mcap_ros2(
                        "linear_acceleration": dict(zip("xyz", map(float, acc[i]))),
                        "linear_acceleration_covariance": cov}
                 events.append((int(t_ns[i]), len(poses), topic, imu_schema, msg))
+        zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
+        if odometry is not None:
+            topic, t, vel = odometry
+            od_schema = writer.register_msgdef("nav_msgs/msg/Odometry", _ODOMETRY)
+            t_ns = start_ns + np.round(np.asarray(t, float) * 1e9).astype(np.int64)
+            cov36 = [0.0] * 36
+            for i in range(t_ns.size):
+                msg = {"header": {"stamp": _stamp(int(t_ns[i])), "frame_id": "odom"}, "child_frame_id": "base_link",
+                       "pose": {"pose": {"position": zero3, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+                                "covariance": cov36},
+                       "twist": {"twist": {"linear": dict(zip("xyz", map(float, vel[i]))), "angular": zero3},
+                                 "covariance": cov36}}
+                events.append((int(t_ns[i]), len(poses) + 1, topic, od_schema, msg))
+        if wrench is not None:
+            topic, t, force = wrench
+            w_schema = writer.register_msgdef("geometry_msgs/msg/WrenchStamped", _WRENCH)
+            t_ns = start_ns + np.round(np.asarray(t, float) * 1e9).astype(np.int64)
+            for i in range(t_ns.size):
+                msg = {"header": {"stamp": _stamp(int(t_ns[i])), "frame_id": "load_cell"},
+                       "wrench": {"force": dict(zip("xyz", map(float, force[i]))), "torque": zero3}}
+                events.append((int(t_ns[i]), len(poses) + 2, topic, w_schema, msg))
         events.sort(key=lambda e: (e[0], e[1]))
         seq: dict[str, int] = {}
         for t_ns_i, _, topic, schema, msg in events:
