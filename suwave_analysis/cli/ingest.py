@@ -8,23 +8,40 @@ from typing import Any
 import click
 
 from ..errors import SuwaveError
-from ..ingest.campaign import iter_data_files, parse_overrides, read_recording, resolve_config
+from ..ingest.campaign import iter_data_files, parse_overrides, read_recording, resolve_config, split_selector
+from ..ingest.channels import FLIGHT_FORMATS
+from ..ingest.segments import find_segments, refusal, select
 from ._common import json_option, write_json
 
 _MAX_ROWS = 60  # channels/defects shown per file in the human output (JSON has them all)
 
 
-def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any] | None = None,
+                segments: bool = False, segment: str | None = None) -> dict[str, Any]:
     """The ``--json`` record of one file: ``Recording.summary()`` plus the resolved ``config``.
+
+    A flight log also gets ``"analysed"``: which source fed each standard analysed channel; with
+    ``segments`` (or a ``segment`` selector, or a ``LOG#SELECTOR`` path) ``"segments"``: the trials cut
+    from it (name, kind, window, entry speed and its source), or ``"refused"``: why there are none.
 
     Raises
     ------
     SuwaveError
         The file (or its sidecar) cannot be read.
     """
+    path, sel = split_selector(path)
+    segment = segment or sel
     res = resolve_config(path, overrides, require_kind=False)
-    rec = read_recording(path, res.config, format=format)
+    rec = read_recording(path, res.config, format=format, sources=res.sources)
     out = rec.summary()
+    if rec.format in FLIGHT_FORMATS:
+        out["analysed"] = dict(rec.meta.get("channel_sources", {}))
+        if segments or segment:
+            found = find_segments(rec, path.stem)
+            chosen = select(found, segment or res.config.get("segment"))
+            out["segments"] = [s.to_dict() for s in chosen]
+            if not found:
+                out["refused"] = refusal(rec)
     out["kind"] = res.kind or rec.kind
     config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in res.config.items()}
     out["config"] = config
@@ -69,6 +86,23 @@ def _print_file(console: Any, rec: dict[str, Any]) -> None:
             console.print(f"    ... {len(defects) - _MAX_ROWS} more (see --json)")
     else:
         console.print("  defects: none")
+    if rec.get("analysed"):
+        console.print("  analysed channels:")
+        for ch, info in rec["analysed"].items():
+            console.print(f"    {ch:<18} <- {info['source']}  [{info['how']}]", markup=False)
+    if "segments" in rec:
+        if rec.get("refused"):
+            console.print(f"  segments: none (refused: {rec['refused']})", markup=False)
+        else:
+            console.print(f"  segments ({len(rec['segments'])}):")
+        for sg in rec["segments"]:
+            extra = ""
+            if "entry_speed_mps" in sg:
+                extra = f"  entry {sg['entry_speed_mps']:.3f} m/s ({sg['entry_speed_source']})"
+            elif sg["kind"] == "impact":
+                extra = f"  entry speed: {sg['entry_speed_source']}"
+            console.print(f"    {sg['name']:<28} {sg['kind']:<8} {sg['t0_s']:.3f} .. {sg['t1_s']:.3f} s{extra}",
+                          markup=False)
     console.print("  config:")
     for key, value in rec["config"].items():
         if key == "markers":
@@ -87,14 +121,20 @@ def _print_file(console: Any, rec: dict[str, Any]) -> None:
               help="Force an ingester by name instead of detecting it from content.")
 @click.option("--set", "set_", metavar="KEY=VALUE", multiple=True,
               help="Override a sidecar key for every file (repeatable): mass_kg=0.6, kind=impact, vehicle.T_ss=8.3.")
+@click.option("--segments", "list_segments", is_flag=True,
+              help="Flight logs: list the trials cut from each log (<log>#<kind><n>, time window, entry speed).")
+@click.option("--segment", "segment", metavar="SELECTOR", default=None,
+              help="Flight logs: only these segments, e.g. impact2, impact1-4,thrust (implies --segments).")
 @json_option
-def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...], json_path: str | None) -> None:
+def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...], list_segments: bool,
+            segment: str | None, json_path: str | None) -> None:
     """Read recordings (files, or campaign directories searched recursively).
 
     Prints, per file, the detected format, every channel (name, unit, samples and rate of its table,
     valid samples, start and end of the valid samples), the defects found and the resolved sidecar
     configuration with the source of each key (``--set`` values win over sidecars and campaign.toml). A file that fails is reported in one line and the exit code is
-    2 at the end; the other files still print.
+    2 at the end; the other files still print. A flight log also shows which log channel fed each analysed
+    channel, and with ``--segments`` the trials cut from it (``LOG#SELECTOR`` paths choose segments too).
     """
     from rich.console import Console
 
@@ -116,7 +156,7 @@ def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...],
     records = []
     for f in files:
         try:
-            rec = ingest_file(f, format_, overrides)
+            rec = ingest_file(f, format_, overrides, segments=list_segments, segment=segment)
         except SuwaveError as exc:
             failures.append({"path": str(f), "error": str(exc), "type": type(exc).__name__})
             click.echo(f"error: {exc}", err=True)

@@ -197,13 +197,14 @@ def entry_speed(rec: Recording, t_release: float, t_entry: float) -> tuple[float
     if k < 0 or t[k] < t_release:
         return None
     dt = float(t_entry - t[k])
-    src = dict(rec.meta.get("channel_sources", {})).get("velocity/v_z", {}).get("source", "velocity")
+    cs = dict(rec.meta.get("channel_sources", {}))
+    src = ", ".join(cs.get(f"velocity/{c}", {}).get("source", c) for c in ("v_x", "v_y", "v_z"))
     vx, vy, vz = (float(vel.columns[c][k]) for c in ("v_x", "v_y", "v_z"))
     if not all(map(math.isfinite, (vx, vy, vz))):
         return None
-    ned = "NED" in str(dict(rec.meta.get("channel_sources", {})).get("velocity/v_z", {}).get("how", ""))
+    ned = "NED" in str(cs.get("velocity/v_z", {}).get("how", ""))
     v = math.sqrt(vx * vx + vy * vy + (vz + G_N * dt) ** 2) if ned else math.hypot(vx, vy, vz) + G_N * dt
-    return v, (f"log state {src} at t = {t[k]:.4f} s, carried on by g over the last {dt * 1e3:.1f} ms of the "
+    return v, (f"log state ({src}) at t = {t[k]:.4f} s, carried on by g over the last {dt * 1e3:.1f} ms of the "
                "fall (no impact_velocity_mps given)")
 
 

@@ -34,7 +34,8 @@ DEFAULT_RATES_HZ = {"dataflash": 400.0, "dataflash_isbd": 1000.0, "mcap": 500.0,
 EKF_RATE_HZ = 25.0  #: rate of the logged EKF velocity [Hz] (XKF1 in ArduPilot logs)
 
 
-def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float) -> tuple[np.ndarray, ...]:
+def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float,
+          rest_s: tuple[float, float]) -> tuple[np.ndarray, ...]:
     first = model.simulate({}, v0)
     t_C = float(first.t_C_s)
     after = model.simulate({}, v0, t_end=t_C + 0.5)
@@ -48,12 +49,13 @@ def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float
         return np.interp(t_rel, np.asarray(res.t_s, float), np.asarray(res.specific_force_mps2, float))
 
     t, f, ev = sensors.drop_timeline(v0, force, t_C, t_model_end_s=t_follow, rate_hz=rate,
-                                     rest_before_s=float(rng.uniform(2.0, 3.0)), rest_after_s=float(rng.uniform(1.5, 2.5)),
+                                     rest_before_s=float(rng.uniform(*rest_s)),
+                                     rest_after_s=float(rng.uniform(1.5, 2.5)),
                                      t_phase=float(rng.random()))
     # speed along the dive: 0 at rest, g t in the fall, the model's v after entry, 0 once floating
     v = np.zeros_like(t)
     fall = (t >= ev["t_release_s"]) & (t < ev["t_entry_s"])
-    v[fall] = G0 * (t[fall] - ev["t_release_s"])
+    v[fall] = sensors.G * (t[fall] - ev["t_release_s"])
     wet = (t >= ev["t_entry_s"]) & (t <= ev["t_model_end_s"])
     res = model.simulate({}, v0, t_end=t_follow)
     v[wet] = np.clip(np.interp(t[wet] - ev["t_entry_s"], np.asarray(res.t_s), np.asarray(res.v_mps)), 0, None)
@@ -63,7 +65,7 @@ def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float
 def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: int = 8, *, seed: int = 0,
                   hidden_effect: Any = None, noise: str | Noise = "realistic", velocities: Any = None,
                   rate_hz: float | None = None, accel_range_g: float | None = 16.0,
-                  dropouts: int = 3) -> dict[str, Any]:
+                  dropouts: int = 3, rest_s: tuple[float, float] = (2.0, 3.0)) -> dict[str, Any]:
     """Write a flight log with ``n_dives`` dives; return the truth.
 
     Parameters
@@ -75,6 +77,8 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
         Accelerometer rate (default :data:`DEFAULT_RATES_HZ`).
     dropouts : int
         Logger dropouts (0.05-0.2 s of records lost), placed in the rest between dives.
+    rest_s : (float, float)
+        Range of the rest before each dive [s] (e.g. (170, 180) for 10 dives in a 30-minute log).
 
     Returns
     -------
@@ -96,10 +100,10 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
     ts, fs, vv, dives = [], [], [], []
     n0 = int(round(5.0 * rate))  # 5 s on the ground first
     ts.append(np.arange(n0) / rate)
-    fs.append(np.full(n0, G0))
+    fs.append(np.full(n0, sensors.G))
     vv.append(np.zeros(n0))
     for v0 in vs:
-        t, f, v, ev, x = _dive(model, float(v0), rate, rng, g)
+        t, f, v, ev, x = _dive(model, float(v0), rate, rng, g, rest_s)
         off = sum(a.size for a in ts)
         ts.append((off + np.arange(t.size)) / rate)
         fs.append(f)

@@ -223,7 +223,6 @@ def write_ulog(path: str | PathLike[str], streams: Sequence[Mapping[str, Any]],
     for msg_id, s in enumerate(streams):
         fdef = ";".join(["uint64_t timestamp"] + [f"{t}[{n}] {f}" if n else f"{t} {f}" for t, f, n in s["fields"]])
         out += msg(b"F", f"{s['name']}:{fdef};".encode())
-        out += msg(b"A", struct.pack("<BH", 0, msg_id) + s["name"].encode())
         dt = np.dtype([("size", "<u2"), ("kind", "u1"), ("msg_id", "<u2"), ("timestamp", "<u8")] +
                       [(f, _ULOG_TYPES[t], (n,)) if n else (f, _ULOG_TYPES[t]) for t, f, n in s["fields"]])
         r = np.zeros(len(s["t_s"]), dtype=dt)
@@ -233,6 +232,8 @@ def write_ulog(path: str | PathLike[str], streams: Sequence[Mapping[str, Any]],
             if f in s["values"]:
                 r[f] = np.asarray(s["values"][f])
         recs.append(r)
+    for msg_id, s in enumerate(streams):  # subscriptions open the data section, after every format
+        out += msg(b"A", struct.pack("<BH", 0, msg_id) + s["name"].encode())
     times = np.concatenate([r["timestamp"] for r in recs]).astype(np.int64) if recs else np.zeros(0, np.int64)
     which = np.concatenate([np.full(r.size, i) for i, r in enumerate(recs)]) if recs else np.zeros(0, int)
     index = np.concatenate([np.arange(r.size) for r in recs]) if recs else np.zeros(0, int)
