@@ -15,7 +15,19 @@ from ..errors import ParameterError
 from ..units import UnitError, parse_quantity
 
 __all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path",
-           "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples"]
+           "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples", "DataPath"]
+
+
+class DataPath(click.Path):
+    """An existing file or directory, or a flight log with a segment selector: ``LOG#impact2``."""
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
+        text = str(value)
+        if "#" in text and not Path(text).exists():
+            base, _, sel = text.rpartition("#")
+            if base and sel and Path(base).is_file():
+                return Path(text) if self.type is Path else text
+        return super().convert(value, param, ctx)
 
 
 def _default(obj: Any) -> Any:

@@ -8,7 +8,7 @@ from typing import Any
 import click
 
 from ..errors import FitError, ParameterError
-from ._common import json_option, write_json
+from ._common import DataPath, json_option, write_json
 
 
 def _split_names(values: tuple[str, ...]) -> list[str]:
@@ -91,7 +91,7 @@ def _print(report: Any) -> None:
 
 
 @click.command("compare")
-@click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
+@click.argument("data", nargs=-1, required=True, type=DataPath(path_type=Path, exists=True))
 @click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
               help="The model to compare with.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",

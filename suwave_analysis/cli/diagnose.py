@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from ._common import json_option, write_json
+from ._common import DataPath, json_option, write_json
 
 
 def _split(values: tuple[str, ...]) -> list[str]:
@@ -54,7 +54,7 @@ def _print(d: dict[str, Any]) -> None:
 
 
 @click.command("diagnose")
-@click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
+@click.argument("data", nargs=-1, required=True, type=DataPath(path_type=Path, exists=True))
 @click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
               help="The model to diagnose.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",

@@ -21,7 +21,7 @@ import click
 
 from ..errors import FitError
 from ..units import UnitError, parse_quantity
-from ._common import QuantityType, json_option, plot_option, write_json
+from ._common import DataPath, QuantityType, json_option, plot_option, write_json
 
 QUANTITY = QuantityType()
 
@@ -94,7 +94,7 @@ def command() -> None:
 
 
 @command.command("thrust")
-@click.argument("paths", nargs=-1, required=True, type=click.Path(exists=True))
+@click.argument("paths", nargs=-1, required=True, type=DataPath(exists=True))
 @click.option("--filter-order", default=6, show_default=True, type=click.IntRange(min=1),
               help="Design order of the zero-phase Butterworth (run forward-backward: effective order 2x).")
 @click.option("--cutoff", "cutoff_hz", default=8.0, show_default=True, type=click.FloatRange(min=0, min_open=True),
@@ -128,7 +128,7 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
 
 
 @command.command("impact")
-@click.argument("paths", nargs=-1, required=True, type=click.Path(exists=True))
+@click.argument("paths", nargs=-1, required=True, type=DataPath(exists=True))
 @click.option("--mass", type=QUANTITY, default=None, metavar="KG", help="Vehicle mass [kg] (overrides mass_kg).")
 @click.option("--nose", type=click.Choice(["wedge", "cone", "sphere"]), default=None,
               help="Nose geometry (overrides the sidecar's nose; default wedge). sphere: a hemisphere on a "
