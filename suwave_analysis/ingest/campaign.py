@@ -424,7 +424,8 @@ def read_trial(path: str | PathLike[str], overrides: Mapping[str, Any] | None = 
     """Resolve the configuration of ``path`` and read it into a :class:`Trial`."""
     path, sel = split_selector(path)
     if sel is not None or _is_flight_log(path):
-        trials = segment_trials(path, overrides, sel)
+        prefix = name.rsplit("#", 1)[0] if name and "#" in name else name
+        trials = segment_trials(path, overrides, sel, name=prefix)
         if len(trials) > 1:
             raise InputError(path, problem=f"{len(trials)} segments", expected="one: choose it with LOG#KINDn")
         return trials[0]

@@ -70,6 +70,29 @@ def discover(inputs: Sequence[Path], exclude: Sequence[str] = ()) -> list[tuple[
     return out
 
 
+def _split(path: Path) -> tuple[Path, str | None]:
+    from ..ingest.campaign import split_selector
+
+    return split_selector(path)
+
+
+def _segment_units(path: Path, overrides: Mapping[str, Any]) -> list[tuple[Path, str | None]]:
+    """``[(path, None)]`` for a lab file; for a flight log ``[(LOG#<kind><n>, "<kind><n>"), ...]``, one per
+    segment its selector (``inputs.paths = ["flight.bin#impact1-4"]``, or a ``segment`` key) chooses.
+    A log without segments stays one unit (its load fails with the reason)."""
+    from ..errors import SuwaveError
+    from ..ingest.campaign import _is_flight_log, segment_trials
+
+    base, sel = _split(path)
+    if sel is None and not _is_flight_log(base):
+        return [(path, None)]
+    try:
+        trials = segment_trials(base, dict(overrides) or None, sel)
+    except SuwaveError:
+        return [(path, None)]
+    return [(Path(f"{base}#{t.segment.label}"), t.segment.label) for t in trials]
+
+
 def _relname(path: Path, root: Path) -> str:
     try:
         return str(path.relative_to(root.parent).with_suffix("")).replace("\\", "/")
@@ -344,17 +367,23 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     units = []  # one per data file
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
-        sha = sha256_file(path)
-        sides = [(s, sha256_file(s)) for s in sidecars_of(path, root)]
-        campaign = _campaign_of(path, root)
-        units.append({"path": path, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides})
-        provenance_inputs.append({"path": str(path), "sha256": sha, "role": "data"})
+        base = _split(path)[0]
+        sha = sha256_file(base)
+        sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
+        campaign = _campaign_of(base, root)
+        for p, seg in _segment_units(path, overrides):  # a flight log: one unit per segment
+            units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
+                          "segment": seg})
+        provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
         provenance_inputs.extend({"path": str(s), "sha256": h, "role": "sidecar"} for s, h in sides)
     stems: dict[str, int] = {}
-    for u in units:  # trial names as load_trials gives them: the stem, or the path when stems repeat
-        stems[u["path"].stem] = stems.get(u["path"].stem, 0) + 1
+    for b in {_split(u["path"])[0] for u in units}:  # trial names as load_trials gives them: the stem, or
+        stems[b.stem] = stems.get(b.stem, 0) + 1  # the path when stems repeat (a log's segments share one)
     for u in units:
-        u["name"] = u["path"].stem if stems[u["path"].stem] == 1 else _relname(u["path"], u["root"])
+        b = _split(u["path"])[0]
+        u["name"] = b.stem if stems[b.stem] == 1 else _relname(b, u["root"])
+        if u["segment"] is not None:
+            u["name"] = f"{u['name']}#{u['segment']}"
         u["key"] = hash_key("trial", u["sha256"], [h for _, h in u["sidecars"]], overrides, u["name"],
                             code)
     if not units:

@@ -195,6 +195,10 @@ def _resolve_inputs(path: Path, patterns: list[str]) -> tuple[Path, ...]:
         else:
             p = Path(pat)
             p = (p if p.is_absolute() else base / p).resolve()
+            log, _, sel = str(p).rpartition("#")
+            if not p.exists() and sel and Path(log).is_file():  # a flight log with a segment selector
+                out.append(p)
+                continue
             if not p.exists():
                 raise SchemaError(path, loc, found=f"{pat!r} ({p} does not exist)",
                                   expected="an existing file or directory, relative to the pipeline file")

@@ -117,6 +117,8 @@ def collect_targets(paths: Iterable[str | Path]) -> list[Target]:
             trials, failures = load_trials([path], on_error="collect")
         except SuwaveError as exc:
             trials, failures = [], [(path, exc)]
+        if trials and getattr(trials[0], "segment", None) is not None:
+            trials, failures = [], []  # a flight log is checked whole; its segments are trials of their own
         if trials:
             trial = trials[0]
             tgt.trial, tgt.recording, tgt.kind = trial, trial.recording, trial.kind
