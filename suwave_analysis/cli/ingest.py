@@ -17,7 +17,7 @@ _MAX_ROWS = 60  # channels/defects shown per file in the human output (JSON has 
 
 
 def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any] | None = None,
-                segments: bool = False, segment: str | None = None) -> dict[str, Any]:
+                segments: bool = False, segment: str | None = None, plot_dir: Path | None = None) -> dict[str, Any]:
     """The ``--json`` record of one file: ``Recording.summary()`` plus the resolved ``config``.
 
     A flight log also gets ``"analysed"``: which source fed each standard analysed channel; with
@@ -42,6 +42,13 @@ def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any]
             out["segments"] = [s.to_dict() for s in chosen]
             if not found:
                 out["refused"] = refusal(rec)
+            if plot_dir is not None:
+                from ..report.figures_segments import segment_timeline_figure
+
+                plot_dir.mkdir(parents=True, exist_ok=True)
+                fig_path = plot_dir / f"{path.stem}_segments.png"
+                segment_timeline_figure(rec, chosen).savefig(fig_path, dpi=100)
+                out["figure"] = str(fig_path)
     out["kind"] = res.kind or rec.kind
     config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in res.config.items()}
     out["config"] = config
@@ -125,9 +132,11 @@ def _print_file(console: Any, rec: dict[str, Any]) -> None:
               help="Flight logs: list the trials cut from each log (<log>#<kind><n>, time window, entry speed).")
 @click.option("--segment", "segment", metavar="SELECTOR", default=None,
               help="Flight logs: only these segments, e.g. impact2, impact1-4,thrust (implies --segments).")
+@click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
+              metavar="DIR", help="Flight logs: save each log's segments on its timeline as DIR/<log>_segments.png.")
 @json_option
 def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...], list_segments: bool,
-            segment: str | None, json_path: str | None) -> None:
+            segment: str | None, plot_dir: Path | None, json_path: str | None) -> None:
     """Read recordings (files, or campaign directories searched recursively).
 
     Prints, per file, the detected format, every channel (name, unit, samples and rate of its table,
@@ -156,7 +165,8 @@ def command(paths: tuple[Path, ...], format_: str | None, set_: tuple[str, ...],
     records = []
     for f in files:
         try:
-            rec = ingest_file(f, format_, overrides, segments=list_segments, segment=segment)
+            rec = ingest_file(f, format_, overrides, segments=list_segments or plot_dir is not None,
+                              segment=segment, plot_dir=plot_dir)
         except SuwaveError as exc:
             failures.append({"path": str(f), "error": str(exc), "type": type(exc).__name__})
             click.echo(f"error: {exc}", err=True)

@@ -24,6 +24,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Iterable, Literal, Mapping, overload
 
+import numpy as np
+
 from ..data import Recording
 from ..errors import InputError, SchemaError, SuwaveError
 from . import registry
@@ -320,10 +322,27 @@ def read_recording(path: Path, config: Mapping[str, Any], format: str | None = N
         params, accepts_any = {}, False
     opts = {k: config[k] for k in _READ_OPTIONS if k in config and (k in params or accepts_any)}
     rec = ing.read(Path(path), **opts)
+    if config.get("clock_offset_s"):
+        rec = shift_clock(rec, float(config["clock_offset_s"]))
     if rec.format in FLIGHT_FORMATS:
         rec = map_channels(rec, config.get("channels"), where=_channels_where(config, sources),
                            accel_range_g=config.get("accel_range_g"))
     return rec
+
+
+def shift_clock(rec: Recording, offset_s: float) -> Recording:
+    """The recording with ``offset_s`` added to every table's ``t_s`` (and defect times): its clock aligned
+    on another source's (``clock_offset_s`` of a sidecar)."""
+    from dataclasses import replace
+
+    from ..data import Defect, Table
+
+    tables = {n: Table(n, np.asarray(t.t_s) + offset_s, dict(t.columns), dict(t.units), dict(t.meta))
+              for n, t in rec.tables.items()}
+    defects = tuple(replace(d, t_start_s=None if d.t_start_s is None else d.t_start_s + offset_s,
+                            t_end_s=None if d.t_end_s is None else d.t_end_s + offset_s) if isinstance(d, Defect) else d
+                    for d in rec.defects)
+    return replace(rec, tables=tables, defects=defects, meta={**rec.meta, "clock_offset_s": offset_s})
 
 
 def _channels_where(config: Mapping[str, Any], sources: Mapping[str, str] | None) -> str:

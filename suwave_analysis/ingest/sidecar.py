@@ -118,6 +118,8 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "sample_rate_hz": (_positive, "sample rate for files with no time column [Hz]"),
     "accel_range_g": (_positive, "accelerometer full scale [g] (clipping check)"),
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
+    "clock_offset_s": (_number, "added to every time stamp of the file: its clock on the session's reference "
+                                "clock [s] (from suwave_analysis.signals.clock)"),
     "segment": (_string, "flight logs: the segments to analyse, e.g. 'impact2', 'impact1-4,thrust', 'all'"),
 }
 TABLE_KEYS = {

@@ -130,3 +130,33 @@ def test_cli_ingest_segments_json_and_log_selector(dive_logs, tmp_path, capsys):
     text = capsys.readouterr().out
     assert "d#impact1" in text and "d#impact3" in text and "d#impact2 " not in text
     assert [t.name for t in load_trials([path + "#impact3"])] == ["d#impact3"]
+
+
+def test_clock_offset_key_moves_the_log_and_its_segments(dive_logs, tmp_path):
+    import shutil
+
+    src = dive_logs["dataflash"]["path"]
+    path = tmp_path / "shifted.bin"
+    shutil.copy(src, path)
+    before = [t.segment for t in load_trials(path)]
+    write_toml(path.with_suffix(".toml"), {"clock_offset_s": -100.25})
+    after = [t.segment for t in load_trials(path)]
+    assert [a.t0_s for a in after] == pytest.approx([b.t0_s - 100.25 for b in before])
+    assert after[0].info["entry_speed_mps"] == pytest.approx(before[0].info["entry_speed_mps"])
+
+
+def test_segment_timeline_figure(dive_logs, tmp_path):
+    from pathlib import Path
+
+    from suwave_analysis.ingest.segments import find_segments
+    from suwave_analysis.report.figures_segments import segment_timeline_figure
+
+    rec = read_recording(Path(dive_logs["dataflash"]["path"]), {})
+    segs = find_segments(rec, "d")
+    fig = segment_timeline_figure(rec, segs, max_points=500)
+    ax = fig.axes[0]
+    assert len(ax.patches) == len(segs) == 3
+    assert [t.get_text() for t in ax.texts] == ["impact1", "impact2", "impact3"]
+    assert len(ax.lines[0].get_xdata()) <= 500
+    assert main(["ingest", dive_logs["dataflash"]["path"], "--plot", str(tmp_path / "figs")]) == 0
+    assert (tmp_path / "figs" / "d_segments.png").stat().st_size > 1000
