@@ -18,7 +18,7 @@ velocity   ``v_x, v_y, v_z`` [m/s], ``speed``    DataFlash ``XKF1``/``NKF1`` (EK
 attitude   ``roll, pitch, yaw`` [rad]            ``ATT``, ``ATTITUDE``, PX4 ``vehicle_attitude`` (quaternion)
 throttle   ``command`` [1], 0..1                 ``RCOU.C3``, ``SERVO_OUTPUT_RAW.servo3_raw`` (pulse width,
                                                  1000..2000 µs -> 0..1), PX4 ``actuator_outputs`` ``output[0]``
-esc        ``speed`` [rad/s]                     DataFlash ``ESC`` telemetry
+esc        ``speed`` [rad/s]                     DataFlash ``ESC`` telemetry (lowest instance)
 thrust     ``thrust`` [N], ``command`` [1]       MAVLink ``NAMED_VALUE_FLOAT`` named ``thrust``/``force``/
                                                  ``load``; ROS 2 ``geometry_msgs/WrenchStamped`` (the force
                                                  component with the largest range); the throttle held onto its
@@ -425,7 +425,8 @@ def map_channels(rec: Recording, channels: Mapping[str, Any] | None = None, *, w
         t, y = _sorted(thr[1], thr[2])
         tables["throttle"] = Table("throttle", t, {"command": y}, {"command": "1"})
         note("throttle/command", thr[0], thr[3], thr[4], thr[5])
-    esc = _tab(rec, "ESC[0]", "ESC")
+    esc = _tab(rec, "ESC", *sorted((n for n in rec.tables if n.startswith("ESC[")),
+                                   key=lambda n: int(n[4:-1]) if n[4:-1].isdigit() else 99))
     if esc is not None and "RPM" in esc.columns:
         t, y = _sorted(np.asarray(esc.t_s, float), np.asarray(esc.columns["RPM"], float))
         tables["esc"] = Table("esc", t, {"speed": y}, {"speed": esc.units.get("RPM", "rad/s")})
