@@ -4,7 +4,8 @@ A synthetic ArduPilot log (written here into a temporary directory: ``IMU`` at 1
 ``RCOU`` at 50 Hz, ``MODE``; one dive every 60 s: rest at 1 g, a free fall, an entry peak) of about
 ``--mb`` MB is segmented by ``load_trials`` (read, channel mapping, segmentation, one trial per dive) in a
 fresh process, whose wall time and peak RSS (``resource.getrusage``, the whole process: interpreter, numpy,
-the file's bytes) are measured. The reference is pymavlink's ``recv_match`` loop over the same file, in
+pandas) are measured; the log is written by another process, so the measuring one never held it.
+Logs from ``STREAM_MIN_BYTES`` (32 MB) on are segmented chunk by chunk (``ingest/segments_stream.py``). The reference is pymavlink's ``recv_match`` loop over the same file, in
 the same run; it reads ~40 k records/s, so the loop runs over the first ``--ref-records`` records and its
 time is extrapolated to the whole file (printed as such).
 
@@ -86,10 +87,16 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mb", type=float, default=100.0)
     ap.add_argument("--ref-records", type=int, default=200_000)
+    ap.add_argument("--write", metavar="PATH", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.write:  # child: write the log (so that the measuring process never held its arrays)
+        print(json.dumps(write_log(Path(args.write), args.mb)))
+        return 0
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "long.bin"
-        info = write_log(path, args.mb)
+        w = subprocess.run([sys.executable, __file__, "--write", str(path), "--mb", str(args.mb)],
+                           capture_output=True, text=True, check=True)
+        info = json.loads(w.stdout.strip().splitlines()[-1])
         out = subprocess.run([sys.executable, "-c", _CHILD, str(path), str(ROOT)], capture_output=True, text=True,
                              check=True)
         ours = json.loads(out.stdout.strip().splitlines()[-1])

@@ -387,11 +387,19 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
 
     path, sel_in_path = split_selector(path)
     res = resolve_config(path, overrides, require_kind=False)
-    rec = read_recording(path, res.config, sources=res.sources)
-    if rec.format not in FLIGHT_FORMATS:
-        raise InputError(path, problem=f"not a flight log (format {rec.format})",
-                         expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
-    found = seg.find_segments(rec, name or path.stem)
+    if _streamable(path, res.config):
+        from .segments_stream import stream_segments
+
+        found, rec = stream_segments(path, name or path.stem, res.config.get("channels"),
+                                     where=_channels_where(res.config, res.sources),
+                                     accel_range_g=res.config.get("accel_range_g"),
+                                     clock_offset_s=float(res.config.get("clock_offset_s") or 0.0))
+    else:
+        rec = read_recording(path, res.config, sources=res.sources)
+        if rec.format not in FLIGHT_FORMATS:
+            raise InputError(path, problem=f"not a flight log (format {rec.format})",
+                             expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
+        found = seg.find_segments(rec, name or path.stem)
     if not found:
         raise InputError(path, problem="refused: no segment", found=seg.refusal(rec),
                          expected="dives (free fall + entry) or throttle steps")
@@ -429,6 +437,16 @@ def crop_segment(rec: Recording, segment: Any, extra: tuple[str, ...] = ()) -> R
     from .segments import crop
 
     return crop(rec, segment.t0_s, segment.t1_s, extra)
+
+
+def _streamable(path: Path, config: Mapping[str, Any]) -> bool:
+    """A binary DataFlash log large enough to be segmented chunk by chunk (bounded memory)."""
+    from .segments_stream import STREAM_MIN_BYTES
+
+    if config.get("format") not in (None, "dataflash") or path.stat().st_size < STREAM_MIN_BYTES:
+        return False
+    with open(path, "rb") as fh:
+        return fh.read(3) == b"\xa3\x95\x80"
 
 
 def _is_flight_log(path: Path) -> bool:

@@ -160,3 +160,22 @@ def test_segment_timeline_figure(dive_logs, tmp_path):
     assert len(ax.lines[0].get_xdata()) <= 500
     assert main(["ingest", dive_logs["dataflash"]["path"], "--plot", str(tmp_path / "figs")]) == 0
     assert (tmp_path / "figs" / "d_segments.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("chunk", [50_000, 300_001])
+def test_streamed_segmentation_equals_the_whole_file(dive_logs, chunk):
+    from pathlib import Path
+
+    from suwave_analysis.ingest.segments import find_segments
+    from suwave_analysis.ingest.segments_stream import stream_segments
+
+    for fmt in ("dataflash", "dataflash_isbd"):
+        path = Path(dive_logs[fmt]["path"])
+        whole = find_segments(read_recording(path, {}), "d")
+        streamed, light = stream_segments(path, "d", chunk_bytes=chunk)
+        assert [s.to_dict() for s in streamed] == [s.to_dict() for s in whole]
+        full = read_recording(path, {}).tables["accel"]
+        for s in streamed:  # the accel kept covers every window, sample for sample
+            sel = (full.t_s >= s.t0_s) & (full.t_s <= s.t1_s)
+            kept = (light.tables["accel"].t_s >= s.t0_s) & (light.tables["accel"].t_s <= s.t1_s)
+            assert np.array_equal(full.columns["a_x"][sel], light.tables["accel"].columns["a_x"][kept])
