@@ -33,7 +33,7 @@ from .channels import FLIGHT_FORMATS, map_channels
 from .sidecar import DEFAULT_MARKERS, DEFAULTS, KINDS, load_toml, validate
 
 __all__ = ["Trial", "ResolvedConfig", "load_trials", "resolve_config", "iter_data_files", "is_data_file",
-           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "split_selector",
+           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "log_trials", "split_selector",
            "crop_segment"]
 
 CAMPAIGN_FILE = "campaign.toml"
@@ -462,10 +462,28 @@ def read_trial(path: str | PathLike[str], overrides: Mapping[str, Any] | None = 
     path, sel = split_selector(path)
     if sel is not None or _is_flight_log(path):
         prefix = name.rsplit("#", 1)[0] if name and "#" in name else name
-        trials = segment_trials(path, overrides, sel, name=prefix)
+        trials = log_trials(path, overrides, sel, name=prefix)
         if len(trials) > 1:
             raise InputError(path, problem=f"{len(trials)} segments", expected="one: choose it with LOG#KINDn")
         return trials[0]
+    return _whole_trial(path, overrides, name)
+
+
+def log_trials(path: Path, overrides: Mapping[str, Any] | None = None, selector: str | None = None,
+               name: str | None = None) -> list[Trial]:
+    """The trials of a flight log: its segments; a log without segments (of the kind its sidecar, campaign or
+    directory gives) is one trial of that kind, as before (a takeoff MCAP with ``wing_topic``/``body_topic``)."""
+    try:
+        return segment_trials(path, overrides, selector, name=name)
+    except InputError as exc:
+        if selector is None and exc.fields.get("problem") in ("refused: no segment", "no segment chosen"):
+            res = resolve_config(path, overrides, require_kind=False)
+            if res.kind is not None:
+                return [_whole_trial(path, overrides, name)]
+        raise
+
+
+def _whole_trial(path: Path, overrides: Mapping[str, Any] | None, name: str | None) -> Trial:
     res = resolve_config(path, overrides)
     rec = read_recording(path, res.config, sources=res.sources)
     return Trial(path=path, name=name or path.stem, kind=str(res.kind), recording=rec, config=res.config,
@@ -512,7 +530,7 @@ def load_trials(paths, overrides=None, *, on_error="raise"):
         name = base.stem if stems[base.stem] == 1 else str(base.with_suffix("")).replace("\\", "/")
         try:
             if sel is not None or _is_flight_log(base):
-                trials.extend(segment_trials(base, overrides, sel, name=name))
+                trials.extend(log_trials(base, overrides, sel, name=name))
                 continue
             trials.append(read_trial(f, overrides, name=name))
         except SuwaveError as exc:

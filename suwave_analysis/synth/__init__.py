@@ -5,6 +5,8 @@
 * :mod:`.sensors` -- what the instruments record of the truth: motion capture (frame convention,
   noise, underwater occlusion, dropouts), a 512 Hz drop accelerometer (free fall, bias, noise,
   quantisation, clipping), thrust stands (tare, noise, propeller vibration; 1 kHz and RCbenchmark-like).
+* :mod:`.flight`, :mod:`.flight_writers` -- flight logs (DataFlash, tlog, MCAP, ULog) holding dives or thrust
+  steps made by the models: :func:`~.flight.make_dive_log`, :func:`~.flight.make_thrust_log`.
 * :mod:`.campaign` -- :func:`make_campaign`: the models plus an optional hidden effect, through the
   sensors, into trial files + sidecars + ``campaign.toml``, with a manifest of the truth.
 

@@ -179,3 +179,24 @@ def test_streamed_segmentation_equals_the_whole_file(dive_logs, chunk):
             sel = (full.t_s >= s.t0_s) & (full.t_s <= s.t1_s)
             kept = (light.tables["accel"].t_s >= s.t0_s) & (light.tables["accel"].t_s <= s.t1_s)
             assert np.array_equal(full.columns["a_x"][sel], light.tables["accel"].columns["a_x"][kept])
+
+
+def test_raw_imu_needs_a_declared_range_and_wrench_gives_thrust(tmp_path):
+    from pathlib import Path
+
+    from suwave_analysis.synth.flight_writers import write_tlog
+    from suwave_analysis.synth.writers import write_mcap_ros2
+
+    counts = 2048  # 1 g on a +-16 g sensor
+    msgs = [(0.01 * i, "RAW_IMU", {"time_usec": 10_000 * i, "xacc": 0, "yacc": 0, "zacc": -counts}) for i in range(40)]
+    path = write_tlog(tmp_path / "raw.tlog", msgs)
+    assert "accel" not in read_recording(path, {}).tables  # counts without a range are not an acceleration
+    acc = read_recording(path, {"accel_range_g": 16.0}).tables["accel"]
+    assert float(acc.columns["a_z"][0]) == pytest.approx(-9.80665, rel=1e-9)
+    t = np.arange(0.0, 1.0, 0.01)
+    n = t.size
+    mc = write_mcap_ros2(tmp_path / "stand.mcap", {}, wrench=("/loadcell", t, np.stack([0.01 * np.ones(n), np.zeros(n),
+                                                                                         5.0 * t], 1)))
+    rec = read_recording(Path(mc), {})
+    assert np.allclose(rec.tables["thrust"].columns["thrust"], 5.0 * t)
+    assert rec.meta["channel_sources"]["thrust/thrust"]["source"].endswith("force.z")
