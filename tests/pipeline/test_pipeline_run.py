@@ -215,3 +215,19 @@ def test_records_a_library_result_lists_as_failures_are_reported(tmp_path: Path,
     status = {t["name"]: t["status"] for t in res.results["trials"]}
     assert status == {"drop0": "ok", "drop_nofit": "failed", "drop_partial": "ok"}
     assert "record ends 0.1 s after the command" in res.index_html.read_text()
+
+
+def test_a_pipeline_names_a_flight_log_and_segment_selectors(tmp_path: Path, client) -> None:
+    from suwave_analysis.synth.flight import make_dive_log
+
+    make_dive_log(tmp_path / "dives.bin", "dataflash", 4, seed=7)
+    pipe = tmp_path / "p.toml"
+    pipe.write_text('[pipeline]\nname = "flight"\n[inputs]\npaths = ["dives.bin#impact2-3"]\n[impact.fit]\n',
+                    encoding="utf-8")
+    with FakeSteps():
+        res = run_pipeline(pipe, out=tmp_path / "out", client=client)
+    assert res.exit_code == 0 and res.failures == []
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert [t["name"] for t in doc["trials"]] == ["dives#impact2", "dives#impact3"]
+    assert all(t["kind"] == "impact" and t["status"] == "ok" for t in doc["trials"])
+    assert [Path(p["path"]).name for p in doc["provenance"]["inputs"] if p["role"] == "data"] == ["dives.bin"]
