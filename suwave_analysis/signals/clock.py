@@ -12,6 +12,9 @@ Shared signals:
   a tracked position (Vicon Z up), which no rotation between the frames changes;
 * :func:`align_throttle_to_thrust` -- a throttle against a stand's thrust (the offset then includes the
   motor's response delay: say so when it is used);
+* :func:`boot_to_log_offset` -- the autopilot's boot clock on a tlog's (ground-station) clock from the boot
+  times the autopilot puts in its messages (``TIMESYNC`` requests' ``ts1``, ``SYSTEM_TIME.time_boot_ms``)
+  against the stamps the ground station gave them on arrival;
 * :func:`system_time_offset` -- MAVLink ``SYSTEM_TIME`` (``time_unix_usec`` against ``time_boot_ms``): the
   autopilot's boot clock on the UNIX clock, with the scatter of the pairs as its uncertainty.
 
@@ -36,7 +39,7 @@ from .align import estimate_lag
 from .derivatives import savgol_derivative
 
 __all__ = ["ClockOffset", "clock_offset", "align_imu_to_positions", "align_throttle_to_thrust",
-           "system_time_offset", "specific_force_magnitude"]
+           "system_time_offset", "specific_force_magnitude", "boot_to_log_offset"]
 
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
 
@@ -208,3 +211,39 @@ def system_time_offset(t_boot_s: np.ndarray, t_unix_s: np.ndarray, *, source: st
     mad = 1.4826 * float(np.median(np.abs(d - med)))
     stderr = max(mad / math.sqrt(d.size), 1e-3 / math.sqrt(12.0))
     return ClockOffset(source, reference, med, stderr, 1.0, "SYSTEM_TIME pairs", 1e-3)
+
+
+def boot_to_log_offset(rec: Any) -> ClockOffset:
+    """Autopilot boot clock -> a tlog's stamps, from ``TIMESYNC`` requests and ``SYSTEM_TIME``.
+
+    Every such message carries the autopilot's boot time when it was sent and the tlog stamp when the
+    ground station received it: ``stamp - boot`` is the offset plus the link delay, which is never negative,
+    so the offset is the smallest difference; its standard error is the robust scatter (MAD) of the
+    differences (the delay's jitter), at least 1 ms / sqrt(12).
+
+    Raises
+    ------
+    ParameterError
+        The recording has neither ``TIMESYNC`` requests (``tc1 == 0``) nor ``SYSTEM_TIME`` boot times.
+    """
+    diffs = []
+    used = []
+    ts = rec.tables.get("TIMESYNC")
+    if ts is not None and {"tc1", "ts1"} <= set(ts.columns):
+        req = (np.asarray(ts.columns["tc1"], float) == 0) & (np.asarray(ts.columns["ts1"], float) > 0)
+        diffs.append(np.asarray(ts.t_s, float)[req] - np.asarray(ts.columns["ts1"], float)[req])
+        used.append(f"TIMESYNC ({int(req.sum())})")
+    st = rec.tables.get("SYSTEM_TIME")
+    if st is not None and "time_boot_ms" in st.columns:
+        boot = np.asarray(st.columns["time_boot_ms"], float)
+        ok = boot > 0
+        diffs.append(np.asarray(st.t_s, float)[ok] - boot[ok])
+        used.append(f"SYSTEM_TIME ({int(ok.sum())})")
+    d = np.concatenate(diffs) if diffs else np.zeros(0)
+    d = d[np.isfinite(d)]
+    if d.size == 0:
+        raise ParameterError(f"{getattr(rec, 'path', 'recording')}: no TIMESYNC request and no SYSTEM_TIME boot "
+                             "time; expected a tlog with either")
+    mad = 1.4826 * float(np.median(np.abs(d - np.median(d))))
+    return ClockOffset("autopilot boot clock", "tlog stamps", float(np.min(d)), max(mad, 1e-3 / math.sqrt(12.0)),
+                       1.0, "smallest (tlog stamp - boot time) of " + ", ".join(used) + " (link delay >= 0)", 1e-3)

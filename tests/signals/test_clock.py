@@ -82,3 +82,16 @@ def test_throttle_against_thrust_and_system_time():
         system_time_offset(tb, np.zeros_like(tb))
     with pytest.raises(ParameterError, match="at least 10"):
         clock_offset(t[:5], cmd[:5], t[:5], cmd[:5])
+
+
+def test_boot_clock_on_a_real_tlog(real_logs):
+    from suwave_analysis.signals.clock import boot_to_log_offset
+
+    rec = read(real_logs / "tlog" / "ardusub_small.tlog")
+    off = boot_to_log_offset(rec)
+    st = rec.tables["SYSTEM_TIME"]
+    d = np.asarray(st.t_s) - np.asarray(st.columns["time_boot_ms"])
+    # the first messages arrive late (the link starts buffered, 1.15 s); after that the delay is 0-25 ms
+    assert np.all(d >= off.offset_s - 1e-9) and np.median(d) - off.offset_s < 0.02
+    assert off.offset_s == pytest.approx(1683219851.592, abs=2e-3)
+    assert 0 < off.stderr_s < 0.02 and "TIMESYNC (27)" in off.method
