@@ -200,3 +200,25 @@ def test_raw_imu_needs_a_declared_range_and_wrench_gives_thrust(tmp_path):
     rec = read_recording(Path(mc), {})
     assert np.allclose(rec.tables["thrust"].columns["thrust"], 5.0 * t)
     assert rec.meta["channel_sources"]["thrust/thrust"]["source"].endswith("force.z")
+
+
+def test_takeoff_segments_from_a_throttle_step_or_a_mode_change():
+    from suwave_analysis.data import Recording, Table
+    from suwave_analysis.ingest.segments import crop, find_segments
+
+    t = np.arange(0.0, 30.0, 0.01)
+    pose = Table("/vicon/body/pose", t, {"position.z": np.zeros(t.size)}, {"position.z": "m"},
+                 {"schema": "geometry_msgs/msg/PoseStamped"})
+    thr = Table("throttle", t, {"command": np.where((t >= 5) & (t < 9), 0.9, 0.0) + np.where(t >= 20, 0.9, 0.0)},
+                {"command": "1"})
+    rec = Recording(path="log.mcap", format="mcap", tables={"throttle": thr, pose.name: pose}, sha256="0" * 64)
+    segs = find_segments(rec, "log")
+    assert [(s.name, round(s.t_event_s, 2)) for s in segs] == [("log#takeoff1", 5.0), ("log#takeoff2", 20.0)]
+    cut = crop(rec, segs[0].t0_s, segs[0].t1_s, (pose.name,))
+    assert set(cut.tables) == {"throttle", pose.name} and cut.tables[pose.name].t_s[0] >= 4.0
+    mode = Table("mode", t[::100], {"mode": np.where(t[::100] >= 12, 4.0, 0.0)}, {"mode": "1"})
+    rec2 = Recording(path="log.mcap", format="mcap", tables={"mode": mode, pose.name: pose,
+                                                              "throttle": Table("throttle", t, {"command": np.zeros(t.size)},
+                                                                                {"command": "1"})}, sha256="0" * 64)
+    segs2 = find_segments(rec2, "log")
+    assert [(s.name, s.t_event_s, s.info["trigger"]) for s in segs2] == [("log#takeoff1", 12.0, "mode change 0 -> 4")]
