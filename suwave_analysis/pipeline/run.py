@@ -38,7 +38,8 @@ from ..report.html import render_report
 from ..report.summary import param_rows, summarize
 from .cache import Cache, atomic_write, dumps, hash_key
 from .fingerprint import code_fingerprint
-from .inputs import campaign_of, discover, relname, sidecars_of
+from .inputs import campaign_of, discover, relname, segment_units, sidecars_of
+from ..ingest.campaign import split_selector
 from .tasks import load_task, step_task, trial_task, validate_task
 from .schema import PipelineSpec, StepConfig, load_pipeline
 from .steps import Step, registered_steps
@@ -126,17 +127,23 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
     units = []  # one per data file
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
-        sha = sha256_file(path)
-        sides = [(s, sha256_file(s)) for s in sidecars_of(path, root)]
-        campaign = campaign_of(path, root)
-        units.append({"path": path, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides})
-        provenance_inputs.append({"path": str(path), "sha256": sha, "role": "data"})
+        base = split_selector(path)[0]
+        sha = sha256_file(base)
+        sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
+        campaign = campaign_of(base, root)
+        for p, seg in segment_units(path, overrides):  # a flight log: one unit per segment
+            units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
+                          "segment": seg})
+        provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
         provenance_inputs.extend({"path": str(s), "sha256": h, "role": "sidecar"} for s, h in sides)
     stems: dict[str, int] = {}
-    for u in units:  # trial names as load_trials gives them: the stem, or the path when stems repeat
-        stems[u["path"].stem] = stems.get(u["path"].stem, 0) + 1
+    for b in {split_selector(u["path"])[0] for u in units}:  # trial names as load_trials gives them: the stem,
+        stems[b.stem] = stems.get(b.stem, 0) + 1  # or the path when stems repeat (a log's segments share one)
     for u in units:
-        u["name"] = u["path"].stem if stems[u["path"].stem] == 1 else relname(u["path"], u["root"])
+        b = split_selector(u["path"])[0]
+        u["name"] = b.stem if stems[b.stem] == 1 else relname(b, u["root"])
+        if u["segment"] is not None:
+            u["name"] = f"{u['name']}#{u['segment']}"
         u["key"] = hash_key("trial", u["sha256"], [h for _, h in u["sidecars"]], overrides, u["name"],
                             code)
     if not units:
