@@ -29,7 +29,7 @@ import numpy as np
 
 from ..errors import ModelError, ParameterError
 from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
-from . import sensors, writers
+from . import sensors, writers, writers_mcap
 from .sensors import Noise
 
 __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", "effect_truth",
@@ -574,7 +574,7 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
     if noise.accel_g:
         f_b = f_b + rng.normal(0.0, noise.accel_g * 9.80665, f_b.shape)
         gyro = gyro + rng.normal(0.0, 0.005, gyro.shape)
-    writers.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
+    writers_mcap.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
                             start_ns=MCAP_START_NS)
     return topics
 

@@ -159,7 +159,7 @@ def _write_df(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf
 
 
 def _write_mcap(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf: np.ndarray, fmt: str) -> None:
-    from .writers import write_mcap_ros2
+    from .writers_mcap import write_mcap_ros2
 
     n = t.size
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from suwave_analysis.synth import writers
+from suwave_analysis.synth import writers, writers_mcap
 from realdata import real_log
 
 
@@ -161,7 +161,7 @@ def test_mcap_round_trip(tmp_path):
     pos = np.column_stack([t, np.zeros(5), 0.1 + t])
     quat = np.tile([0.0, -0.0998, 0.0, 0.995], (5, 1))
     imu = ("/imu", t[::2], np.tile([0, 0, 0, 1.0], (3, 1)), np.zeros((3, 3)), np.tile([0, 0, 9.81], (3, 1)))
-    p = writers.write_mcap_ros2(tmp_path / "r.mcap", {"/vicon/wing": (t, pos, quat)}, imu)
+    p = writers_mcap.write_mcap_ros2(tmp_path / "r.mcap", {"/vicon/wing": (t, pos, quat)}, imu)
     msgs = list(read_ros2_messages(str(p)))
     assert [m.channel.topic for m in msgs].count("/vicon/wing") == 5
     assert [m.channel.topic for m in msgs].count("/imu") == 3

@@ -185,7 +185,7 @@ def test_raw_imu_needs_a_declared_range_and_wrench_gives_thrust(tmp_path):
     from pathlib import Path
 
     from suwave_analysis.synth.flight_writers import write_tlog
-    from suwave_analysis.synth.writers import write_mcap_ros2
+    from suwave_analysis.synth.writers_mcap import write_mcap_ros2
 
     counts = 2048  # 1 g on a +-16 g sensor
     msgs = [(0.01 * i, "RAW_IMU", {"time_usec": 10_000 * i, "xacc": 0, "yacc": 0, "zacc": -counts}) for i in range(40)]

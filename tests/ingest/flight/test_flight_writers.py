@@ -7,7 +7,7 @@ import pytest
 
 from suwave_analysis.ingest import read
 from suwave_analysis.synth.flight_writers import DataflashStream, ulog_stream, write_dataflash, write_tlog, write_ulog
-from suwave_analysis.synth.writers import write_mcap_ros2
+from suwave_analysis.synth.writers_mcap import write_mcap_ros2
 
 
 def test_dataflash_writer_reads_with_pymavlink_and_ours(tmp_path):
