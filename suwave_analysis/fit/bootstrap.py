@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError, SuwaveError
-from .engine import FitResult, least_squares_fit, param_specs
+from ..models.params import Parameter, Parameters
+from .engine import FitResult, as_parameters, least_squares_fit
 
 __all__ = ["BootstrapResult", "block_bootstrap", "trial_bootstrap", "bootstrap", "auto_block_length"]
 
@@ -61,7 +62,16 @@ class BootstrapResult:
         """``{"value", "stderr", "ci95"}`` of one parameter."""
         return {"value": self.values[name], "stderr": self.stderr[name], "ci95": list(self.ci95[name])}
 
+    def typed(self, template: Mapping[str, Parameter]) -> Parameters:
+        """The bootstrap estimates as typed parameters: unit, bounds and vary of ``template[name]`` (the
+        fit's parameters), the replicates' standard deviation and percentile interval, source
+        ``"<method> bootstrap (<n> replicates)"``."""
+        src = f"{self.method} bootstrap ({self.n_boot - self.n_failed} replicates)"
+        return Parameters(template[n].estimated(self.values[n], self.stderr[n], self.ci95[n], source=src)
+                          for n in self.stderr)
+
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (values without units; see :meth:`typed`)."""
         return {"method": self.method, "n_boot": self.n_boot, "n_failed": self.n_failed,
                 "block_length": self.block_length,
                 "params": {k: self.param(k) for k in self.stderr}}
@@ -136,7 +146,7 @@ def block_bootstrap(
     if not 1 <= L <= n:
         raise ParameterError(f"block_length = {L}; expected 1 <= block_length <= {n}")
     rng = np.random.default_rng(seed)
-    start = {s.name: s for s in param_specs(params)}
+    start = {s.name: s for s in as_parameters(params)}
     # restart each replicate from the original solution (faster, and the same basin)
     restart = {k: (result.values[k], start[k].lower, start[k].upper, start[k].vary) for k in start}
     n_blocks = math.ceil(n / L)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
@@ -32,39 +32,31 @@ import pandas as pd
 from scipy import optimize, stats
 
 from ..errors import FitError, ParameterError
+from ..models.params import Parameter, Parameters
+from ..models.results import param_block
 
-__all__ = ["ParamSpec", "FitResult", "least_squares_fit", "param_specs"]
+__all__ = ["FitResult", "least_squares_fit", "as_parameters"]
 
 Residual = Callable[[dict[str, float]], np.ndarray]
 
 
-@dataclass(frozen=True)
-class ParamSpec:
-    """One parameter as the engine sees it (read from a ``models.Parameter`` or a plain number)."""
-
-    name: str
-    value: float
-    lower: float = -math.inf
-    upper: float = math.inf
-    vary: bool = True
-    unit: str = ""
-
-
-def param_specs(params: Any) -> list[ParamSpec]:
-    """Read parameters in any of the accepted forms.
+def as_parameters(params: Any) -> list[Parameter]:
+    """Read the start parameters of a fit in any of the accepted forms.
 
     Parameters
     ----------
     params : Parameters, mapping or iterable
-        A :class:`suwave_analysis.models.Parameters` (or any mapping of name to an object with
-        ``value``, ``lower``, ``upper``, ``vary`` attributes), a mapping of name to a float (free and
-        unbounded), a mapping of name to ``(value, lower, upper)`` or ``(value, lower, upper, vary)``,
-        or an iterable of :class:`ParamSpec`.
+        A :class:`~suwave_analysis.models.params.Parameters` (or an iterable of
+        :class:`~suwave_analysis.models.params.Parameter`), a mapping of name to a ``Parameter`` (or to any
+        record with ``value`` and optional ``lower``, ``upper``, ``vary``, ``unit`` attributes), a
+        mapping of name to a float (free, unbounded, no unit), or a mapping of name to
+        ``(value, lower, upper)`` or ``(value, lower, upper, vary)``.
 
     Returns
     -------
-    list of ParamSpec
-        In the given order.
+    list of Parameter
+        In the given order. A free parameter with empty bounds (``lower >= upper``) or a non-finite
+        start value raises :class:`~suwave_analysis.errors.ParameterError`.
     """
     if isinstance(params, Mapping):
         items: Iterable[tuple[str, Any]] = params.items()
@@ -72,26 +64,22 @@ def param_specs(params: Any) -> list[ParamSpec]:
         items = ((p.name, p) for p in params)
     out = []
     for name, p in items:
-        if isinstance(p, ParamSpec):
-            spec = p
-        elif hasattr(p, "value"):
-            spec = ParamSpec(str(name), float(p.value), float(getattr(p, "lower", -math.inf)),
-                             float(getattr(p, "upper", math.inf)), bool(getattr(p, "vary", True)),
-                             str(getattr(p, "unit", "")))
+        if isinstance(p, Parameter):
+            par = p if p.name == str(name) else replace(p, name=str(name))
+        elif hasattr(p, "value"):  # a parameter-like record (lmfit's Parameter has the same attributes)
+            par = Parameter(str(name), p.value, str(getattr(p, "unit", "")), getattr(p, "lower", -math.inf),
+                            getattr(p, "upper", math.inf), bool(getattr(p, "vary", True)))
         elif isinstance(p, (tuple, list)):
             vals = list(p) + [True] * (4 - len(p)) if len(p) < 4 else list(p)
-            spec = ParamSpec(str(name), float(vals[0]), float(vals[1]), float(vals[2]), bool(vals[3]))
+            par = Parameter(str(name), vals[0], "", vals[1], vals[2], bool(vals[3]))
         else:
-            spec = ParamSpec(str(name), float(p))
-        if not spec.lower < spec.upper and spec.vary:
-            raise ParameterError(f"parameter {spec.name!r}: bounds [{spec.lower}, {spec.upper}] are empty; "
-                                 "expected lower < upper", parameter=spec.name)
-        if spec.vary and not spec.lower <= spec.value <= spec.upper:
-            raise ParameterError(f"parameter {spec.name!r}: start value {spec.value} is outside its bounds "
-                                 f"[{spec.lower}, {spec.upper}]", parameter=spec.name)
-        if not math.isfinite(spec.value):
-            raise ParameterError(f"parameter {spec.name!r}: value {spec.value} is not finite", parameter=spec.name)
-        out.append(spec)
+            par = Parameter(str(name), p, "")
+        if par.vary and not par.lower < par.upper:
+            raise ParameterError(f"parameter {par.name!r}: bounds [{par.lower}, {par.upper}] are empty; "
+                                 "expected lower < upper", name=par.name)
+        if not math.isfinite(par.value):
+            raise ParameterError(f"parameter {par.name!r}: value {par.value} is not finite", name=par.name)
+        out.append(par)
     return out
 
 
@@ -127,6 +115,8 @@ class FitResult:
         Free parameters that ended on a bound (their interval is unreliable).
     nfev : int
         Residual evaluations.
+    start : list of Parameter
+        The start parameters (units, bounds, vary flags and sources); :attr:`params` carries the estimate.
     """
 
     values: dict[str, float]
@@ -144,6 +134,27 @@ class FitResult:
     at_bound: list[str] = field(default_factory=list)
     nfev: int = 0
     jac: np.ndarray | None = field(default=None, repr=False)
+    start: list[Parameter] = field(default_factory=list, repr=False)
+
+    @property
+    def params(self) -> Parameters:
+        """The fitted parameters, typed (as lmfit's ``MinimizerResult.params``).
+
+        Each carries the unit, bounds and vary flag of its start parameter; a free one carries the
+        estimate (value, ``stderr``, ``ci95``, ``at_bound``) and the source ``"least-squares fit
+        (<cov_method> covariance)"``; a fixed one keeps its value and source, with ``stderr`` 0.
+        """
+        start = {p.name: p for p in self.start}
+        out = Parameters()
+        for name, value in self.values.items():
+            p0 = start.get(name) or Parameter(name, value, self.units.get(name, ""), vary=name in self.free)
+            if name in self.free:
+                p = p0.estimated(value, self.stderr[name], self.ci95[name], name in self.at_bound,
+                                 source=f"least-squares fit ({self.cov_method} covariance)")
+            else:
+                p = p0.estimated(value, 0.0, (value, value))
+            out.add(p)
+        return out
 
     @property
     def rss(self) -> float:
@@ -188,21 +199,19 @@ class FitResult:
         return pd.DataFrame(corr, index=self.free, columns=self.free)
 
     def to_pandas(self) -> pd.DataFrame:
-        """One row per parameter: value, stderr, ci95_lo, ci95_hi, unit, vary."""
-        rows = [{"name": k, "value": v, "stderr": self.stderr[k], "ci95_lo": self.ci95[k][0],
-                 "ci95_hi": self.ci95[k][1], "unit": self.units.get(k, ""), "vary": k in self.free}
-                for k, v in self.values.items()]
-        return pd.DataFrame(rows).set_index("name")
+        """One row per parameter: value, unit, stderr, ci95_lo, ci95_hi, bounds, at_bound, vary, source."""
+        return self.params.table().drop(columns="doc")
 
     def param(self, name: str) -> dict[str, Any]:
-        """``{"value", "stderr", "ci95"}`` of one parameter (the JSON block used by the CLI)."""
-        return {"value": self.values[name], "stderr": self.stderr[name], "ci95": list(self.ci95[name])}
+        """The JSON block of one parameter (:func:`~suwave_analysis.models.results.param_block`: value, unit,
+        stderr, ci95, bounds, at_bound, vary, source)."""
+        return param_block(self.params[name])
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
+        params = self.params
         return {
-            "params": {k: {**self.param(k), "unit": self.units.get(k, ""), "vary": k in self.free}
-                       for k in self.values},
+            "params": {k: param_block(params[k]) for k in self.values},
             "n": self.n, "k": self.k, "rss": self.rss, "rmse": self.rmse,
             "aic": self.aic, "aicc": self.aicc, "bic": self.bic,
             "success": self.success, "message": self.message, "cov_method": self.cov_method,
@@ -275,7 +284,7 @@ def least_squares_fit(
         ``residual(values: dict[str, float]) -> ndarray`` (any shape; flattened). Non-finite residuals
         raise :class:`FitError`.
     params : Parameters or mapping
-        Start values, bounds and vary flags (see :func:`param_specs`).
+        Start values, bounds and vary flags (see :func:`as_parameters`).
     x_scale : "jac", array or mapping, optional
         Characteristic scale of each free parameter (``scipy.optimize.least_squares``).
     loss, method, max_nfev, ftol, xtol, gtol, diff_step
@@ -310,7 +319,7 @@ def least_squares_fit(
     -------
     FitResult
     """
-    specs = param_specs(params)
+    specs = as_parameters(params)
     where = f"{trial}: " if trial else ""
     free = [s for s in specs if s.vary]
     base = {s.name: s.value for s in specs}
@@ -337,7 +346,7 @@ def least_squares_fit(
         r = fun(np.array([]))
         zero = {s.name: 0.0 for s in specs}
         return FitResult(dict(base), zero, {k: (v, v) for k, v in base.items()}, np.zeros((0, 0)), [], r,
-                         r.size, 0, True, "no free parameters", units, cov_method, [], 1)
+                         r.size, 0, True, "no free parameters", units, cov_method, [], 1, start=specs)
 
     x0 = np.array([s.value for s in free])
     lb = np.array([s.lower for s in free])
@@ -418,4 +427,4 @@ def least_squares_fit(
     if raise_on_failure and not success:
         raise FitError(f"{where}fit did not converge: {'; '.join(notes)}", trial=trial)
     return FitResult(vals, stderr, ci, cov, names, r, n, k, success, "; ".join(notes), units, cov_method,
-                     at_bound, int(sol.nfev), jac)
+                     at_bound, int(sol.nfev), jac, specs)

@@ -41,18 +41,20 @@ body at the end of a tank); ``despike`` removes isolated single-sample outliers 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Iterable, Mapping
 
 import numpy as np
 
 from ..errors import FitError, SuwaveError
-from ..models.impact import GEOMETRIES, ImpactModel, sphere_volume_area
+from ..models.impact import GEOMETRIES, ImpactModel, impact_params, sphere_volume_area
+from ..models.params import Parameter
+from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from ..signals.despike import despike as _despike
 from ..signals.events import detect_free_fall, detect_peak, detect_water_entry, detect_zero_crossing, robust_std
 from ..units import G, RHO_WATER
 from .bootstrap import BootstrapResult, trial_bootstrap
-from .engine import FitResult, ParamSpec, least_squares_fit
+from .engine import FitResult, least_squares_fit
 from .impact_checks import first_event_end, fit_warnings
 from .trials import as_trials, failure_dict, name_table
 
@@ -545,7 +547,28 @@ class ImpactFitReport:
         return 0.0 if self.result is None else float(self.result.values.get(f"dt[{i}]", 0.0))
 
     def param(self, name: str) -> dict[str, Any] | None:
+        """The JSON block of the global fit's ``C_B`` or ``C_V`` (None without a fit)."""
         return None if self.result is None else self.result.param(name)
+
+    def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """The ``parameters`` and ``errors`` items (:mod:`~suwave_analysis.models.results`): the global fit's
+        C_B and C_V (scope ``campaign``), the paper procedure's means (scope ``campaign (paper procedure)``)
+        and the global fit's RMS residual."""
+        params: list[dict[str, Any]] = []
+        errors: list[dict[str, Any]] = []
+        model = impact_params()
+        if self.result is not None:
+            typed = self.result.params
+            params += [parameter_entry(typed[n], scope="campaign", path=n) for n in ("C_B", "C_V")]
+            errors.append(error_entry("rmse_mps2", self.result.rmse, "m/s^2", scope="campaign", path="fit.rmse_mps2"))
+        for n in ("C_B", "C_V"):
+            v = self.paper.get(n)
+            if v is not None and math.isfinite(v):
+                se = self.paper.get(n + "_stderr")
+                p = Parameter(n, v, model[n].unit, source=f"docs/model.md §3.3 paper procedure, mean of "
+                              f"{self.paper.get('n_' + n)} drops", stderr=math.nan if se is None else se)
+                params.append(parameter_entry(p, scope="campaign (paper procedure)", path=f"paper_procedure.{n}"))
+        return params, errors
 
     def to_dict(self) -> dict[str, Any]:
         """The ``suwave fit impact --json`` document."""
@@ -561,7 +584,10 @@ class ImpactFitReport:
                           "cov_method": self.result.cov_method, "message": self.result.message}
         if self.bootstrap is not None:
             out["bootstrap"] = self.bootstrap.to_dict()
-        return out
+            if self.result is not None:
+                out["bootstrap"]["params"] = {k: param_block(p)
+                                              for k, p in self.bootstrap.typed(self.result.params).items()}
+        return with_schema(out, *self.entries())
 
     def to_pandas(self):
         """The per-drop table as a DataFrame."""
@@ -612,14 +638,15 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
                 fit_C_B: bool = True, entry_offsets: bool = True) -> FitResult:
     """C_B, C_V shared by all drops; optionally one entry-time correction ``dt[i]`` per drop (the model
     starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry."""
-    specs = [ParamSpec("C_B", float(start.get("C_B", 0.6)), 0.0, 10.0, bool(fit_C_B), "1"),
-             ParamSpec("C_V", float(start.get("C_V", 50.0)), 0.0, 1e4, True, "kg/m^3")]
+    model = impact_params()  # C_B and C_V: default, bounds and unit of docs/model.md §3.3
+    specs = [replace(model["C_B"], value=float(start.get("C_B", model["C_B"].value)), vary=bool(fit_C_B)),
+             model["C_V"].with_value(float(start.get("C_V", model["C_V"].value)))]
     if entry_offsets:
         for i, d in enumerate(drops):
             # at most 10 ms, and no more than a tenth of the window (but two sample periods at least)
             lim = min(ENTRY_OFFSET_MAX_S, max(2.0 / d.rate_hz, 0.1 * float(d.t_s[-1])))
-            specs.append(ParamSpec(f"dt[{i}]", float(np.clip(start.get(f"dt[{i}]", 0.0), -0.9 * lim, 0.9 * lim)),
-                                   -lim, lim, True, "s"))
+            specs.append(Parameter(f"dt[{i}]", float(np.clip(start.get(f"dt[{i}]", 0.0), -0.9 * lim, 0.9 * lim)),
+                                   "s", -lim, lim, doc=f"entry-time correction of drop {d.name}"))
 
     def one(d: Drop, v: dict[str, float], i: int) -> np.ndarray:
         shift = v.get(f"dt[{i}]", 0.0)

@@ -35,28 +35,33 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
 from ..errors import FitError, ParameterError, SuwaveError
+from ..models.params import Parameter
+from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from ..models.thrust import thrust_params, thrust_step
 from ..signals.events import detect_onset, detect_steps, robust_std
 from ..signals.filters import ZeroPhaseButterworth, sampling_rate
 from ..signals.resample import resample, uniform_time_base
 from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
-from .engine import FitResult, ParamSpec, least_squares_fit
+from .engine import FitResult, least_squares_fit
 from .trials import as_trials, failure_dict, name_table
 
-__all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S"]
+__all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S",
+           "RESULT_KEYS"]
 
 PRE_TARE_S = 0.3  #: tare window before the command [s] (docs/model.md §1.3)
 PRE_FIT_S = 0.1  #: the paper's fit starts this long before the command [s]
 _NAMES = ("T_ss", "tau", "t0")
-_JSON = {"T_ss": "T_ss_N", "tau": "tau_s", "t0": "t0_s"}
+#: JSON key of each fitted parameter in the ``suwave fit thrust --json`` document (the unit in the name)
+RESULT_KEYS = {"T_ss": "T_ss_N", "tau": "tau_s", "t0": "t0_s"}
+_JSON = RESULT_KEYS
 
 
 @dataclass
@@ -111,13 +116,30 @@ class ThrustStepFit:
         return thrust_step(t, v["T_ss"], v["tau"], v["t0"])
 
     def value(self, name: str) -> float:
+        """The reported (raw fit) value of ``T_ss``, ``tau`` or ``t0`` [SI]."""
         return float(self.fit.values[name])
+
+    @property
+    def scope(self) -> str:
+        """``"<file name>#<step>"``: where this step's values belong in result documents."""
+        return f"{Path(self.file).name}#{self.step}"
+
+    def entries(self, path: str) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """This step's ``parameters`` and ``errors`` items (:mod:`~suwave_analysis.models.results`), its
+        block being at ``path`` in the document."""
+        params = self.fit.params
+        ps = [parameter_entry(params[n], scope=self.scope, key=_JSON[n], path=f"{path}.{_JSON[n]}",
+                              trial=self.trial, file=self.file) for n in _NAMES]
+        es = [error_entry(name, v, "N", scope=self.scope, path=f"{path}.{name}", trial=self.trial, file=self.file)
+              for name, v in (("rms_N", self.rms_N), ("rms_raw_N", self.fit.rmse))]
+        return ps, es
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"file": self.file, "trial": self.trial, "step": self.step,
                                "t_command_s": self.t_command_s, "command_source": self.command_source}
+        params = self.fit.params
         for name in _NAMES:
-            out[_JSON[name]] = self.fit.param(name)
+            out[_JSON[name]] = param_block(params[name])
         out["rms_N"] = self.rms_N
         out["rms_raw_N"] = self.fit.rmse
         out["tare_N"] = self.tare_N
@@ -176,15 +198,28 @@ class ThrustFitReport:
     def to_dict(self) -> dict[str, Any]:
         """The ``suwave fit thrust --json`` document."""
         pooled = None
+        params: list[dict[str, Any]] = []
+        errors: list[dict[str, Any]] = []
+        for s in self.logs:
+            ps, es = s.entries(f"logs.[{s.trial}]")
+            params += ps
+            errors += es
         if self.pooled is not None:
-            pooled = {_JSON[n]: self.pooled.param(n) for n in _NAMES}
+            typed = self.pooled.params
+            pooled = {_JSON[n]: param_block(typed[n]) for n in _NAMES}
             pooled |= {"rms_N": self.pooled.rmse, "n_steps": len(self.logs), "n": self.pooled.n,
                        "success": self.pooled.success, "cov_method": self.pooled.cov_method}
+            params += [parameter_entry(typed[n], scope="pooled", key=_JSON[n], path=f"pooled.{_JSON[n]}")
+                       for n in _NAMES]
+            errors.append(error_entry("rms_N", self.pooled.rmse, "N", scope="pooled", path="pooled.rms_N"))
             if self.pooled_bootstrap is not None:
-                pooled["bootstrap"] = {_JSON.get(k, k): v for k, v in self.pooled_bootstrap.to_dict()["params"].items()
-                                       if k in _JSON} | {"n_boot": self.pooled_bootstrap.n_boot,
-                                                         "n_failed": self.pooled_bootstrap.n_failed}
-        return {
+                boot = self.pooled_bootstrap.typed(typed)
+                pooled["bootstrap"] = {_JSON[k]: param_block(p) for k, p in boot.items() if k in _JSON}
+                pooled["bootstrap"] |= {"n_boot": self.pooled_bootstrap.n_boot,
+                                        "n_failed": self.pooled_bootstrap.n_failed}
+                params += [parameter_entry(p, scope="pooled (bootstrap)", key=_JSON[k],
+                                           path=f"pooled.bootstrap.{_JSON[k]}") for k, p in boot.items() if k in _JSON]
+        return with_schema({
             "logs": [s.to_dict() for s in self.logs],
             "pooled": pooled,
             "failures": [failure_dict(f, e) for f, e in self.failures],
@@ -193,7 +228,7 @@ class ThrustFitReport:
             "t0_free": self.t0_free,
             "method": "values and ci95 from the raw tared signal (offset free, spectral sandwich covariance); "
                       "paper_procedure = docs/model.md §1.3 fit of the filtered signal",
-        }
+        }, params, errors)
 
     def to_pandas(self):
         """One row per step: file, step, T_ss_N, tau_s, t0_s with stderr, rms_N."""
@@ -230,16 +265,16 @@ class ThrustFitReport:
 
 
 # ------------------------------------------------------------------------------------------------ helpers
-def _specs(T0: float, tau0: float, t00: float, t0_free: bool, t0_fixed: float | None) -> list[ParamSpec]:
-    base = thrust_params()
-    p = {name: base[name] for name in _NAMES}
+def _specs(T0: float, tau0: float, t00: float, t0_free: bool, t0_fixed: float | None) -> list[Parameter]:
+    """The model's T_ss, tau, t0 (docs/model.md §1.3) with start values; T_ss's upper bound is widened for a
+    stand stronger than the model's range, t0 is fixed at ``t0_fixed`` when not free."""
+    p = thrust_params()
     T_up = max(float(p["T_ss"].upper), 10.0 * abs(T0) + 1.0)
     t0_val = float(np.clip(t00, p["t0"].lower, p["t0"].upper)) if t0_free else float(
         t0_fixed if t0_fixed is not None else p["t0"].value)
-    return [ParamSpec("T_ss", float(np.clip(T0, 1e-6, T_up)), float(p["T_ss"].lower), T_up, True, p["T_ss"].unit),
-            ParamSpec("tau", float(np.clip(tau0, 2 * p["tau"].lower, 0.5 * p["tau"].upper)), float(p["tau"].lower),
-                      float(p["tau"].upper), True, p["tau"].unit),
-            ParamSpec("t0", t0_val, float(p["t0"].lower), float(p["t0"].upper), bool(t0_free), p["t0"].unit)]
+    return [replace(p["T_ss"], value=float(np.clip(T0, 1e-6, T_up)), upper=T_up),
+            p["tau"].with_value(float(np.clip(tau0, 2 * p["tau"].lower, 0.5 * p["tau"].upper))),
+            replace(p["t0"], value=t0_val, vary=bool(t0_free))]
 
 
 def t0_bounds() -> tuple[float, float]:
@@ -440,11 +475,11 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
     paper = least_squares_fit(lambda v: thrust_step(tf, v["T_ss"], v["tau"], v["t0"]) - yff, specs,
                               x_scale=x_scale, trial=who)
     # --- reported values: raw tared samples with an offset, spectral covariance, started from the paper fit
-    raw_specs = [ParamSpec(s.name, paper.values[s.name] if s.vary else s.value, s.lower, s.upper, s.vary, s.unit)
-                 for s in specs] + [ParamSpec("offset", 0.0, -math.inf, math.inf, True, "N")]
-    raw_specs = [ParamSpec(s.name, float(np.clip(s.value, s.lower + 1e-9 * (s.upper - s.lower),
-                                                 s.upper - 1e-9 * (s.upper - s.lower))) if s.vary and math.isfinite(
-        s.upper - s.lower) else s.value, s.lower, s.upper, s.vary, s.unit) for s in raw_specs]
+    raw_specs = [s.with_value(paper.values[s.name]) if s.vary else s for s in specs]
+    raw_specs = [s.with_value(float(np.clip(s.value, s.lower + 1e-9 * (s.upper - s.lower),
+                                            s.upper - 1e-9 * (s.upper - s.lower))))
+                 if s.vary and math.isfinite(s.upper - s.lower) else s for s in raw_specs]
+    raw_specs.append(Parameter("offset", 0.0, "N", doc="tare residual of the raw fit"))
     fit = least_squares_fit(lambda v: v["offset"] + thrust_step(rel, v["T_ss"], v["tau"], v["t0"]) - ys, raw_specs,
                             x_scale={**x_scale, "offset": 0.01}, cov_method=cov_method, trial=who)
     rms = float(np.sqrt(np.mean(paper.residual ** 2)))
@@ -515,8 +550,7 @@ def _pooled(steps: Sequence[ThrustStepFit], t0_free: bool, t0_s: float | None) -
     """Joint raw fit: common T_ss, tau, t0; each step's offset is profiled out (variable projection:
     the residual of each step has its mean removed), which gives the same estimates and marginal
     covariance as fitting the offsets explicitly, at a fraction of the cost."""
-    specs = [ParamSpec(s.name, float(np.median([st.fit.values[s.name] for st in steps])) if s.vary else s.value,
-                       s.lower, s.upper, s.vary, s.unit)
+    specs = [s.with_value(float(np.median([st.fit.values[s.name] for st in steps]))) if s.vary else s
              for s in _specs(1.0, 0.1, 0.05, t0_free, t0_s)]
 
     def residual(v: dict[str, float]) -> np.ndarray:

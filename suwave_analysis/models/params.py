@@ -1,5 +1,9 @@
 """Model parameters: value, unit, bounds, vary flag, a doc line and where the value comes from.
 
+A fit returns the same records with its estimate filled in (``stderr``, the 95 % interval ``ci95`` and
+the ``at_bound`` flag), as lmfit's ``MinimizerResult.params`` does: results keep their parameters typed
+until the last formatter (:mod:`suwave_analysis.models.results` writes them into result documents).
+
 Values are SI (angles in rad). Bad bounds and out-of-bounds values raise
 :class:`~suwave_analysis.errors.ParameterError`; nothing is ever clipped or swapped.
 
@@ -30,6 +34,10 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
 @dataclass(frozen=True)
 class Parameter:
     """One model parameter.
@@ -49,7 +57,14 @@ class Parameter:
     doc : str
         One line: what it is.
     source : str
-        Where the value comes from (``"Table I"``, ``"paper"``, ``"ASSUMPTION (docs/model.md §2.2)"``).
+        Where the value comes from (``"Table I"``, ``"paper"``, ``"ASSUMPTION (docs/model.md §2.2)"``, or
+        the fit that estimated it).
+    stderr : float
+        Standard error of a fitted value (NaN when not estimated; 0 for a parameter held fixed in a fit).
+    ci95 : tuple of float or None
+        The 95 % interval ``(lo, hi)`` of a fitted value (None when not estimated).
+    at_bound : bool
+        The fit ended on a bound: the value and its interval are not an estimate.
     """
 
     name: str
@@ -60,6 +75,9 @@ class Parameter:
     vary: bool = True
     doc: str = ""
     source: str = ""
+    stderr: float = math.nan
+    ci95: tuple[float, float] | None = None
+    at_bound: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -72,6 +90,9 @@ class Parameter:
                 raise ParameterError(f"parameter {self.name!r}: {attr} must be a number, found {raw!r}",
                                      name=self.name) from None
             object.__setattr__(self, attr, val)
+        object.__setattr__(self, "stderr", float(self.stderr))
+        if self.ci95 is not None:
+            object.__setattr__(self, "ci95", (float(self.ci95[0]), float(self.ci95[1])))
         if math.isnan(self.value) or math.isnan(self.lower) or math.isnan(self.upper):
             raise ParameterError(f"parameter {self.name!r}: found NaN in value or bounds, expected numbers",
                                  name=self.name)
@@ -89,12 +110,27 @@ class Parameter:
         """A copy with another value (bounds checked)."""
         return replace(self, value=value)
 
+    def estimated(self, value: float, stderr: float, ci95: tuple[float, float], at_bound: bool = False,
+                  source: str | None = None) -> "Parameter":
+        """A copy carrying a fit's estimate (value, standard error, 95 % interval, at-bound flag)."""
+        return replace(self, value=float(value), stderr=float(stderr), ci95=(float(ci95[0]), float(ci95[1])),
+                       at_bound=bool(at_bound), source=self.source if source is None else source)
+
+    @property
+    def is_estimate(self) -> bool:
+        """Whether a fit estimated this value (it carries a standard error or an interval)."""
+        return self.ci95 is not None
+
     def to_dict(self) -> dict:
-        """JSON-friendly form (infinite bounds become None)."""
-        return {"value": self.value, "unit": self.unit,
-                "lower": self.lower if math.isfinite(self.lower) else None,
-                "upper": self.upper if math.isfinite(self.upper) else None,
-                "vary": self.vary, "doc": self.doc, "source": self.source}
+        """JSON-friendly form (infinite bounds and a missing estimate become None)."""
+        out = {"value": self.value, "unit": self.unit,
+               "lower": self.lower if math.isfinite(self.lower) else None,
+               "upper": self.upper if math.isfinite(self.upper) else None,
+               "vary": self.vary, "doc": self.doc, "source": self.source}
+        if self.is_estimate:
+            out |= {"stderr": self.stderr if math.isfinite(self.stderr) else None,
+                    "ci95": [_finite(c) for c in self.ci95 or ()], "at_bound": self.at_bound}
+        return out
 
 
 class Parameters(Mapping[str, Parameter]):
@@ -186,9 +222,11 @@ class Parameters(Mapping[str, Parameter]):
         return {n: p.to_dict() for n, p in self._p.items()}
 
     def table(self):
-        """A pandas DataFrame, one row per parameter (value, unit, bounds, vary, doc, source)."""
+        """A pandas DataFrame, one row per parameter (value, unit, stderr, interval, bounds, flags, doc, source)."""
         import pandas as pd
 
-        rows = [{"name": n, "value": p.value, "unit": p.unit, "lower": p.lower, "upper": p.upper,
-                 "vary": p.vary, "doc": p.doc, "source": p.source} for n, p in self._p.items()]
+        rows = [{"name": n, "value": p.value, "unit": p.unit, "stderr": p.stderr,
+                 "ci95_lo": p.ci95[0] if p.ci95 else math.nan, "ci95_hi": p.ci95[1] if p.ci95 else math.nan,
+                 "lower": p.lower, "upper": p.upper, "at_bound": p.at_bound, "vary": p.vary, "doc": p.doc,
+                 "source": p.source} for n, p in self._p.items()]
         return pd.DataFrame(rows).set_index("name")

@@ -28,7 +28,7 @@ def test_fit_thrust_json_and_plot(campaigns, capsys) -> None:
     assert len(doc["logs"]) == 2 and doc["failures"] == []
     log = doc["logs"][0]
     assert set(log) >= {"file", "T_ss_N", "tau_s", "t0_s", "rms_N"}
-    assert set(log["T_ss_N"]) == {"value", "stderr", "ci95"}
+    assert set(log["T_ss_N"]) >= {"value", "stderr", "ci95"} and log["T_ss_N"]["unit"] == "N"
     assert abs(log["T_ss_N"]["value"] - 8.5) < 0.005
     assert doc["pooled"]["tau_s"]["ci95"][0] < 0.1 < doc["pooled"]["tau_s"]["ci95"][1] + 1e-3
     assert png.stat().st_size > 10_000

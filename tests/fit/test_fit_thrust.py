@@ -48,7 +48,10 @@ def test_base_log_meets_the_model_md_tolerances() -> None:
     assert 0.1004 < p["tau"] < 0.1012 and 0.0490 < p["t0"] < 0.0499
     assert 0.03 < st.rms_N < 0.06  # docs/model.md §1.2: ~0.04 N rms residual from the smear and vibration
     d = st.to_dict()
-    assert set(d["T_ss_N"]) == {"value", "stderr", "ci95"} and d["tau_s"]["ci95"][0] < 0.1 < d["tau_s"]["ci95"][1]
+    assert set(d["T_ss_N"]) == {"value", "unit", "stderr", "ci95", "lower", "upper", "at_bound", "vary", "source"}
+    assert d["tau_s"]["ci95"][0] < 0.1 < d["tau_s"]["ci95"][1]
+    assert (d["T_ss_N"]["unit"], d["tau_s"]["unit"], d["t0_s"]["unit"]) == ("N", "s", "s")
+    assert d["tau_s"]["at_bound"] is False and "least-squares fit" in d["tau_s"]["source"]
 
 
 def test_fixed_t0_and_detected_command(rng) -> None:
