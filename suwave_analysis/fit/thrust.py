@@ -50,8 +50,8 @@ from ..signals.filters import ZeroPhaseButterworth, sampling_rate
 from ..signals.resample import resample, uniform_time_base
 from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
+from ..kinds.trials import as_trials, failure_dict, name_table
 from .engine import FitResult, least_squares_fit
-from .trials import as_trials, failure_dict, name_table
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S",
            "RESULT_KEYS"]
