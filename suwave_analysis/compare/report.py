@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError
+from ..models.results import block_entry, error_entry, with_schema
 from ..signals.offset import uniform_rate
 from .locate import Finding, phase_findings, window_findings
 from .metrics import fit_percent, rmse
@@ -173,7 +174,30 @@ class ComparisonReport:
                 "n_significant_findings": len(sig), "worst_finding": worst.to_dict() if worst else None,
                 "weighted_rmse": self.fit_summary.get("weighted_rmse")}
 
+    def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """The ``parameters`` and ``errors`` records (:mod:`~suwave_analysis.models.results`): the shared
+        fitted parameters (scope ``shared``), each trial's nuisance parameters and own model values (scope:
+        the trial), and each trial's per-channel RMSE and fit % and weighted RMSE."""
+        params = [block_entry(n, b, scope="shared", path=f"parameters.{n}", source="compare fit")
+                  for n, b in self.parameters.items()]
+        errors = []
+        for t in self.trials:
+            at = f"trials.[{t.name}]"
+            params += [block_entry(n, b, scope=t.name, path=f"{at}.nuisance.{n}", trial=t.name, file=t.path)
+                       for n, b in t.nuisance.items()]
+            params += [block_entry(n, b, scope=t.name, path=f"{at}.model_values.{n}", trial=t.name, file=t.path,
+                                   source="trial (sidecar or vehicle)") for n, b in t.model_values.items()]
+            for c, m in t.channels.items():
+                errors += [error_entry("rmse", m.rmse, m.unit, scope=t.name, path=f"{at}.channels.{c}.rmse",
+                                       trial=t.name, file=t.path, channel=c),
+                           error_entry("fit_percent", m.fit_percent, "%", scope=t.name,
+                                       path=f"{at}.channels.{c}.fit_percent", trial=t.name, file=t.path, channel=c)]
+            errors.append(error_entry("weighted_rmse", t.weighted_rmse, "1", scope=t.name,
+                                      path=f"{at}.weighted_rmse", trial=t.name, file=t.path))
+        return params, errors
+
     def to_dict(self, include_before: bool = True) -> dict[str, Any]:
+        """The ``suwave compare --json`` document (with the typed ``records``)."""
         out: dict[str, Any] = {"model": self.model, "kind": self.kind, "effects": list(self.effects),
                                "fit": list(self.fit), "parameters": self.parameters,
                                "fit_summary": self.fit_summary, "summary": self.summary(),
@@ -181,7 +205,7 @@ class ComparisonReport:
                                "failures": [dict(f) for f in self.failures]}
         if include_before:
             out["before"] = None if self.before is None else self.before._short()
-        return out
+        return with_schema(out, *self.entries())
 
     def _short(self) -> dict[str, Any]:
         return {"model": self.model, "fit_summary": self.fit_summary, "parameters": self.parameters,

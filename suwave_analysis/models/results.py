@@ -1,14 +1,14 @@
 """Result documents: typed parameters and errors, written once, read by every formatter.
 
 Every fit, comparison and diagnosis result (``to_dict()``, the ``--json`` documents and the steps of
-``results.json``) carries, beside its own keys, the versioned lists
+``results.json``) carries, beside its own keys, ``"schema_version"`` (:data:`SCHEMA_VERSION`) and
+``"records"``, two lists:
 
 * ``"parameters"``: one :func:`parameter_entry` per estimated or reported parameter -- where it belongs
   (``scope``: a trial, a file's step, ``"pooled"``, ``"campaign"``, a candidate), the JSON ``key`` users
   script against (``T_ss_N``, ``tau_s``, ``C_V``), the model ``name``, and the typed block of
   :func:`param_block` (value, unit, stderr, ci95, bounds, at_bound, vary, source);
-* ``"errors"``: one :func:`error_entry` per model error (RMS residual, RMSE, fit %), with its unit;
-* ``"schema_version"``: :data:`SCHEMA_VERSION`.
+* ``"errors"``: one :func:`error_entry` per model error (RMS residual, RMSE, fit %), with its unit.
 
 The lists follow the JSON Schema shipped as ``suwave_analysis/schemas/results.schema.json``
 (:func:`schema`; the test suite validates every kind of result against it). The results catalogue,
@@ -20,7 +20,7 @@ The lists follow the JSON Schema shipped as ``suwave_analysis/schemas/results.sc
 >>> e = parameter_entry(p, scope="stand_01#0", key="tau_s")
 >>> (e["key"], e["unit"], e["stderr"], e["at_bound"])
 ('tau_s', 's', 0.0004, False)
->>> parameters_of({"schema_version": 1, "parameters": [e]})[0].value
+>>> parameters_of(with_schema({}, [e]))[0].value
 0.1008
 """
 
@@ -36,7 +36,7 @@ from typing import Any, Iterable, Mapping
 from ..errors import SchemaError
 from .params import Parameter
 
-__all__ = ["SCHEMA_VERSION", "SCHEMA_PATH", "ScopedParameter", "param_block", "parameter_entry",
+__all__ = ["SCHEMA_VERSION", "SCHEMA_PATH", "ScopedParameter", "param_block", "parameter_entry", "block_entry",
            "error_entry", "parameters_of", "errors_of", "schema", "with_schema"]
 
 SCHEMA_VERSION = 1  #: version of the ``parameters`` / ``errors`` lists (bumped on an incompatible change)
@@ -87,6 +87,21 @@ def parameter_entry(p: Parameter, *, scope: str, key: str | None = None, path: s
             **param_block(p)}
 
 
+def block_entry(name: str, block: Mapping[str, Any], *, scope: str, path: str, trial: str = "", file: str = "",
+                source: str = "") -> dict[str, Any]:
+    """A ``parameters`` item from a document's own parameter block (``{"value", "unit", ...}`` as written
+    by a comparison from its typed parameters): ``stderr``, ``ci95``, ``bounds`` (or ``lower``/``upper``),
+    ``at_bound`` (a flag or the bound's name), ``free``/``vary`` and ``source`` are read when present."""
+    bounds = block.get("bounds") or (block.get("lower"), block.get("upper"))
+    ci = block.get("ci95")
+    return {"name": name, "key": name, "path": path, "scope": scope, "trial": trial, "file": file,
+            "value": float(block["value"]), "unit": str(block.get("unit", "")), "stderr": _num(block.get("stderr")),
+            "ci95": None if not ci or all(c is None for c in ci) else [_num(ci[0]), _num(ci[1])],
+            "lower": _num(bounds[0]), "upper": _num(bounds[1]), "at_bound": bool(block.get("at_bound")),
+            "vary": bool(block.get("free", block.get("vary", block.get("stderr") is not None))),
+            "source": str(block.get("source") or block.get("label") or source)}
+
+
 def error_entry(name: str, value: float, unit: str, *, scope: str, path: str | None = None, trial: str = "",
                 file: str = "", channel: str = "") -> dict[str, Any]:
     """One item of a result's ``errors`` list (an RMS residual, an RMSE, a fit percentage; ``path`` as in
@@ -114,20 +129,20 @@ class ScopedParameter:
 
 def _check_version(doc: Mapping[str, Any], where: str) -> None:
     version = doc.get("schema_version")
-    if version != SCHEMA_VERSION:
+    if version != SCHEMA_VERSION or not isinstance(doc.get("records"), Mapping):
         raise SchemaError(where, "schema_version", found=repr(version),
                           expected=f"schema_version {SCHEMA_VERSION} (a result of this suwave version)")
 
 
 def parameters_of(doc: Mapping[str, Any], where: str = "result") -> list[ScopedParameter]:
-    """The typed parameters of a result document (its ``parameters`` list).
+    """The typed parameters of a result document (its ``records.parameters`` list).
 
     A document without ``schema_version`` :data:`SCHEMA_VERSION` raises
     :class:`~suwave_analysis.errors.SchemaError`.
     """
     _check_version(doc, where)
     out = []
-    for e in doc.get("parameters") or []:
+    for e in doc["records"]["parameters"]:
         ci = e.get("ci95")
         p = Parameter(e["name"], e["value"], e.get("unit", ""),
                       -math.inf if e.get("lower") is None else e["lower"],
@@ -142,17 +157,16 @@ def parameters_of(doc: Mapping[str, Any], where: str = "result") -> list[ScopedP
 
 
 def errors_of(doc: Mapping[str, Any], where: str = "result") -> list[dict[str, Any]]:
-    """The ``errors`` list of a result document (version checked as in :func:`parameters_of`)."""
+    """The ``records.errors`` list of a result document (version checked as in :func:`parameters_of`)."""
     _check_version(doc, where)
-    return [dict(e) for e in doc.get("errors") or []]
+    return [dict(e) for e in doc["records"]["errors"]]
 
 
 def with_schema(doc: dict[str, Any], parameters: Iterable[Mapping[str, Any]],
                 errors: Iterable[Mapping[str, Any]] = ()) -> dict[str, Any]:
-    """``doc`` with ``schema_version``, ``parameters`` and ``errors`` added (returns ``doc``)."""
+    """``doc`` with ``schema_version`` and ``records`` (``parameters``, ``errors``) added (returns ``doc``)."""
     doc["schema_version"] = SCHEMA_VERSION
-    doc["parameters"] = [dict(p) for p in parameters]
-    doc["errors"] = [dict(e) for e in errors]
+    doc["records"] = {"parameters": [dict(p) for p in parameters], "errors": [dict(e) for e in errors]}
     return doc
 
 

@@ -1,5 +1,9 @@
 """The results catalogue: every run's fitted parameters and errors, as a Parquet directory dataset.
 
+The rows are :func:`~suwave_analysis.report.summary.param_rows` of the steps' typed records: each value
+with its unit, stderr, 95 % interval, at-bound flag and source. Parts written before the ``unit``,
+``at_bound`` and ``source`` columns existed read back with those empty.
+
 Each run appends ONE part file ``part-<run_id>.parquet`` to the dataset directory (by default
 ``reports/catalogue.parquet/``), written to a hidden temporary name in the same directory and then
 renamed (``os.replace``), so readers never see a half-written part and concurrent runs never collide.
@@ -9,10 +13,12 @@ Readers ignore hidden (``.``) and ``_`` files. :func:`history` gives one paramet
 >>> d = tempfile.mkdtemp()
 >>> rows = pd.DataFrame([{"kind": "impact", "step": "fit", "scope": "pooled", "campaign": "c", "trial": "",
 ...                       "file": "", "param": "C_V", "path": "C_V", "quantity": "parameter",
-...                       "value": 50.2, "stderr": 0.4, "ci95_lo": 49.4, "ci95_hi": 51.0}])
+...                       "value": 50.2, "unit": "kg/m^3", "stderr": 0.4, "ci95_lo": 49.4, "ci95_hi": 51.0,
+...                       "at_bound": False, "source": "least-squares fit"}])
 >>> _ = append(d + "/cat.parquet", rows, run_id="r1", pipeline="p")
->>> float(history(d + "/cat.parquet", "C_V")["value"].iloc[0])
-50.2
+>>> h = history(d + "/cat.parquet", "C_V")
+>>> float(h["value"].iloc[0]), h["unit"].iloc[0]
+(50.2, 'kg/m^3')
 """
 
 from __future__ import annotations
@@ -38,7 +44,8 @@ SCHEMA = pa.schema([
     ("run_id", _STR), ("date_utc", pa.timestamp("us", tz="UTC")), ("pipeline", _STR),
     ("pipeline_sha256", _STR), ("package_version", _STR), ("kind", _STR), ("step", _STR), ("scope", _STR),
     ("campaign", _STR), ("trial", _STR), ("file", _STR), ("param", _STR), ("path", _STR), ("quantity", _STR),
-    ("value", pa.float64()), ("stderr", pa.float64()), ("ci95_lo", pa.float64()), ("ci95_hi", pa.float64()),
+    ("value", pa.float64()), ("unit", _STR), ("stderr", pa.float64()), ("ci95_lo", pa.float64()),
+    ("ci95_hi", pa.float64()), ("at_bound", pa.bool_()), ("source", _STR),
 ])
 
 
@@ -59,6 +66,7 @@ def append(path: str | os.PathLike[str], rows: pd.DataFrame, *, run_id: str, pip
     frame.insert(0, "run_id", run_id)
     for col in ("value", "stderr", "ci95_lo", "ci95_hi"):
         frame[col] = pd.to_numeric(frame[col], errors="coerce").astype(float)
+    frame["at_bound"] = frame["at_bound"].astype(object).where(frame["at_bound"].notna(), None)
     for col in SCHEMA.names:
         if SCHEMA.field(col).type == _STR:
             frame[col] = frame[col].astype(object).where(frame[col].notna(), "").astype(str)
@@ -120,5 +128,5 @@ def history(path: str | os.PathLike[str], param: str, *, kind: str | None = None
     if step and step != "any":
         sel &= frame["step"] == step
     cols = ["date_utc", "run_id", "pipeline", "campaign", "kind", "step", "scope", "trial", "param", "value",
-            "stderr", "ci95_lo", "ci95_hi", "path"]
+            "unit", "stderr", "ci95_lo", "ci95_hi", "at_bound", "source", "path"]
     return frame.loc[sel, cols].reset_index(drop=True)

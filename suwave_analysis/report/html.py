@@ -221,13 +221,15 @@ def _step_block(o: Mapping[str, Any], figs: Sequence[Mapping[str, Any]]) -> str:
     params = [r for r in rows if r["quantity"] == "parameter"]
     errors = [r for r in rows if r["quantity"] == "error"]
     if params:
-        out.append(_table(["parameter", "where", "value", "stderr", "95 % interval"],
-                          ([r["param"], r["path"], r["value"], r["stderr"], _ci(r["ci95_lo"], r["ci95_hi"])]
-                           for r in params[:60]), [False, False, True, True, False]))
+        out.append(_table(["parameter", "where", "value", "unit", "stderr", "95 % interval", "at bound", "source"],
+                          ([r["param"], r["path"], r["value"], r["unit"], r["stderr"], _ci(r["ci95_lo"], r["ci95_hi"]),
+                            "yes" if r["at_bound"] else "", r["source"]] for r in params[:60]),
+                          [False, False, True, False, True, False, False, False]))
     if errors:
         out.append(f"<details><summary>Errors ({len(errors)})</summary>")
-        out.append(_table(["error", "where", "value"], ([r["param"], r["path"], r["value"]] for r in errors[:200]),
-                          [False, False, True]))
+        out.append(_table(["error", "where", "value", "unit"],
+                          ([r["param"], r["path"], r["value"], r["unit"]] for r in errors[:200]),
+                          [False, False, True, False]))
         out.append("</details>")
     out.append(_figures_html(figs))
     out.append("</div>")

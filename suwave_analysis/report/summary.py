@@ -1,10 +1,13 @@
 """What a run found, from the step results (plain dicts): parameters, failing phases, missing effects.
 
 Step results follow the JSON contracts of their areas (``suwave fit``, ``suwave compare``,
-``suwave diagnose``); this module reads them generically so that added keys never break a report:
+``suwave diagnose``):
 
-* a *parameter* is any ``{"value": number, "stderr": ..., "ci95": [lo, hi]}`` mapping, named by its key;
-* an *error* is a number under a key ``rmse``, ``rms``, ``nrmse`` or ``fit_percent`` (or ``rms_<unit>``...);
+* *parameters* and *errors* are the typed ``records`` every fit, comparison and diagnosis writes
+  (:mod:`suwave_analysis.models.results`, versioned by ``schema_version``): value, unit, stderr, 95 %
+  interval, bounds, at-bound flag and source; :func:`param_rows` turns them into catalogue rows and
+  :func:`parameter_table` into the rows of a report's parameter table; a step result without records
+  (a validation) has none;
 * a *finding* is an item of a ``findings`` list with ``significant`` true;
 * a *verdict* is the ``verdict`` of a diagnosis with its ``baseline``, ``candidates`` and ``ladder``.
 """
@@ -12,15 +15,18 @@ Step results follow the JSON contracts of their areas (``suwave fit``, ``suwave 
 from __future__ import annotations
 
 import math
-import re
 from pathlib import PurePath
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
-__all__ = ["PARAM_COLUMNS", "param_rows", "findings", "verdicts", "summarize"]
+from ..models.params import Parameter
+from ..models.results import ScopedParameter, errors_of, parameters_of
+
+__all__ = ["PARAM_COLUMNS", "TABLE_COLUMNS", "param_rows", "parameter_table", "findings", "verdicts", "summarize"]
 
 PARAM_COLUMNS = ["kind", "step", "scope", "campaign", "trial", "file", "param", "path", "quantity",
-                 "value", "stderr", "ci95_lo", "ci95_hi"]
-_ERROR_KEY = re.compile(r"^(rmse|rms|nrmse|fit_percent|fit_pct)(_[A-Za-z0-9]+)?$")
+                 "value", "unit", "stderr", "ci95_lo", "ci95_hi", "at_bound", "source"]
+#: columns of :func:`parameter_table` (a report's parameter table)
+TABLE_COLUMNS = ["parameter", "where", "value", "unit", "stderr", "ci95_lo", "ci95_hi", "at_bound", "source"]
 
 
 def _num(x: Any) -> bool:
@@ -36,50 +42,61 @@ def _label(item: Any, i: int) -> str:
     return str(i)
 
 
-def _walk(obj: Any, path: tuple[str, ...], exclude: Sequence[str]) -> Iterator[tuple[tuple[str, ...], Any]]:
-    if isinstance(obj, Mapping):
-        if "value" in obj and _num(obj.get("value")):
-            yield path, obj
-            return
-        for k, v in obj.items():
-            if not path and k in exclude:
-                continue
-            if _num(v) and _ERROR_KEY.match(str(k)):
-                yield path + (str(k),), v
-            elif isinstance(v, (Mapping, list)):
-                yield from _walk(v, path + (str(k),), exclude)
-    elif isinstance(obj, list):
-        for i, v in enumerate(obj):
-            yield from _walk(v, path + (f"[{_label(v, i)}]",), exclude)
+def _records(result: Any) -> tuple[list[ScopedParameter], list[dict[str, Any]]]:
+    if not isinstance(result, Mapping) or "schema_version" not in result:
+        return [], []
+    return parameters_of(result), errors_of(result)
 
 
-def _ci(entry: Mapping[str, Any]) -> tuple[float | None, float | None]:
-    ci = entry.get("ci95")
-    if isinstance(ci, Mapping):
-        ci = (ci.get("lo", ci.get("low")), ci.get("hi", ci.get("high")))
-    if isinstance(ci, (list, tuple)) and len(ci) == 2 and all(_num(c) for c in ci):
-        return float(ci[0]), float(ci[1])
-    return None, None
+def _ci(p: Parameter) -> tuple[float | None, float | None]:
+    if p.ci95 is None:
+        return None, None
+    return tuple(float(c) if math.isfinite(c) else None for c in p.ci95)  # type: ignore[return-value]
+
+
+def parameter_table(result: Any, exclude: Sequence[str] = ()) -> list[dict[str, Any]]:
+    """The rows of a parameter table (:data:`TABLE_COLUMNS`) of one step result: parameter (its JSON key),
+    where (the scope), value, unit, stderr, 95 % interval, at-bound flag and source.
+
+    ``exclude`` leaves out the records under these top-level keys of the result (e.g. ``"logs"``).
+    """
+    params, _ = _records(result)
+    rows = []
+    for sp in params:
+        if sp.path.split(".", 1)[0] in exclude:
+            continue
+        p = sp.param
+        lo, hi = _ci(p)
+        rows.append({"parameter": sp.key, "where": sp.scope, "value": p.value, "unit": p.unit,
+                     "stderr": p.stderr if math.isfinite(p.stderr) else None, "ci95_lo": lo, "ci95_hi": hi,
+                     "at_bound": p.at_bound, "source": p.source})
+    return rows
 
 
 def param_rows(outcome: Mapping[str, Any], exclude: Sequence[str] = ()) -> list[dict[str, Any]]:
-    """Catalogue rows (:data:`PARAM_COLUMNS`) of one step outcome: its parameters and errors."""
+    """Catalogue rows (:data:`PARAM_COLUMNS`) of one step outcome: its typed parameters and errors.
+
+    ``exclude`` leaves out the records under these top-level keys of the result.
+    """
     result = outcome.get("result") or {}
-    rows = []
     base = {"kind": outcome["kind"], "step": outcome["step"], "scope": outcome["scope"],
             "campaign": PurePath(str(outcome.get("campaign", ""))).name,
             "trial": ", ".join(outcome.get("trials", [])), "file": ", ".join(outcome.get("files", []))}
-    for path, entry in _walk(result, (), exclude):
-        name = path[-1] if path else "value"
-        if isinstance(entry, Mapping):
-            lo, hi = _ci(entry)
-            stderr = entry.get("stderr")
-            rows.append(dict(base, param=name, path=".".join(path), quantity="parameter",
-                             value=float(entry["value"]), stderr=float(stderr) if _num(stderr) else None,
-                             ci95_lo=lo, ci95_hi=hi))
-        else:
-            rows.append(dict(base, param=name, path=".".join(path), quantity="error", value=float(entry),
-                             stderr=None, ci95_lo=None, ci95_hi=None))
+    params, errors = _records(result)
+    rows = []
+    for sp in params:
+        if sp.path.split(".", 1)[0] in exclude:
+            continue
+        p = sp.param
+        lo, hi = _ci(p)
+        rows.append(dict(base, param=sp.key, path=sp.path, quantity="parameter", value=p.value, unit=p.unit,
+                         stderr=p.stderr if math.isfinite(p.stderr) else None, ci95_lo=lo, ci95_hi=hi,
+                         at_bound=p.at_bound, source=p.source))
+    for e in errors:
+        if e["path"].split(".", 1)[0] in exclude or not _num(e.get("value")):
+            continue
+        rows.append(dict(base, param=e["name"], path=e["path"], quantity="error", value=float(e["value"]),
+                         unit=e["unit"], stderr=None, ci95_lo=None, ci95_hi=None, at_bound=None, source=""))
     return rows
 
 
@@ -171,11 +188,13 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     headline = []
     for o in steps:  # the pooled fits, with their uncertainty
         if o.get("step") == "fit" and o.get("scope") == "pooled" and o.get("status") == "ok":
-            ps = [r for r in fitted if r["scope"] == "pooled" and r["kind"] == o["kind"]
-                  and r["trial"] == ", ".join(o.get("trials", []))][:4]
+            ps = list({r["param"]: r for r in reversed(fitted) if r["scope"] == "pooled" and r["kind"] == o["kind"]
+                       and r["trial"] == ", ".join(o.get("trials", []))}.values())[::-1][:4]
             if ps:
                 vals = ", ".join(f"{r['param']} = {r['value']:.4g}" + (f" ± {r['stderr']:.2g}" if _num(r["stderr"])
-                                                                       else "") for r in ps)
+                                                                       else "") + (f" {r['unit']}" if r.get("unit")
+                                                                                   not in (None, "", "1") else "")
+                                 for r in ps)
                 headline.append(f"{o['kind']} fit over {len(o.get('trials', []))} trials: {vals}")
     for v in missing:
         if v["missing_effect"]:

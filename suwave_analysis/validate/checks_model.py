@@ -9,9 +9,10 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Mapping
 
 from ..errors import SchemaError, SuwaveError
+from ..models.results import ScopedParameter, errors_of, parameters_of
 from .checks import Check, Emit
 from .findings import Finding
 from .rules import Rules
@@ -19,69 +20,51 @@ from .target import Target
 
 __all__ = ["model_gates", "baseline_values"]
 
-_THRUST_KEYS = ("T_ss_N", "tau_s", "t0_s")
-_IMPACT_KEYS = ("C_B", "C_V")
 _GATES = {name: Check(name, 1, ("thrust", "impact"), "fitted trials", lambda *a: None, needs_recording=False)
           for name in ("baseline", "fit_error")}
 _GATES["missing_effect"] = Check("missing_effect", 1, ("takeoff", "impact", "thrust"), "trials of one kind",
                                  lambda *a: None, needs_recording=False)
 
 
-def _walk(obj: Any) -> Iterator[Mapping[str, Any]]:
-    if isinstance(obj, Mapping):
-        yield obj
-        for v in obj.values():
-            yield from _walk(v)
-    elif isinstance(obj, list):
-        for v in obj:
-            yield from _walk(v)
+def _is_estimate_scope(scope: str) -> bool:
+    """The fits' own estimates: a step ``<file>#<k>``, ``pooled`` or ``campaign`` (not the paper procedure's
+    means or a bootstrap, whose scopes carry a parenthesis)."""
+    return "(" not in scope
 
 
-def _est(d: Any) -> tuple[float, float] | None:
-    if isinstance(d, Mapping) and isinstance(d.get("value"), (int, float)):
-        se = d.get("stderr")
-        return float(d["value"]), float(se) if isinstance(se, (int, float)) and math.isfinite(se) else 0.0
-    return None
+def _fit_documents(doc: Any) -> list[Mapping[str, Any]]:
+    """The fit results in a document: the ``fit`` steps of a ``results.json``, or the document itself."""
+    if isinstance(doc, Mapping) and isinstance(doc.get("steps"), list):
+        return [o["result"] for o in doc["steps"] if isinstance(o, Mapping) and o.get("step") == "fit"
+                and o.get("status") == "ok" and isinstance(o.get("result"), Mapping)]
+    return [doc] if isinstance(doc, Mapping) else []
 
 
-def baseline_values(doc: Any) -> dict[tuple[str, str], tuple[float, float]]:
-    """Fitted parameters found anywhere in a results document: ``(scope, name) -> (value, stderr)``.
+def baseline_values(doc: Any, where: str = "baseline") -> dict[tuple[str, str], ScopedParameter]:
+    """The fitted parameters of a results document, typed: ``(scope, key) -> ScopedParameter``.
 
-    ``scope`` is a file name (per-log thrust fits, numbered ``name#k`` for the k-th step of a file),
-    ``"pooled"`` for the pooled thrust fit, or ``"impact"`` for the campaign's C_B and C_V.
+    ``doc`` is a ``results.json`` of ``suwave run`` or the output of ``suwave fit thrust|impact --json``
+    (their typed ``records``, :mod:`~suwave_analysis.models.results`). ``scope`` is ``"<file>#<k>"`` for the
+    k-th step of a thrust log, ``"pooled"`` for the pooled thrust fit, or ``"campaign"`` for the global
+    impact fit's C_B and C_V; ``key`` is the JSON key (``T_ss_N``, ``tau_s``, ``C_V``). A document of
+    another schema version raises :class:`~suwave_analysis.errors.SchemaError`.
     """
-    out: dict[tuple[str, str], tuple[float, float]] = {}
-    for node in _walk(doc):
-        logs = node.get("logs")
-        if isinstance(logs, list):
-            seen: dict[str, int] = {}
-            for log in logs:
-                if not isinstance(log, Mapping) or "file" not in log:
-                    continue
-                name = Path(str(log["file"])).name
-                k = seen.get(name, 0)
-                seen[name] = k + 1
-                for key in _THRUST_KEYS:
-                    if (e := _est(log.get(key))) is not None:
-                        out[(f"{name}#{k}", key)] = e
-            pooled = node.get("pooled")
-            for key in _THRUST_KEYS:
-                if isinstance(pooled, Mapping) and (e := _est(pooled.get(key))) is not None:
-                    out[("pooled", key)] = e
-        if all(_est(node.get(k)) is not None for k in _IMPACT_KEYS):
-            for key in _IMPACT_KEYS:
-                out[("impact", key)] = _est(node[key])
+    out: dict[tuple[str, str], ScopedParameter] = {}
+    for result in _fit_documents(doc):
+        for sp in parameters_of(result, where):
+            if _is_estimate_scope(sp.scope):
+                out[(sp.scope, sp.key)] = sp
     return out
 
 
-def _load_baseline(path: Path) -> dict[tuple[str, str], tuple[float, float]]:
+def _load_baseline(path: Path) -> dict[tuple[str, str], ScopedParameter]:
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise SchemaError(path, problem=f"cannot read baseline: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
         raise SchemaError(path, f"line {exc.lineno}", found=exc.msg, expected="a JSON document") from None
-    values = baseline_values(doc)
+    values = baseline_values(doc, str(path))
     if not values:
         raise SchemaError(path, found="no fitted parameters", expected="a results.json of `suwave run` or the "
                           "output of `suwave fit thrust|impact --json`")
@@ -125,28 +108,35 @@ def model_gates(targets: list[Target], rules: Rules, baseline: Path | None) -> l
     return findings
 
 
-def _compare(e: Emit, scope: str, key: str, new: tuple[float, float], old: tuple[float, float],
+def _se(sp: ScopedParameter) -> float:
+    se = sp.param.stderr
+    return float(se) if math.isfinite(se) else 0.0
+
+
+def _compare(e: Emit, scope: str, key: str, new: ScopedParameter, old: ScopedParameter,
              s: Mapping[str, Any]) -> None:
-    tol = max(s["rel_tolerance"] * abs(old[0]), s["n_sigma"] * math.hypot(new[1], old[1]))
-    diff = new[0] - old[0]
-    msg = (f"{scope} {key} = {new[0]:.5g} ± {new[1]:.2g} against the baseline {old[0]:.5g} ± {old[1]:.2g} "
-           f"(change {diff:+.3g}, allowed ±{tol:.3g})")
-    unit = {"T_ss_N": "N", "tau_s": "s", "t0_s": "s", "C_V": "kg/m^3"}.get(key, "1")
-    (e.fail if abs(diff) > tol else e.ok)(msg, value=new[0], limit=old[0], unit=unit, channel=key)
+    nv, ns, ov, os_ = new.value, _se(new), old.value, _se(old)
+    tol = max(s["rel_tolerance"] * abs(ov), s["n_sigma"] * math.hypot(ns, os_))
+    diff = nv - ov
+    unit = new.param.unit
+    msg = (f"{scope} {key} = {nv:.5g} ± {ns:.2g} against the baseline {ov:.5g} ± {os_:.2g} "
+           f"(change {diff:+.3g}, allowed ±{tol:.3g}) {unit}")
+    (e.fail if abs(diff) > tol else e.ok)(msg, value=nv, limit=ov, unit=unit, channel=key)
 
 
 def _gate_baseline(kind: str, group: list[Target], fitted: dict, base: dict, rules: Rules) -> list[Finding]:
     s = rules.get(kind, "baseline")
     if not s.get("enabled", True):
         return []
-    new = baseline_values(fitted)
+    new = baseline_values(fitted, f"{kind} fit")
     out = []
     for t in group:
         e = Emit(t, _GATES["baseline"], str(s.get("severity", "fail")))
         name = t.path.name
-        scopes = [k for k in new if k[0].split("#")[0] == name] if kind == "thrust" else []
-        if kind == "impact":
-            scopes = [("impact", k) for k in _IMPACT_KEYS if ("impact", k) in new]
+        if kind == "thrust":
+            scopes = [k for k in new if k[0].rpartition("#")[0] == name]
+        else:
+            scopes = [k for k in new if k[0] == "campaign"]
         matched = [sc for sc in scopes if sc in base]
         if kind == "thrust" and not matched:  # a new file: hold its fit to the pooled baseline
             matched = [sc for sc in scopes if ("pooled", sc[1]) in base]
@@ -165,14 +155,15 @@ def _gate_error(kind: str, group: list[Target], fitted: dict, rules: Rules) -> l
     s = rules.get(kind, "fit_error")
     if not s.get("enabled", True):
         return []
+    errors = [er for er in errors_of(fitted, f"{kind} fit") if er["value"] is not None]
     out = []
     if kind == "thrust":
         limit = float(s["max_rms_thrust_N"])
-        rms = {}
-        for log in fitted.get("logs", []):
-            name = Path(str(log.get("file"))).name
-            if isinstance(log.get("rms_N"), (int, float)):
-                rms[name] = max(rms.get(name, 0.0), float(log["rms_N"]))
+        rms: dict[str, float] = {}
+        for er in errors:
+            if er["name"] == "rms_N" and er["scope"] != "pooled":
+                name = Path(er["file"]).name
+                rms[name] = max(rms.get(name, 0.0), float(er["value"]))
         for t in group:
             e = Emit(t, _GATES["fit_error"], str(s.get("severity", "fail")))
             if t.path.name in rms:
@@ -182,8 +173,8 @@ def _gate_error(kind: str, group: list[Target], fitted: dict, rules: Rules) -> l
             out += e.findings
     elif kind == "impact":
         limit = float(s["max_rms_impact_mps2"])
-        r = next((float(v) for node in _walk(fitted) for k, v in node.items()
-                  if k in ("rms_mps2", "rmse_mps2") and isinstance(v, (int, float))), None)
+        r = next((float(er["value"]) for er in errors if er["name"] == "rmse_mps2" and er["scope"] == "campaign"),
+                 None)
         for t in group:
             e = Emit(t, _GATES["fit_error"], str(s.get("severity", "fail")))
             if r is not None:

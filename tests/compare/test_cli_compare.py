@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import pytest
 
 from suwave_analysis.cli import main
+from suwave_analysis.models.results import errors_of, parameters_of, schema
 from suwave_analysis.synth import make_campaign
 
 
@@ -35,6 +37,12 @@ def test_json_contract(thrust_dir, tmp_path, capsys) -> None:
     rt = t["residual_tests"]["thrust"]
     assert rt["ljung_box"]["df"] == rt["ljung_box"]["lags"] - 4  # tare, t_cmd, T_ss, tau fitted
     assert "human" not in capsys.readouterr().out  # the human summary goes to stdout when --json is a file
+    jsonschema.validate(d, schema())
+    typed = {(p.scope, p.key): p.param for p in parameters_of(d)}
+    assert typed[("shared", "T_ss")].unit == "N" and typed[("shared", "T_ss")].value == d["parameters"]["T_ss"]["value"]
+    assert typed[(t["name"], "t_cmd")].unit == "s"
+    assert {(e["name"], e["unit"]) for e in errors_of(d) if e["channel"] == "thrust"} == {("rmse", "N"),
+                                                                                         ("fit_percent", "%")}
 
 
 def test_effect_before_and_after(thrust_dir, tmp_path, capsys) -> None:

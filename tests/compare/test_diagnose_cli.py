@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import pytest
 
 from suwave_analysis.cli import main
+from suwave_analysis.models.results import parameters_of, schema
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +36,11 @@ def test_cli_json_contract_and_figures(campaign, tmp_path, capsys):
     assert c0["effect"] == "battery_sag" and c0["significant"]
     assert set(c0["params"]["battery_sag.k_sag"]) >= {"value", "stderr"}
     assert c0["params"]["battery_sag.k_sag"]["value"] == pytest.approx(0.03, rel=0.1)
+    assert d["baseline"]["params"]["T_ss"]["unit"] == "N" and d["baseline"]["params"]["tau"]["unit"] == "s"
+    jsonschema.validate(d, schema())
+    typed = {(p.scope, p.key): p.param for p in parameters_of(d)}
+    assert typed[("battery_sag", "battery_sag.k_sag")].value == c0["params"]["battery_sag.k_sag"]["value"]
+    assert typed[("baseline", "tau")].unit == "s"
     dbics = [c["delta_bic"] for c in d["candidates"] if c["significant"]]
     assert dbics == sorted(dbics)
     assert d["verdict"]["missing_effect"] == "battery_sag" and d["verdict"]["explanation"]

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 
+import jsonschema
 import pytest
 
 from suwave_analysis.cli import main
+from suwave_analysis.models.results import parameters_of, schema
 
 
 @pytest.fixture(scope="module")
@@ -31,6 +33,11 @@ def test_fit_thrust_json_and_plot(campaigns, capsys) -> None:
     assert set(log["T_ss_N"]) >= {"value", "stderr", "ci95"} and log["T_ss_N"]["unit"] == "N"
     assert abs(log["T_ss_N"]["value"] - 8.5) < 0.005
     assert doc["pooled"]["tau_s"]["ci95"][0] < 0.1 < doc["pooled"]["tau_s"]["ci95"][1] + 1e-3
+    jsonschema.validate(doc, schema())  # the typed records: one per value, with its unit
+    typed = {(p.scope, p.key): p.param for p in parameters_of(doc)}
+    assert typed[("pooled", "tau_s")].unit == "s" and typed[("pooled", "T_ss_N")].unit == "N"
+    assert typed[("pooled", "tau_s")].value == doc["pooled"]["tau_s"]["value"]
+    assert {sc for sc, _ in typed} == {"stand_01.csv#0", "stand_02.csv#0", "pooled"}
     assert png.stat().st_size > 10_000
     assert "pooled" in capsys.readouterr().out
 
@@ -43,6 +50,12 @@ def test_fit_impact_json_to_stdout(campaigns, capsys) -> None:
     assert abs(doc["C_B"]["value"] - 0.6) < 0.03 * 0.6 and abs(doc["C_V"]["value"] - 50) < 1.5
     assert set(doc["paper_procedure"]) >= {"C_B", "C_V"}
     assert len(doc["drops"]) == 4
+    assert (doc["C_B"]["unit"], doc["C_V"]["unit"]) == ("1", "kg/m^3")
+    assert doc["C_V"]["lower"] == 0.0 and doc["C_V"]["upper"] == 1e4  # the impact model's bounds
+    jsonschema.validate(doc, schema())
+    typed = {(p.scope, p.key): p.param for p in parameters_of(doc)}
+    assert typed[("campaign", "C_V")].value == doc["C_V"]["value"]
+    assert typed[("campaign (paper procedure)", "C_V")].value == doc["paper_procedure"]["C_V"]
 
 
 def test_failures_listed_and_all_failed_is_exit_2(tmp_path, capsys) -> None:

@@ -10,6 +10,8 @@ from typing import Any
 import numpy as np
 
 from suwave_analysis.errors import FitError
+from suwave_analysis.models.params import Parameter
+from suwave_analysis.models.results import error_entry, param_block, parameter_entry, with_schema
 from suwave_analysis.pipeline import Step, register_step, registered_steps, unregister_step
 
 EVENTS: list[tuple[str, str, float]] = []  # (what, trial, time) — in-process clusters share this list
@@ -22,6 +24,19 @@ class Result:
 
     def to_dict(self) -> dict[str, Any]:
         return self.d
+
+
+def _est(name: str, value: float, stderr: float, unit: str = "1") -> Parameter:
+    return Parameter(name, value, unit, 0.0, 1e4).estimated(value, stderr, (value - 2 * stderr, value + 2 * stderr),
+                                                         source="fake fit")
+
+
+def _typed(doc: dict[str, Any], params: list[Parameter], rmse: float | None = None,
+           scope: str = "campaign") -> dict[str, Any]:
+    """A fake result as the real ones are written: a block per parameter and the typed records."""
+    doc.update({p.name: param_block(p) for p in params})
+    errors = [] if rmse is None else [error_entry("rmse", rmse, "m/s^2", scope=scope)]
+    return with_schema(doc, [parameter_entry(p, scope=scope) for p in params], errors)
 
 
 def _log(what: str, who: str) -> None:
@@ -37,24 +52,23 @@ def fake_fit(trials, settings):
     time.sleep(settings.get("options", {}).get("sleep_s", 0.0))
     _log("trial", t.name)
     if "nofit" in t.name:  # a batch-style library result: nothing fitted, the reason in "failures"
-        return Result({"drops": [], "failures": [{"file": str(t.path), "error": f"{t.name}: no free fall found"}]})
+        return Result(_typed({"drops": [], "failures": [{"file": str(t.path),
+                                                         "error": f"{t.name}: no free fall found"}]}, []))
     inner = [{"file": f"{t.path}#2", "error": "step 2: record ends 0.1 s after the command"}] \
         if "partial" in t.name else []
-    return Result({"failures": inner,"drops": [{"file": str(t.path), "peak_decel_mps2": float(a.max())}],
-                   "C_B": {"value": float(a.mean()), "stderr": 0.01, "ci95": [float(a.mean()) - 0.02,
-                                                                              float(a.mean()) + 0.02]},
-                   "rmse": 0.05})
+    return Result(_typed({"failures": inner, "drops": [{"file": str(t.path), "peak_decel_mps2": float(a.max())}]},
+                         [_est("C_B", float(a.mean()), 0.01)], rmse=0.05))
 
 
 def fake_pooled(trials, settings):
     _log("pooled", ",".join(t.name for t in trials))
-    return Result({"C_B": {"value": 0.6, "stderr": 0.01, "ci95": [0.58, 0.62]},
-                   "C_V": {"value": 50.0, "stderr": 0.5, "ci95": [49.0, 51.0]}, "n": len(trials)})
+    return Result(_typed({"n": len(trials)}, [_est("C_B", 0.6, 0.01), _est("C_V", 50.0, 0.5, "kg/m^3")]))
 
 
 def fake_diagnose(trials, settings):
     _log("diagnose", ",".join(t.name for t in trials))
-    return Result({
+    mu = _est("added_mass.mu_a", 0.31, 0.02)
+    return Result(with_schema({
         "model": "impact", "trials": [t.name for t in trials], "noise_rms": 0.2,
         "baseline": {"rmse": 1.0, "bic": 100.0, "params": {}},
         "candidates": [{"effect": "added_mass", "description": "water moving with the wing", "rmse": 0.21,
@@ -68,7 +82,8 @@ def fake_diagnose(trials, settings):
                    {"model": "base + added_mass", "rmse": 0.21, "bic": -150.0}],
         "findings": [{"phase": "peak", "t_start_s": 0.01, "t_end_s": 0.05, "channel": "accel/a_x",
                       "rmse": 1.5, "noise_rms": 0.2, "ratio": 7.5, "significant": True}],
-    })
+    }, [parameter_entry(mu, scope="added_mass", path="candidates.[added_mass].params.added_mass.mu_a")],
+        [error_entry("rmse", 1.0, "m/s^2", scope="baseline", path="baseline.rmse")]))
 
 
 def fake_figures(result, trials, scope, settings):

@@ -94,9 +94,9 @@ def _interior_jacobian(fit: Any, view: ProblemView) -> np.ndarray | None:
     jac = getattr(fit, "jac", None)
     if jac is None or not np.size(jac):
         return None
-    from .hypothesis import _problem_params
+    from .hypothesis import problem_params
 
-    spec = _problem_params(view)
+    spec = problem_params(view)
     keep = []
     for j, name in enumerate(fit.free):
         _, lo, hi, _ = spec.get(name, (0.0, -np.inf, np.inf, True))

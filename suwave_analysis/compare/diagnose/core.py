@@ -38,10 +38,12 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError, ModelError, SuwaveError
+from ...models.params import Parameters
+from ...models.results import error_entry, param_block, parameter_entry, with_schema
 from .catalogue import Candidate, candidates_for
 from .discovered import discovered_rungs
 from ..discover.terms import DiscoveryResult
-from .hypothesis import (HypothesisFit, Thresholds, _problem_params, effective_sample_size,  # noqa: F401
+from .hypothesis import (HypothesisFit, Thresholds, problem_params, effective_sample_size,  # noqa: F401
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
 
@@ -80,14 +82,17 @@ class CandidateResult:
     def refitted(self) -> bool:
         return self.fit is not None
 
+    def typed_params(self) -> Parameters:
+        """The refitted effect parameters (of :attr:`free`, default the candidate's), typed."""
+        if self.fit is None:
+            return Parameters()
+        typed = self.fit.params
+        return Parameters(typed[k] for k in (self.free or self.candidate.free) if k in typed)
+
     def to_dict(self) -> dict[str, Any]:
+        """This candidate in the ``suwave diagnose --json`` document (docs/diagnose.md)."""
         c = self.candidate
-        params = {}
-        if self.fit is not None:
-            for k in (self.free or c.free):
-                if k in self.fit.values:
-                    params[k] = {"value": self.fit.values[k], "stderr": self.fit.stderr.get(k, float("nan")),
-                                 "null": c.null.get(k)}
+        params = {k: {**param_block(p), "null": c.null.get(k)} for k, p in self.typed_params().items()}
         return {"effect": c.name, "description": c.description, "kind": c.category,
                 "rmse": self.fit.rmse if self.fit else None,
                 "rms_over_noise": self.fit.rms if self.fit else None,
@@ -124,17 +129,34 @@ class DiagnosisReport:
     def missing_effect(self) -> str | None:
         return self.verdict_effect
 
-    def to_dict(self) -> dict[str, Any]:
+    def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """The ``parameters`` and ``errors`` records (:mod:`~suwave_analysis.models.results`): the baseline
+        refit's free parameters (scope ``baseline``) and each refitted candidate's (scope: the effect), with
+        their RMSE in :attr:`unit`."""
         b = self.baseline
-        return {
+        params = [parameter_entry(p, scope="baseline", path=f"baseline.params.{k}") for k, p in b.params.items()]
+        errors = [error_entry("rmse", b.rmse, self.unit, scope="baseline", path="baseline.rmse")]
+        for c in self.candidates:
+            if c.fit is None:
+                continue
+            at = f"candidates.[{c.candidate.name}]"
+            params += [parameter_entry(p, scope=c.candidate.name, path=f"{at}.params.{k}")
+                       for k, p in c.typed_params().items()]
+            errors.append(error_entry("rmse", c.fit.rmse, self.unit, scope=c.candidate.name, path=f"{at}.rmse"))
+        return params, errors
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``suwave diagnose --json`` document (docs/diagnose.md), with the typed ``records``."""
+        b = self.baseline
+        typed = b.params
+        return with_schema({
             "model": self.model,
             "trials": list(self.trials),
             "unit": self.unit,
             "noise_rms": self.noise_rms,
             "baseline": {"rmse": b.rmse, "rms_over_noise": b.rms, "bic": b.bic(), "aicc": b.aicc(),
                          "n": b.n, "n_eff": b.n_eff,
-                         "params": {k: {"value": b.values[k], "stderr": b.stderr.get(k, float("nan"))}
-                                    for k in b.free}},
+                         "params": {k: param_block(typed[k]) for k in b.free}},
             "candidates": [c.to_dict() for c in self.candidates],
             "discovered": self.discovery.to_list() if self.discovery else [],
             "discovery_error": self.discovery_error,
@@ -144,7 +166,7 @@ class DiagnosisReport:
             "findings": list(self.findings),
             "failures": list(self.failures),
             "seconds": self.seconds,
-        }
+        }, *self.entries())
 
 
 # ------------------------------------------------------------------------------------ the engine
@@ -155,7 +177,7 @@ def full_free(cand: Candidate, problem: Any) -> list[str]:
     selected candidate is refined with all of them (e.g. ``wing_aero``: ``A_W`` and also ``L_AC``,
     ``C_m0``). Effect parameters are namespaced ``"<effect>.<name>"``.
     """
-    spec = _problem_params(problem)
+    spec = problem_params(problem)
     prefixes = {k.split(".", 1)[0] for k in cand.free if "." in k}
     extra = [k for k, v in spec.items() if v[3] and "." in k and k.split(".", 1)[0] in prefixes]
     return list(dict.fromkeys([k for k in cand.free if k in spec] + extra))
@@ -246,7 +268,7 @@ def score_test(base: HypothesisFit, problem: Any, cand: Candidate, start: Mappin
     rms : float
         Linearised weighted residual rms (1.0 = the noise floor).
     """
-    spec = _problem_params(problem)
+    spec = problem_params(problem)
     v0 = {k: spec[k][0] for k in spec}
     v0.update({k: float(v) for k, v in start.items() if k in v0})
 
@@ -288,7 +310,7 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
     near its start frequency) gets a short fit (:data:`MULTISTART_NFEV`) from each of its starts (null,
     typical, spread and spectral-peak ones) and the best is continued to convergence.
     """
-    spec = _problem_params(prob)
+    spec = problem_params(prob)
     typical = {k: spec[k][0] for k in cand.free if k in spec}
     if any(typical[k] != start.get(k) for k in typical):
         r_typ = np.asarray(prob.residual({**start, **typical}), float)
@@ -375,7 +397,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     for cand in candidates:
         try:
             prob = build(tuple(cand.effects()))
-            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in _problem_params(prob)]))
+            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in problem_params(prob)]))
             # start at the baseline optimum with the effect switched off (its null), unless the
             # effect declares a start (a null where the gradient vanishes, e.g. a cosine tilt)
             null_start = {k: v for k, v in cand.null.items() if v is not None}

@@ -17,7 +17,7 @@ import numpy as np
 
 from ...errors import SuwaveError
 from ..discover.terms import Discovered, DiscoveryResult
-from .hypothesis import HypothesisFit, Thresholds, _problem_params, fit_hypothesis
+from .hypothesis import HypothesisFit, Thresholds, problem_params, fit_hypothesis
 from .ladder import Ladder, LadderStep
 
 __all__ = ["discovered_rungs"]
@@ -62,7 +62,7 @@ def _refit(build: Callable[[tuple], Any], values: Mapping[str, float], effects: 
     cname = _strength_key(eff)
     try:
         prob = build(effects + (eff,))
-        spec = _problem_params(prob)
+        spec = problem_params(prob)
     except SuwaveError:
         return term, None
     if cname not in spec:

@@ -9,15 +9,18 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from ...errors import FitError, SuwaveError
+from scipy import stats
 
-__all__ = ["Thresholds", "HypothesisFit", "effective_sample_size", "fit_hypothesis"]
+from ...errors import FitError, SuwaveError
+from ...models.params import Parameter, Parameters
+
+__all__ = ["Thresholds", "HypothesisFit", "effective_sample_size", "fit_hypothesis", "problem_params"]
 
 
 # ------------------------------------------------------------------------------------ statistics
@@ -100,10 +103,30 @@ class HypothesisFit:
     seconds: float
     scale: float = 1.0
     jac: np.ndarray | None = None
+    units: dict[str, str] = field(default_factory=dict)
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def k(self) -> int:
+        """Number of free parameters."""
         return len(self.free)
+
+    @property
+    def params(self) -> Parameters:
+        """The free parameters, typed: value, unit, bounds, the ``n_eff``-corrected stderr and the 95 %
+        interval ``value ± t₀.₉₇₅(n_eff − k)·stderr`` (NaN when not identifiable), source
+        ``"diagnosis refit (<label>)"``."""
+        dof = self.n_eff - self.k
+        tq = float(stats.t.ppf(0.975, dof)) if dof > 0 else math.inf
+        out = Parameters()
+        for k in self.free:
+            v, se = float(self.values[k]), float(self.stderr.get(k, math.nan))
+            lo, hi = self.bounds.get(k, (-math.inf, math.inf))
+            half = tq * se if math.isfinite(se) else math.nan
+            tol = 1e-6 * (hi - lo) if math.isfinite(hi - lo) else 0.0
+            out.add(Parameter(k, v, self.units.get(k, ""), lo, hi, source=f"diagnosis refit ({self.label})",
+                              stderr=se, ci95=(v - half, v + half), at_bound=v - lo <= tol or hi - v <= tol))
+        return out
 
     @property
     def rms(self) -> float:
@@ -133,7 +156,14 @@ def _param_fields(p: Any) -> tuple[float, float, float, bool]:
             bool(getattr(p, "vary", True)))
 
 
-def _problem_params(problem: Any) -> dict[str, tuple[float, float, float, bool]]:
+def _problem_units(problem: Any) -> dict[str, str]:
+    params = problem.params() if callable(getattr(problem, "params", None)) else problem.params
+    return {name: str(getattr(p, "unit", "")) for name, p in params.items()}
+
+
+def problem_params(problem: Any) -> dict[str, tuple[float, float, float, bool]]:
+    """A problem's parameters as ``name -> (value, lower, upper, vary)`` (from ``problem.params``, a
+    mapping of :class:`~suwave_analysis.models.params.Parameter` or of plain numbers: free, unbounded)."""
     params = problem.params() if callable(getattr(problem, "params", None)) else problem.params
     return {name: _param_fields(p) for name, p in params.items()}
 
@@ -169,7 +199,7 @@ def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | Non
         digits only, and each iteration costs simulations).
     """
     t0 = time.perf_counter()
-    spec = _problem_params(problem)
+    spec = problem_params(problem)
     values = {k: v[0] for k, v in spec.items()}
     for k, v in (start or {}).items():
         if k in values:
@@ -223,7 +253,9 @@ def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | Non
         stderr = _stderr(jac, rss / (n - len(names)), max(1.0, n / max(n_eff, 1.0)), names)
     return HypothesisFit(label=label, values=full(x), free=list(names), stderr=stderr, residual=raw,
                          rss=max(rss, 1e-300), n=n, n_eff=n_eff, success=ok, message=msg, nfev=nfev,
-                         seconds=time.perf_counter() - t0, scale=scale, jac=jac if names else None)
+                         seconds=time.perf_counter() - t0, scale=scale, jac=jac if names else None,
+                         units={k: u for k, u in _problem_units(problem).items() if k in names},
+                         bounds={k: (float(spec[k][1]), float(spec[k][2])) for k in names})
 
 
 def _stderr(jac: np.ndarray, s2: float, inflate: float, names: Sequence[str]) -> dict[str, float]:
