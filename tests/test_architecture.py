@@ -7,7 +7,7 @@ Every import counts, including the function-local ones (a loop hidden in a funct
   sub-packages, each taken as a whole) rank too: no two of them import each other, even through others;
 * no module imports a private ``_name`` of another module, and a private module (``_kernels``) is
   imported only from inside its own package;
-* ``models`` imports nothing above the foundation (``errors``, ``units``, ``data``);
+* ``models`` imports nothing above the foundation (``errors``, ``units``, ``data``, ``markers``);
 * ``report`` only formats: it never simulates (the results it formats carry the simulation).
 """
 
@@ -24,13 +24,13 @@ PKG = Path(__file__).resolve().parents[1] / "suwave_analysis"
 
 # layer rank per top-level part of the package; a module may import only parts of equal or lower rank
 LAYERS = {
-    "errors": 0, "units": 0, "data": 0, "__init__": 0, "__main__": 10,
+    "errors": 0, "units": 0, "data": 0, "markers": 0, "__init__": 0, "__main__": 10,
     "ingest": 1, "signals": 2, "models": 3, "kinds": 4, "fit": 5, "compare": 6, "synth": 7,
     "report": 7, "validate": 8, "pipeline": 9, "cli": 10,
 }
 # peers that must not import each other even at the same rank
 FORBIDDEN = {("report", "validate"), ("synth", "report")}
-FOUNDATION = {"errors", "units", "data"}
+FOUNDATION = {"errors", "units", "data", "markers"}
 
 
 def _module_name(path: Path, root: Path) -> str:
@@ -191,9 +191,13 @@ def _private_uses(path: Path) -> list[str]:
     for target, name, line in _imports(path, PKG, known):
         if name.startswith("_") and not name.startswith("__") and target != me:
             out.append(f"{path.relative_to(PKG)}:{line} imports the private {name} of {target}")
-        leaf = target.rpartition(".")
-        if not name and leaf[2].startswith("_") and leaf[2] != "__init__" and not me.startswith(leaf[0] + "."):
-            out.append(f"{path.relative_to(PKG)}:{line} imports {target}, private to {leaf[0]}")
+        mod = target  # the imported module, or the module a name is taken from
+        parts = mod.split(".")
+        for i, part in enumerate(parts):
+            owner = ".".join(parts[:i])
+            if part.startswith("_") and not part.startswith("__") and not (me + ".").startswith(owner + "."):
+                out.append(f"{path.relative_to(PKG)}:{line} imports {mod}, private to {owner}")
+                break
     # attribute access to a private name through an imported module (``col._units(...)``)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     aliases: dict[str, str] = {}

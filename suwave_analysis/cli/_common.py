@@ -14,7 +14,8 @@ import numpy as np
 from ..errors import ParameterError
 from ..units import UnitError, parse_quantity
 
-__all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path",
+__all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path", "set_option",
+           "effect_option", "figure_option", "save_figure",
            "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples"]
 
 
@@ -153,3 +154,20 @@ def check_output_samples(option: str, span_s: float, step_s: float, limit: int =
             f"{option} {span_s:g} s asks for {n:,} output samples (every {step_s * 1e3:g} ms); the limit is "
             f"{limit:,} samples ({option} <= {t_max:g} s)", option=option, found=span_s, expected=f"<= {t_max:g} s")
     return n
+
+
+#: ``--set NAME=VALUE`` (repeatable): a parameter override
+set_option = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
+                    help="Override a parameter (SI, or with a unit: qC=-5.12deg, L_WS=340mm). Repeatable.")
+#: ``--effect SPEC`` (repeatable): an effect to add
+effect_option = click.option("--effect", "effects", multiple=True, metavar="SPEC",
+                       help="Add an effect: a catalogue name (wing_aero) or path/to/file.py:ClassName. Repeatable.")
+#: ``--plot PATH``: a figure of the result
+figure_option = plot_option(help="Save a figure of the result (.png, .pdf, .svg, ...).")
+
+
+def save_figure(fig: Any, path: str | None) -> None:
+    """Save ``fig`` to ``path`` (its directory created), when a path is given."""
+    if path:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=120)

@@ -9,21 +9,11 @@ from typing import Any
 import click
 
 from ..kinds.registry import make_model
-from ._common import QuantityType, check_output_samples, json_option, parse_set, plot_option, write_json
+from ._common import (QuantityType, check_output_samples, effect_option, figure_option, json_option, parse_set,
+                      save_figure, set_option, write_json)
 
-_set = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
-                    help="Override a parameter (SI, or with a unit: qC=-5.12deg, L_WS=340mm). Repeatable.")
-_effect = click.option("--effect", "effects", multiple=True, metavar="SPEC",
-                       help="Add an effect: a catalogue name (wing_aero) or path/to/file.py:ClassName. Repeatable.")
-_plot = plot_option(help="Save a figure of the result (.png, .pdf, .svg, ...).")
 _method = click.option("--method", type=click.Choice(["auto", "fast", "reference"]), default="auto",
                        show_default=True, help="Compiled integrator or scipy solve_ivp reference.")
-
-
-def _save(fig: Any, path: str | None) -> None:
-    if path:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
 
 
 def _fmt(v: Any) -> str:
@@ -36,12 +26,12 @@ def command() -> None:
 
 
 @command.command("takeoff")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType(), default=1.2, show_default=True, help="End time [s].")
 @_method
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write states, derived signals and marker positions (every 1 ms) to CSV.")
 def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
@@ -66,7 +56,7 @@ def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
     if plot:
         from ..report.figures_models import takeoff_figure
 
-        _save(takeoff_figure(res), plot)
+        save_figure(takeoff_figure(res), plot)
 
 
 def impact_summary(res: Any) -> dict[str, Any]:
@@ -86,12 +76,12 @@ def impact_summary(res: Any) -> dict[str, Any]:
 @click.option("--velocity", type=QuantityType(), default=10.0, show_default=True, help="Entry speed [m/s].")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True,
               help="Nose geometry.")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType(), default=None, help="End time [s] (default: stop at v = 0).")
 @_method
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write depth, velocity, deceleration and specific force (0.1 ms grid) to CSV.")
 def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, trajectory) -> None:
@@ -113,15 +103,15 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
     if plot:
         from ..report.figures_models import impact_figure
 
-        _save(impact_figure(res), plot)
+        save_figure(impact_figure(res), plot)
 
 
 @command.command("thrust")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType(), default=1.0, show_default=True, help="End time [s].")
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write the thrust every 1 ms to CSV.")
 def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
@@ -147,4 +137,4 @@ def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
     if plot:
         from ..report.figures_models import thrust_figure
 
-        _save(thrust_figure(res), plot)
+        save_figure(thrust_figure(res), plot)

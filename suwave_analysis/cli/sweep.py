@@ -8,9 +8,9 @@ import click
 import numpy as np
 
 from ..errors import ParameterError
-from ._common import QuantityType, json_option, parse_set, write_json
+from ._common import (QuantityType, effect_option, figure_option, json_option, parse_set, save_figure, set_option,
+                      write_json)
 from ..kinds.registry import make_model
-from .simulate import _effect, _plot, _save, _set
 
 
 # Upper bounds of --points (measured with the base models on a shared 2-core machine). A takeoff point
@@ -49,10 +49,10 @@ def command() -> None:
 @click.option("--to", "hi", type=QuantityType(), default="0deg", show_default=True, help="Last value.")
 @click.option("--points", type=click.IntRange(min=2, max=MAX_TAKEOFF_POINTS), default=121, show_default=True,
               help="Grid points.")
-@_set
-@_effect
+@set_option
+@effect_option
 @json_option
-@_plot
+@figure_option
 def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
     """Outcome and latch angle per value, and the acceptable range (latch qW in [40, 60] deg) by bisection.
 
@@ -91,7 +91,7 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
     if plot:
         from ..report.figures_models import takeoff_sweep_figure
 
-        _save(takeoff_sweep_figure(res), plot)
+        save_figure(takeoff_sweep_figure(res), plot)
 
 
 @command.command("impact")
@@ -100,10 +100,10 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
 @click.option("--points", type=click.IntRange(min=1, max=MAX_IMPACT_POINTS), default=9, show_default=True,
               help="Velocities (1: --velocity-from only).")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True)
-@_set
-@_effect
+@set_option
+@effect_option
 @json_option
-@_plot
+@figure_option
 def impact(v_lo, v_hi, points, geometry, sets, effects, json_path, plot) -> None:
     """docs/model.md §3.2's table (peak, plateau, point C, depth, root stress) per entry velocity; Fig. 14.
 
@@ -132,4 +132,4 @@ def impact(v_lo, v_hi, points, geometry, sets, effects, json_path, plot) -> None
     if plot:
         from ..report.figures_models import impact_sweep_figure
 
-        _save(impact_sweep_figure(table), plot)
+        save_figure(impact_sweep_figure(table), plot)

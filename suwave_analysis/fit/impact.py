@@ -43,7 +43,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ..errors import SuwaveError
+from ..errors import FitError, SuwaveError
 from ..kinds.impact import FREE_FALL_THRESHOLD, MIN_FREE_FALL_FOR_SPEED_S
 from ..kinds.trials import as_trials, failure_dict, name_table
 from ..models.impact import impact_params
@@ -95,6 +95,27 @@ class ImpactFitReport:
     def entry_offset_s(self, i: int) -> float:
         """The global fit's entry-time correction of drop ``i`` [s] (0 without offsets)."""
         return 0.0 if self.result is None else float(self.result.values.get(f"dt[{i}]", 0.0))
+
+    def fitted_deceleration(self, i: int, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
+        """The global fit's model deceleration of drop ``i`` (at its fitted entry time): ``(t_s, a_dec_mps2)``
+        on ``n`` points from the fitted entry to the end of the drop's window, time from the detected entry."""
+        if self.result is None:
+            raise FitError("no global fit: the model curve needs fitted C_B and C_V")
+        d, shift = self.drops[i], self.entry_offset_s(i)
+        t = np.linspace(0.0, max(float(d.t_s[-1]) - shift, 1e-3), n)
+        sim = d.simulate(self.result.values["C_B"], self.result.values["C_V"], t)
+        return t + shift, np.asarray(sim.a_dec_mps2, float)
+
+    def fitted_peaks(self, v0_mps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The fitted model's peak deceleration [m/s²] and maximum depth [m] at the entry speeds ``v0_mps``
+        (the geometry and mass of the slowest drop)."""
+        if self.result is None or not self.drops:
+            raise FitError("no global fit: the model's peaks need fitted C_B and C_V")
+        d = min(self.drops, key=lambda dd: dd.v0_mps)
+        vals = dict(d.values, C_B=self.result.values["C_B"], C_V=self.result.values["C_V"])
+        model = d.model()
+        runs = [model.simulate(vals, v0=float(v0)) for v0 in np.asarray(v0_mps, float)]
+        return np.array([r.peak_decel_mps2 for r in runs]), np.array([r.x_max_m for r in runs])
 
     def param(self, name: str) -> dict[str, Any] | None:
         """The JSON block of the global fit's ``C_B`` or ``C_V`` (None without a fit)."""

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FORMAT_CHARS", "DFType", "DataFlashColumns", "ColumnarUnsupported", "decode_columns"]
+__all__ = ["FORMAT_CHARS", "DFType", "DataFlashColumns", "ColumnarUnsupported", "decode_columns", "apply_units"]
 
 HEAD1, HEAD2, FMT_ID = 0xA3, 0x95, 0x80
 
@@ -380,7 +380,7 @@ def decode_columns(buf: bytes) -> DataFlashColumns:
                 out.columns[name], out.offsets[name] = decoded[0]
             else:
                 out.columns[name], out.offsets[name] = _merge(decoded)
-    _units(out)
+    apply_units(out)
     return out
 
 
@@ -412,7 +412,7 @@ def _merge(parts: list[tuple[dict[str, np.ndarray], np.ndarray]]) -> tuple[dict[
     return merged, pos[order]
 
 
-def _units(out: DataFlashColumns) -> None:
+def apply_units(out: DataFlashColumns) -> None:
     """Fill the UNIT/MULT lookups and per-type unit/multiplier ids from FMTU (last one wins)."""
     cols = out.columns
     if "UNIT" in cols and "Id" in cols["UNIT"] and "Label" in cols["UNIT"]:

@@ -141,7 +141,7 @@ def decode_pymavlink(path: Path, text: bool = False) -> col.DataFlashColumns:
     # pymavlink reports what it skipped only on stderr: keep it (its index pass repeats the lines)
     for off, nbytes in sorted({(int(o), int(b)) for b, o in _SKIPPED.findall(quiet.getvalue())}):
         out.skipped.append((off, nbytes))
-    col._units(out)
+    col.apply_units(out)
     return out
 
 

@@ -20,20 +20,11 @@ from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
 from ..errors import InputError, SchemaError
+from ..markers import DEFAULT_MARKERS  # docs/model.md §6, re-exported for sidecar readers
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
 KINDS = ("takeoff", "impact", "thrust")
-
-#: docs/model.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
-DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
-    "W1": MappingProxyType({"body": "W", "u_mm": -30.0, "v_mm": 12.0, "z_mm": 0.0}),
-    "W2": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": 220.0}),
-    "W3": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": -220.0}),
-    "B1": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": 30.0, "z_mm": 0.0}),
-    "B2": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": -30.0, "z_mm": 0.0}),
-    "B3": MappingProxyType({"body": "B", "u_mm": -120.0, "v_mm": 30.0, "z_mm": 15.0}),
-})
 
 #: docs/model.md defaults for keys that have one (everything else is absent unless given)
 DEFAULTS: Mapping[str, Any] = MappingProxyType({

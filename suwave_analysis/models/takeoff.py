@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ModelError, ParameterError
-from ..ingest.sidecar import DEFAULT_MARKERS as _SIDECAR_MARKERS
+from ..markers import DEFAULT_MARKERS as _SIDECAR_MARKERS
 from ..units import G, RHO_WATER
 from . import _kernels as K
 from .base import Model, SimulationResult

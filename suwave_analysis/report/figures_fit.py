@@ -1,5 +1,6 @@
-"""Figures of the fits (signals-fit area), drawn from fit reports; no fitting or physics is redone here
-except evaluating the fitted closed-form thrust step and the impact model at the fitted values.
+"""Figures of the fits (signals-fit area), drawn from fit reports; no fitting or physics is done here:
+the model curves come from the reports (``ThrustStepFit.model_N``, ``ImpactFitReport.fitted_deceleration``
+and ``fitted_peaks``).
 
 * :func:`thrust_fit_figure` -- the paper's Fig. 4: raw, filtered and fitted thrust of every step,
   with the residuals below.
@@ -63,13 +64,6 @@ def thrust_fit_figure(report: Any, max_steps: int = 8) -> Figure:
     return fig
 
 
-def _model_curve(drop: Any, values: dict[str, float], shift_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    t_end = float(drop.t_s[-1]) - shift_s
-    t = np.linspace(0.0, max(t_end, 1e-3), 400)
-    sim = drop.simulate(values["C_B"], values["C_V"], t)
-    return t + shift_s, np.asarray(sim.a_dec_mps2, float)
-
-
 def _draw_decel(ax: Any, report: Any, max_drops: int = 12) -> None:
     order = sorted(range(len(report.drops)), key=lambda i: report.drops[i].v0_mps)[:max_drops]
     drops = [report.drops[i] for i in order]
@@ -82,7 +76,7 @@ def _draw_decel(ax: Any, report: Any, max_drops: int = 12) -> None:
         c = cmap(i / cmap_n)
         ax.plot(d.t_s, d.a_dec_mps2, color=c, lw=0.6, alpha=0.7, label=f"{d.v0_mps:.1f} m/s")
         if vals is not None:
-            t, a = _model_curve(d, vals, report.entry_offset_s(order[i]))
+            t, a = report.fitted_deceleration(order[i])
             ax.plot(t, a, color=c, lw=1.2, ls="--")
     ax.set_xlabel("time from water entry [s]")
     ax.set_ylabel("deceleration a_dec [m/s²]")
@@ -103,14 +97,8 @@ def _draw_peaks(ax: Any, report: Any) -> None:
     ax2 = ax.twinx()
     ax2.plot(v, depth, "s", color="C1", label="maximum depth (drops)")
     if report.result is not None and drops:
-        vals = dict(drops[0].values, C_B=report.result.values["C_B"], C_V=report.result.values["C_V"])
         grid = np.linspace(max(0.5, v.min() * 0.9), v.max() * 1.05, 25)
-        model = drops[0].model()
-        peaks, xmax = [], []
-        for v0 in grid:
-            r = model.simulate(vals, v0=float(v0))
-            peaks.append(r.peak_decel_mps2)
-            xmax.append(r.x_max_m)
+        peaks, xmax = report.fitted_peaks(grid)
         ax.plot(grid, peaks, color="C0", lw=1.0, label="model (fitted)")
         ax2.plot(grid, xmax, color="C1", lw=1.0, ls="--", label="model depth")
     ax.set_xlabel("entry speed [m/s]")

@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 
 from suwave_analysis.compare.diagnose.catalogue import candidates_for
 from suwave_analysis.models.effects import catalogue
-from suwave_analysis.models.effects._filters import lowpass1, resonator2
+from suwave_analysis.models.effects.filters import lowpass1, resonator2
 from suwave_analysis.models.impact import ImpactModel
 from suwave_analysis.models.thrust import ThrustModel
 

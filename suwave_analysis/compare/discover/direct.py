@@ -23,8 +23,8 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from ...models import _kernels as K
-from ...models.effects._filters import resonator2
+from ...models import layout as K
+from ...models.effects.filters import resonator2
 from ...models.effects.base import Effect
 from ...models.params import Parameter
 from .terms import DiscoveryResult, Term, discover_terms, signal_library, spectral_peaks

@@ -19,9 +19,9 @@ from numba import njit
 
 from ...errors import FitError, SuwaveError
 from ...kinds.base import rebind
-from ...models import _kernels as K
+from ...models import layout as K
+from ...models.layout import add_body_force
 from ...models.effects.base import Effect
-from ...models.effects.takeoff_extra import _add_body_force
 from ...models.params import Parameter
 from ..problem import ComparisonProblem
 from .terms import DiscoveryResult, Term, discover_terms
@@ -123,7 +123,7 @@ def _jit_thrust_line(dT, aux, p, Q):
     """Add a thrust change dT [N] along the thrust line at B_M = L_BM xB."""
     th = aux[0]
     ang = th + p[K.QC]
-    _add_body_force(p[K.L_BM] * math.cos(th), p[K.L_BM] * math.sin(th), dT * math.cos(ang), dT * math.sin(ang), Q)
+    add_body_force(p[K.L_BM] * math.cos(th), p[K.L_BM] * math.sin(th), dT * math.cos(ang), dT * math.sin(ang), Q)
 
 
 def _jit_T_line(t, z, aux, p, P, latched, Q, M):

@@ -46,7 +46,7 @@ from typing import Any, Callable, ClassVar, Mapping
 from ...errors import ModelError, ParameterError
 from ..params import Parameter, Parameters
 
-__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "ENTRY_POINT_GROUP"]
+__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "load_builtins", "ENTRY_POINT_GROUP", "BUILTIN_MODULES"]
 
 ENTRY_POINT_GROUP = "suwave_analysis.effects"
 
@@ -224,6 +224,32 @@ def _entry_points() -> list[Any]:
         return []
 
 
+#: modules under ``models/effects/`` imported by :func:`catalogue` (one line per module)
+BUILTIN_MODULES: list[str] = [
+    "wing_aero",
+    "water_inertia",
+    "slosh",
+    "added_mass",
+    "dead_time",
+    # catalogue growth (diagnose area): one module per model kind and family
+    "thrust_extra",
+    "impact_extra",
+    "takeoff_extra",
+]
+
+_loaded = False
+
+
+def load_builtins() -> None:
+    """Import the built-in effect modules of :data:`BUILTIN_MODULES` once (each registers its classes)."""
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    for name in BUILTIN_MODULES:
+        importlib.import_module(f"{__package__}.{name}")
+
+
 def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect]]:
     """The effects available for a model kind: built-in ones, then entry-point plug-ins.
 
@@ -236,9 +262,7 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
     """
     if model_kind not in _REGISTRY:
         raise ModelError(f"unknown model kind {model_kind!r}; expected one of {', '.join(_REGISTRY)}")
-    from . import _load_builtins
-
-    _load_builtins()
+    load_builtins()
     out = dict(_REGISTRY[model_kind])
     if plugins:
         for ep in _entry_points():
@@ -306,9 +330,7 @@ def load_effect(spec: str, model_kind: str | None = None) -> type[Effect]:
     left, sep, right = spec.rpartition(":")
     if sep and (left.endswith(".py") or "/" in left or "\\" in left):
         return _from_file(Path(left), right, spec)
-    from . import _load_builtins
-
-    _load_builtins()
+    load_builtins()
     kinds = ([model_kind] if model_kind else []) + [k for k in _REGISTRY if k != model_kind]
     for k in kinds:
         if spec in _REGISTRY[k]:

@@ -26,7 +26,7 @@ import numpy as np
 
 from .. import _kernels as K
 from ..params import Parameter
-from ._filters import lowpass1, resonator2
+from .filters import lowpass1, resonator2
 from .base import Effect, register_effect
 
 __all__ = ["SkinFriction", "CavityVentilation", "EntryAngle", "AccelBiasDrift", "AccelLowpass", "MountResonance"]

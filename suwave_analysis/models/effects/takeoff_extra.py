@@ -37,7 +37,7 @@ RHO_AIR = 1.225
 
 
 @njit(cache=True)
-def _add_body_force(rx: float, ry: float, Fx: float, Fy: float, Q: np.ndarray) -> None:
+def add_body_force(rx: float, ry: float, Fx: float, Fy: float, Q: np.ndarray) -> None:
     """Add a force (Fx, Fy) at r = (rx, ry) from Wo on body B to the generalised forces (x, y, qW, qB)."""
     tq = -ry * Fx + rx * Fy
     Q[0] += Fx
@@ -53,7 +53,7 @@ def _body_quadratic_drag(z: np.ndarray, rx: float, ry: float, k: float, Q: np.nd
     vx = z[5] - ry * w
     vy = z[6] + rx * w
     cs = -k * math.hypot(vx, vy)
-    _add_body_force(rx, ry, cs * vx, cs * vy, Q)
+    add_body_force(rx, ry, cs * vx, cs * vy, Q)
 
 
 def _hinge(state: Any, torque: float) -> np.ndarray:
@@ -220,7 +220,7 @@ def _thrust_near_water_jit(t, z, aux, p, P, latched, Q, M):
     h = max(0.0, z[1] + rMy)
     ang = th + p[K.QC]
     dT = P[0] * math.exp(-h / P[1]) * aux[4]
-    _add_body_force(rMx, rMy, dT * math.cos(ang), dT * math.sin(ang), Q)
+    add_body_force(rMx, rMy, dT * math.cos(ang), dT * math.sin(ang), Q)
 
 
 @register_effect("takeoff")

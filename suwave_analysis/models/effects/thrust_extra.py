@@ -16,7 +16,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from ..params import Parameter
-from ._filters import lowpass1, resonator2
+from .filters import lowpass1, resonator2
 from .base import Effect, register_effect
 
 __all__ = ["SecondOrderThrust", "ThrottleSlew", "BatterySag", "EscDeadband", "PropWashRecirculation",
