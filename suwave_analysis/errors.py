@@ -185,3 +185,13 @@ class FitError(SuwaveError, RuntimeError):
 
 class PipelineError(SuwaveError, RuntimeError):
     """A pipeline run failed as a whole (not a single trial, which is reported and skipped)."""
+
+
+class SuwaveWarning(UserWarning):
+    """Something questionable but recoverable: a record too short for the filter's edge padding, a cutoff
+    close to the Nyquist frequency, a gap bridged by interpolation.
+
+    The one warning category of the package (beside :class:`SuwaveError`, its errors). Raised with
+    :func:`warnings.warn`, so callers can filter or escalate it
+    (``warnings.simplefilter("error", SuwaveWarning)``).
+    """

@@ -41,14 +41,13 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from ..errors import FitError, ParameterError, SuwaveError
+from ..errors import FitError, ParameterError, SuwaveError, SuwaveWarning
 from ..models.params import Parameter
 from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from ..models.thrust import thrust_params, thrust_step
 from ..signals.events import detect_onset, detect_steps, robust_std
 from ..signals.filters import ZeroPhaseButterworth, sampling_rate
 from ..signals.resample import resample, uniform_time_base
-from ..signals.warning import SuwaveWarning
 from .bootstrap import BootstrapResult, trial_bootstrap
 from ..kinds.trials import as_trials, failure_dict, name_table
 from .engine import FitResult, least_squares_fit

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
 from ..markers import DEFAULT_MARKERS  # docs/model.md §6, re-exported for sidecar readers
+from .tomlfile import read_toml
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
@@ -219,18 +219,7 @@ def load_toml(path: str | Path, *, campaign: bool = False) -> dict[str, Any]:
         The TOML does not parse (line and column given) or breaks the schema.
     """
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise InputError(path, problem=f"cannot open: {exc.strerror or exc}") from None
-    try:
-        doc = tomllib.loads(raw.decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise SchemaError(path, f"byte {exc.start}", found="bytes that are not UTF-8",
-                          expected="a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(path, None, problem=f"invalid TOML ({exc})", expected="TOML key = value lines") from None
+    doc = read_toml(path, "sidecar")
     return validate(doc, path, campaign=campaign)
 
 

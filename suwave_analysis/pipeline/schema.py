@@ -27,13 +27,13 @@ import glob
 import hashlib
 import json
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
+from ..ingest.tomlfile import read_toml
 
 __all__ = ["KINDS", "StepConfig", "PipelineSpec", "load_pipeline", "parse_pipeline"]
 
@@ -298,19 +298,5 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
 def load_pipeline(path: str | Path, available: Mapping[tuple[str, str], Any] | None = None) -> PipelineSpec:
     """Read and validate ``path`` (a ``pipelines/*.toml`` file); see :func:`parse_pipeline`."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(path, problem=f"cannot read the pipeline file: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise SchemaError(path, f"byte {exc.start}", found="bytes that are not UTF-8",
-                          expected="a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"\(at line (\d+), column (\d+)\)", str(exc))
-        where = f"line {m.group(1)}, column {m.group(2)}" if m else (
-            "end of document" if "end of document" in str(exc) else None)
-        reason = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)", "", str(exc))
-        raise SchemaError(path, where, found=f"invalid TOML ({reason})", expected="a TOML document") from None
+    data = read_toml(path, "pipeline file")
     return parse_pipeline(data, path, available)

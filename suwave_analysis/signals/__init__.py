@@ -22,7 +22,7 @@ from .events import (Event, detect_free_fall, detect_onset, detect_peak, detect_
 from .filters import ZeroPhaseButterworth, lowpass, sampling_rate
 from .resample import common_time_base, resample, uniform_time_base
 from .smoothing import rts_smooth
-from .warning import SuwaveWarning
+from ..errors import SuwaveWarning
 
 __all__ = ["SuwaveWarning", "ZeroPhaseButterworth", "lowpass", "sampling_rate", "resample", "uniform_time_base",
            "common_time_base", "LagEstimate", "estimate_lag", "savgol_derivative", "savgol_smooth", "rts_smooth",

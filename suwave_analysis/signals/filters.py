@@ -27,8 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-from ..errors import ParameterError
-from .warning import SuwaveWarning
+from ..errors import ParameterError, SuwaveWarning
 
 __all__ = ["ZeroPhaseButterworth", "lowpass", "sampling_rate"]
 

@@ -9,13 +9,13 @@ expected, and the CLI exits with code 2.
 from __future__ import annotations
 
 import copy
-import tomllib
 from importlib import resources
 from os import PathLike
 from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SchemaError
+from ..ingest.tomlfile import parse_toml, read_toml
 
 __all__ = ["KINDS", "Rules", "load_rules"]
 
@@ -24,7 +24,7 @@ KINDS = ("takeoff", "impact", "thrust", "flight")
 
 def _defaults() -> dict[str, Any]:
     text = resources.files(__package__).joinpath("default_rules.toml").read_text(encoding="utf-8")
-    return tomllib.loads(text)
+    return parse_toml(text, "default_rules.toml")
 
 
 def _type_name(v: Any) -> str:
@@ -95,16 +95,7 @@ def load_rules(path: str | PathLike[str] | None = None) -> Rules:
     if path is None:
         return Rules(data)
     p = Path(path)
-    try:
-        user = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SchemaError(p, problem=f"cannot read rules file: {exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(p, f"line {getattr(exc, 'lineno', '?')}", problem=f"not valid TOML ({exc.msg})"
-                          if hasattr(exc, "msg") else f"not valid TOML ({exc})") from None
-    except UnicodeDecodeError as exc:
-        raise SchemaError(p, f"byte {exc.start}", found="bytes that are not UTF-8", expected="a UTF-8 TOML file") \
-            from None
+    user = read_toml(p, "rules file")
     checks = [k for k in data if k not in KINDS]
     for top, table in user.items():
         if top in KINDS:
