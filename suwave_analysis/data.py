@@ -18,6 +18,7 @@ users get pandas DataFrames back through :meth:`Recording.frame`.
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -27,9 +28,9 @@ from typing import Any, Iterator, Mapping
 import numpy as np
 import pandas as pd
 
-from .errors import ChannelNotFoundError, SuwaveError
+from .errors import ChannelNotFoundError, ParameterError, SuwaveError
 
-__all__ = ["Defect", "Table", "Channel", "ChannelInfo", "Recording", "sha256_file"]
+__all__ = ["Defect", "Table", "Channel", "ChannelInfo", "Recording", "sha256_file", "median_step", "sampling_rate"]
 
 
 def sha256_file(path: str | PathLike[str], chunk: int = 1 << 20) -> str:
@@ -113,12 +114,37 @@ class Channel:
     unit: str
 
 
-def _rate(t: np.ndarray) -> float | None:
-    if t.size < 2:
-        return None
-    dt = np.diff(t)
+def median_step(t_s: np.ndarray) -> float:
+    """The median time step [s] of ``t_s`` over its increasing finite steps (NaN when there is none).
+
+    The one rule of the package for a record's sample period: repeated and backward time stamps (a
+    logger's glitches) do not count.
+
+    >>> median_step(np.array([0.0, 0.01, 0.01, 0.02, 0.03]))
+    0.01
+    """
+    dt = np.diff(np.asarray(t_s, dtype=float))
     dt = dt[np.isfinite(dt) & (dt > 0)]
-    return float(1.0 / np.median(dt)) if dt.size else None
+    return float(np.median(dt)) if dt.size else math.nan
+
+
+def sampling_rate(t_s: np.ndarray, *, required: bool = False) -> float:
+    """Sampling rate [Hz] ``1 / median_step(t_s)``.
+
+    Fewer than two increasing time stamps give NaN, or raise
+    :class:`~suwave_analysis.errors.ParameterError` when ``required``.
+    """
+    step = median_step(t_s)
+    if not step > 0:
+        if required:
+            raise ParameterError("cannot find a sampling rate: fewer than two increasing time stamps")
+        return math.nan
+    return 1.0 / step
+
+
+def _rate(t: np.ndarray) -> float | None:
+    rate = sampling_rate(t)
+    return rate if math.isfinite(rate) else None
 
 
 @dataclass(frozen=True)

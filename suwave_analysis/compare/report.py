@@ -21,7 +21,7 @@ import pandas as pd
 
 from ..errors import FitError, ParameterError
 from ..models.results import block_entry, error_entry, with_schema
-from ..signals.offset import uniform_rate
+from ..data import sampling_rate
 from .locate import Finding, phase_findings, window_findings
 from .metrics import fit_percent, rmse
 from ..kinds.base import Phase, build_measurements, model_kind
@@ -227,7 +227,7 @@ def _fit_summary(res: Any) -> dict[str, Any]:
 def _residual_tests(t: np.ndarray, wres: np.ndarray, sigs: Mapping[str, np.ndarray], fitted: int,
                     max_lag: int) -> dict[str, Any]:
     lb = ljung_box(wres, fitted=fitted)
-    fs = uniform_rate(t)
+    fs = sampling_rate(t)
     lag = int(min(max_lag, max(1, np.isfinite(wres).sum() // 4)))
     xc = []
     for name, x in sigs.items():

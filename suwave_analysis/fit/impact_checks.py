@@ -11,6 +11,7 @@ import numpy as np
 from scipy.ndimage import median_filter
 
 from ..units import G
+from ..data import median_step
 from .engine import FitResult
 
 __all__ = ["first_event_end", "fit_warnings", "IMPACT_RISE_MAX_S", "DISAGREE_SIGMA", "DISAGREE_REL"]
@@ -55,7 +56,7 @@ def first_event_end(t_s: np.ndarray, f_mps2: np.ndarray, *, g: float = G, noise:
     f = np.asarray(f_mps2, float)
     if t.size < 8:
         return None
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     w = max(3, int(round(smooth_s / dt)))
     fs = median_filter(f, size=w, mode="nearest")  # a running median: single-sample glitches are no impact
     sig = noise / math.sqrt(w)

@@ -15,6 +15,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ..errors import FitError, SuwaveError
+from ..data import sampling_rate
 from ..ingest.campaign import Trial
 from ..kinds.base import config_values
 from ..kinds.impact import (CONFIG_PARAMS, FREE_FALL_MIN_S, FREE_FALL_THRESHOLD, accel_tables, dive_axis, entry_speed,
@@ -284,7 +285,7 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     mag = np.abs(f) if magnitude_mps2 is None else np.asarray(magnitude_mps2, float)[ok]
     if t.size < 20:
         raise FitError(f"{name}: {t.size} accelerometer samples; expected a drop recording", trial=name)
-    rate = 1.0 / float(np.median(np.diff(t)))
+    rate = sampling_rate(t)
     notes: list[str] = []
     if despike:
         f_clean, spikes = _despike(f)

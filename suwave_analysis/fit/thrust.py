@@ -46,7 +46,8 @@ from ..models.params import Parameter
 from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from ..models.thrust import thrust_params, thrust_step
 from ..signals.events import detect_onset, detect_steps, robust_std
-from ..signals.filters import ZeroPhaseButterworth, sampling_rate
+from ..data import sampling_rate
+from ..signals.filters import ZeroPhaseButterworth
 from ..signals.resample import resample, uniform_time_base
 from .bootstrap import BootstrapResult, trial_bootstrap
 from ..kinds.trials import as_trials, failure_dict, name_table
@@ -396,7 +397,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
     t_end = float(t[-1]) if t_end_s is None else float(t_end_s)
     notes: list[str] = []
     # the tare window is 0.3 s (docs/model.md §1.3), or 5 sample periods on a slow stand
-    pre = max(PRE_TARE_S, 5.0 / sampling_rate(t))
+    pre = max(PRE_TARE_S, 5.0 / sampling_rate(t, required=True))
     if pre > PRE_TARE_S:
         notes.append(f"slow log: tare over {pre:.3g} s (5 samples) instead of {PRE_TARE_S} s")
     tare_sel = (t >= t_command_s - pre) & (t < t_command_s)
@@ -419,7 +420,7 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
         notes.append("thrust reads negative on this stand: sign corrected")
 
     # --- the paper procedure: filter (uniform grid), fit on t >= t_cmd - 0.1 s
-    fs = sampling_rate(ts)
+    fs = sampling_rate(ts, required=True)
     try:
         filt = ZeroPhaseButterworth(int(filter_order), float(cutoff_hz), fs)
     except SuwaveError as exc:

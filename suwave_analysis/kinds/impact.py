@@ -47,7 +47,8 @@ from ..errors import FitError
 from ..models.impact import ImpactModel
 from ..signals.events import detect_free_fall, detect_water_entry, robust_std
 from ..signals.noise import noise_floor
-from ..signals.offset import grid_offset, uniform_rate
+from ..data import sampling_rate
+from ..signals.offset import grid_offset
 from ..units import G
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
@@ -263,7 +264,7 @@ class ImpactMeasurement(Measurement):
         t = self._rebase(t)
         refs = [(n, self._rebase(tr), m) for n, tr, m in references]
         self._t_all, self._f_all = t, f
-        fs = uniform_rate(t)
+        fs = sampling_rate(t)
         fin = np.isfinite(f)
         if fin.sum() < 20:
             raise FitError(f"{trial.path}: trial {name!r}: {int(fin.sum())} finite samples; expected a drop record",

@@ -26,7 +26,8 @@ import numpy as np
 
 from ..errors import FitError
 from ..ingest.sidecar import DEFAULT_MARKERS as DEFAULT_MARKERS_MM  # docs/model.md §6 (body, u, v, z in mm)
-from ..signals.offset import grid_offset, uniform_rate
+from ..data import median_step, sampling_rate
+from ..signals.offset import grid_offset
 from ..models.takeoff import TakeoffModel
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
@@ -143,7 +144,7 @@ def latch_time(t: np.ndarray, qB: np.ndarray, level: float = math.radians(2.0), 
     if below.size == 0:
         return float("nan")
     i = int(below[0])
-    dt = float(np.median(np.diff(tt))) if tt.size > 1 else 0.005
+    dt = median_step(tt) if tt.size > 1 else 0.005
     best, best_cost = float("nan"), float("inf")
     win = (tt >= tt[i] - 2.0 * span_s) & (tt <= tt[i] + 2.0 * span_s)  # the same frames for every candidate
     tw, qw = tt[win], qq[win]
@@ -213,7 +214,7 @@ class TakeoffMeasurement(Measurement):
         for ch, (body, ang) in self._angles_all.items():
             self._add_channel(ch, ang[sel], "rad", source=ang)
         self._fill_sigmas(5e-4)
-        fs = uniform_rate(self.t_s)
+        fs = sampling_rate(self.t_s)
         self.window_s = max(0.05, 8.0 / fs) if np.isfinite(fs) else 0.05
 
     # ------------------------------------------------------------------ reading
@@ -324,7 +325,7 @@ class TakeoffMeasurement(Measurement):
                 n += int(ok.sum())
             return cost / n if n else float("inf")
 
-        fs = uniform_rate(t)
+        fs = sampling_rate(t)
         step = 1.0 / fs if np.isfinite(fs) else 0.005
         return grid_offset(misfit, guess - 0.1, guess + 0.1, step, refine=2)
 

@@ -23,7 +23,8 @@ import numpy as np
 from scipy import signal as sps
 
 from ..errors import ChannelNotFoundError, FitError
-from ..signals.offset import detect_step, grid_offset, uniform_rate
+from ..data import sampling_rate
+from ..signals.offset import detect_step, grid_offset
 from ..models.thrust import ThrustModel
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
@@ -105,7 +106,7 @@ class ThrustMeasurement(Measurement):
         span = max(0.5, 0.2 * float(np.nanmax(np.abs(y_all)) if np.isfinite(y_all).any() else 1.0))
         self._add_nuisance("tare", tare, tare - span, tare + span, "N", "load-cell offset (tare)",
                            "pre-command mean" if pre.any() else "zero (no pre-command samples)")
-        fs_all = uniform_rate(t_all)
+        fs_all = sampling_rate(t_all)
         if source == "sidecar":
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, False
         elif known:  # from a sampled command column: the step lies within the sample before
@@ -133,7 +134,7 @@ class ThrustMeasurement(Measurement):
                 sigma = band_noise_floor(y_all, fs_all, band)
         self._add_channel("thrust", y_all[sel], "N", source=y_all, sigma=sigma)
         self._fill_sigmas(0.02)
-        fs = uniform_rate(self.t_s)
+        fs = sampling_rate(self.t_s)
         self.window_s = max(0.1, 10.0 / fs) if np.isfinite(fs) else 0.1
 
     def _estimate_command(self) -> float:
@@ -146,7 +147,7 @@ class ThrustMeasurement(Measurement):
         t, y = t[ok], y[ok]
         y0 = float(np.median(y[: max(3, y.size // 20)]))
         vals = self.base_values
-        fs = uniform_rate(t)
+        fs = sampling_rate(t)
 
         def misfit(tc: float) -> float:
             sel = (t >= tc - TARE_S) & (t <= tc + self._duration)
@@ -181,7 +182,7 @@ class ThrustMeasurement(Measurement):
     def _filtered_measured(self) -> np.ndarray:
         """The measured thrust filtered as docs/model.md §1.2 (6th-order Butterworth at 8 Hz, forward-backward)."""
         y = self.channels["thrust"].y
-        fs = uniform_rate(self.t_s)
+        fs = sampling_rate(self.t_s)
         ok = np.isfinite(y)
         if not np.isfinite(fs) or fs <= 2 * 8.0 * 1.2 or ok.sum() < 40 or not ok.all():
             return y

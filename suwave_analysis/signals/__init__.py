@@ -19,7 +19,8 @@ from .align import LagEstimate, estimate_lag
 from .derivatives import savgol_derivative, savgol_smooth
 from .events import (Event, detect_free_fall, detect_onset, detect_peak, detect_steps, detect_water_entry,
                      detect_zero_crossing, robust_std)
-from .filters import ZeroPhaseButterworth, lowpass, sampling_rate
+from ..data import sampling_rate
+from .filters import ZeroPhaseButterworth, lowpass
 from .resample import common_time_base, resample, uniform_time_base
 from .smoothing import rts_smooth
 from ..errors import SuwaveWarning

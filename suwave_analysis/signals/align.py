@@ -22,6 +22,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import ParameterError
+from ..data import sampling_rate
 from .resample import resample, uniform_time_base
 
 __all__ = ["LagEstimate", "estimate_lag", "parabolic_peak"]
@@ -87,7 +88,7 @@ def estimate_lag(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: np.ndarray,
     """
     t_a, t_b = np.asarray(t_a, float), np.asarray(t_b, float)
     if rate_hz is None:
-        rate_hz = max(1.0 / np.median(np.diff(t_a)), 1.0 / np.median(np.diff(t_b)))
+        rate_hz = max(sampling_rate(t_a), sampling_rate(t_b))
     lo, hi = min(t_a[0], t_b[0]), max(t_a[-1], t_b[-1])
     tg = uniform_time_base(lo, hi, rate_hz)
     ya = resample(t_a, a, tg, max_gap_s=np.inf)

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..data import median_step
 from .align import parabolic_peak
 
 __all__ = ["Event", "detect_steps", "detect_onset", "detect_free_fall", "detect_water_entry", "detect_peak",
@@ -214,7 +215,7 @@ def detect_free_fall(t_s: np.ndarray, f: np.ndarray, *, threshold: float = 2.0, 
     dropped; segment boundaries are interpolated at the threshold crossing.
     """
     t, f = _check(t_s, f)
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     m = _moving_median(np.abs(f), max(1, int(round(smooth_s / dt)) | 1))
     low = np.isfinite(m) & (m < threshold)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], low.astype(np.int8), [0]])))
@@ -235,7 +236,7 @@ def _hinge_refine(t: np.ndarray, y: np.ndarray, t_guess: float, t_floor: float, 
     """Change point of ``y = [t > te]·(a (t − te) + b (t − te)²)``, ``a, b >= 0``, by least squares."""
     from scipy import optimize
 
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     span = max(t_hi - t_guess, 5 * dt)
     pre = max(2 * span, 20 * dt)
     sel = (t >= t_guess - pre) & (t <= t_hi)

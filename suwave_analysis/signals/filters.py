@@ -29,16 +29,7 @@ from scipy import optimize, signal
 
 from ..errors import ParameterError, SuwaveWarning
 
-__all__ = ["ZeroPhaseButterworth", "lowpass", "sampling_rate"]
-
-
-def sampling_rate(t_s: np.ndarray) -> float:
-    """Sampling rate [Hz] from the median time step of ``t_s`` [s]."""
-    dt = np.diff(np.asarray(t_s, float))
-    dt = dt[np.isfinite(dt) & (dt > 0)]
-    if dt.size == 0:
-        raise ParameterError("cannot find a sampling rate: fewer than two increasing time stamps")
-    return float(1.0 / np.median(dt))
+__all__ = ["ZeroPhaseButterworth", "lowpass"]
 
 
 @dataclass(frozen=True)

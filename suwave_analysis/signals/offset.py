@@ -18,15 +18,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["detect_step", "grid_offset", "uniform_rate"]
-
-
-def uniform_rate(t: np.ndarray) -> float:
-    """Sampling rate [Hz] from the median time step (NaN for fewer than two distinct times)."""
-    t = np.asarray(t, dtype=float)
-    dt = np.diff(t)
-    dt = dt[np.isfinite(dt) & (dt > 0)]
-    return float(1.0 / np.median(dt)) if dt.size else float("nan")
+__all__ = ["detect_step", "grid_offset"]
 
 
 def detect_step(t: np.ndarray, u: np.ndarray, fraction: float = 0.5) -> float:

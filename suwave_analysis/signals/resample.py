@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ParameterError
+from ..data import median_step, sampling_rate
 
 __all__ = ["resample", "uniform_time_base", "common_time_base"]
 
@@ -54,7 +55,7 @@ def resample(t_s: np.ndarray, y: np.ndarray, t_new: np.ndarray, *, max_gap_s: fl
     if np.any(np.diff(t) <= 0):
         raise ParameterError("t_s is not strictly increasing; expected sorted, unique time stamps")
     if max_gap_s is None:
-        max_gap_s = 5.0 * float(np.median(np.diff(t)))
+        max_gap_s = 5.0 * median_step(t)
     j = np.searchsorted(t, tn, side="right")
     inside = (tn >= t[0]) & (tn <= t[-1])
     j = np.clip(j, 1, t.size - 1)
@@ -109,7 +110,7 @@ def common_time_base(series: Mapping[str, tuple[np.ndarray, np.ndarray]], rate_h
     starts = [float(np.asarray(t)[0]) for t, _ in series.values()]
     ends = [float(np.asarray(t)[-1]) for t, _ in series.values()]
     if rate_hz is None:
-        rate_hz = max(1.0 / float(np.median(np.diff(np.asarray(t, float)))) for t, _ in series.values())
+        rate_hz = max(sampling_rate(t) for t, _ in series.values())
     if span == "intersection":
         a, b = max(starts), min(ends)
         if b < a:

@@ -31,6 +31,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError
+from ...data import median_step
 
 __all__ = [
     "Term", "Discovered", "DiscoveryResult", "stlsq", "choose_threshold", "stability_selection",
@@ -393,7 +394,7 @@ def spectral_peaks(t_s: np.ndarray, y: np.ndarray, *, n_peaks: int = 2, f_min_hz
     t, y = t[ok], y[ok]
     if t.size < 32:
         return []
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     if not dt > 0:
         return []
     n = t.size

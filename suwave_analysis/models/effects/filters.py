@@ -17,6 +17,8 @@ from typing import Callable
 import numpy as np
 from scipy import signal
 
+from ...data import median_step
+
 __all__ = ["lowpass1", "resonator2"]
 
 
@@ -30,7 +32,7 @@ def _uniform(t: np.ndarray) -> float | None:
 
 def _via_uniform(t: np.ndarray, u: np.ndarray, run: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
     """A non-uniform grid: filter on a uniform grid (half the median step), then interpolate back."""
-    h = float(np.median(np.diff(t))) / 2.0
+    h = median_step(t) / 2.0
     if not h > 0:
         return u.copy()
     n = int(np.ceil((t[-1] - t[0]) / h)) + 1
