@@ -169,14 +169,9 @@ def _compare_figures(result: Any, trials: Sequence[Any], scope: str, settings: M
 
 
 def _diagnose_figures(result: Any, trials: Sequence[Any], scope: str, settings: Mapping[str, Any]) -> list:
-    figs = _call_figures("suwave_analysis.report.figures_diagnose",
+    return _call_figures("suwave_analysis.report.figures_diagnose",
                          [("ladder_figure", "Model ladder", (result,)),
                           ("candidates_figure", "Candidate effects (ΔBIC)", (result,))])
-    if not any(f is not None for _, f in figs):  # no diagnosis figures: draw the ladder from the JSON contract
-        from ..report.figures_pipeline import ladder_figure
-        fig = ladder_figure(result.to_dict())
-        figs = [] if fig is None else [("Model ladder (RMSE per step)", fig)]
-    return figs
 
 
 # ------------------------------------------------------------------------------------------- built-in steps

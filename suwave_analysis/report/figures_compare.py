@@ -12,18 +12,13 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from .canvas import new_figure
 
 __all__ = ["overlay_figure", "residual_figure", "save_figures", "pick_channels"]
 
 _SCALE = {"m": (1e3, "mm"), "m/s^2": (1.0, "m/s²"), "N": (1.0, "N")}
-
-
-def _figure(w: float, h: float) -> Figure:
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def pick_channels(report: Any, trial: str, max_channels: int = 6) -> list[str]:
@@ -67,7 +62,7 @@ def overlay_figure(report: Any, trial: str, channels: Sequence[str] | None = Non
     tc = report.trial(trial)
     chans = list(channels) if channels else pick_channels(report, trial, max_channels)
     series = report.series(trial)
-    fig = _figure(9.0, 1.9 * len(chans) + 0.8)
+    fig = new_figure(9.0, 1.9 * len(chans) + 0.8)
     axes = np.atleast_1d(fig.subplots(len(chans), 1, sharex=True, squeeze=False)[:, 0])
     for i, (ax, c) in enumerate(zip(axes, chans)):
         df = series[c]
@@ -94,7 +89,7 @@ def residual_figure(report: Any, trial: str, channels: Sequence[str] | None = No
     tc = report.trial(trial)
     chans = list(channels) if channels else pick_channels(report, trial, max_channels)
     series = report.series(trial)
-    fig = _figure(9.0, 1.6 * len(chans) + 0.8)
+    fig = new_figure(9.0, 1.6 * len(chans) + 0.8)
     axes = np.atleast_1d(fig.subplots(len(chans), 1, sharex=True, squeeze=False)[:, 0])
     for ax, c in zip(axes, chans):
         df = series[c]

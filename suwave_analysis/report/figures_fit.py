@@ -18,16 +18,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .canvas import new_figure
+
 __all__ = ["thrust_fit_figure", "impact_deceleration_figure", "impact_peaks_figure", "impact_fit_figure"]
-
-
-def _figure(w: float, h: float) -> Figure:
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def thrust_fit_figure(report: Any, max_steps: int = 8) -> Figure:
@@ -39,7 +34,7 @@ def thrust_fit_figure(report: Any, max_steps: int = 8) -> Figure:
     max_steps : int
         At most this many steps are drawn (the first ones).
     """
-    fig = _figure(8.0, 6.0)
+    fig = new_figure(8.0, 6.0)
     ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1])
     steps = list(report.logs)[:max_steps]
     colours = [f"C{i % 10}" for i in range(len(steps))]
@@ -113,21 +108,21 @@ def _draw_peaks(ax: Any, report: Any) -> None:
 
 def impact_deceleration_figure(report: Any) -> Figure:
     """Fig. 13: deceleration against time from entry for every drop, with the global-fit model."""
-    fig = _figure(7.0, 4.5)
+    fig = new_figure(7.0, 4.5)
     _draw_decel(fig.subplots(), report)
     return fig
 
 
 def impact_peaks_figure(report: Any) -> Figure:
     """Fig. 14: peak deceleration and maximum depth against entry speed (drops and fitted model)."""
-    fig = _figure(7.0, 4.5)
+    fig = new_figure(7.0, 4.5)
     _draw_peaks(fig.subplots(), report)
     return fig
 
 
 def impact_fit_figure(report: Any) -> Figure:
     """Figs. 13 and 14 side by side."""
-    fig = _figure(13.0, 4.8)
+    fig = new_figure(13.0, 4.8)
     a, b = fig.subplots(1, 2)
     _draw_decel(a, report)
     _draw_peaks(b, report)

@@ -11,23 +11,18 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from .canvas import new_figure
 
 __all__ = ["takeoff_figure", "takeoff_sweep_figure", "impact_figure", "impact_sweep_figure", "thrust_figure"]
 
 _OUTCOME_COLOURS = {"success": "tab:green", "flip": "tab:red", "dive": "tab:blue", "no_latch": "tab:gray"}
 
 
-def _figure(w: float, h: float) -> Figure:
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def takeoff_figure(result: Any) -> Figure:
     """Angles, pivot path, thrust and lifted water of a :class:`TakeoffResult`."""
-    fig = _figure(9.0, 6.0)
+    fig = new_figure(9.0, 6.0)
     ax = fig.subplots(2, 2)
     t = result.t_s
     a = ax[0, 0]
@@ -67,7 +62,7 @@ def takeoff_sweep_figure(sweep: Mapping[str, Any]) -> Figure:
     name = sweep["param"]
     deg = f"{name}_deg" in table.columns
     xcol = f"{name}_deg" if deg else name
-    fig = _figure(7.0, 4.2)
+    fig = new_figure(7.0, 4.2)
     ax = fig.subplots()
     ax.plot(table[xcol], table["latch_angle_deg"], color="0.5", lw=0.8)
     for outcome, grp in table.groupby("outcome"):
@@ -86,7 +81,7 @@ def takeoff_sweep_figure(sweep: Mapping[str, Any]) -> Figure:
 
 def impact_figure(result: Any) -> Figure:
     """Deceleration with points A/B/C and depth of an :class:`ImpactResult` (the paper's Fig. 13)."""
-    fig = _figure(8.0, 4.0)
+    fig = new_figure(8.0, 4.0)
     ax = fig.subplots(1, 2)
     a = ax[0]
     a.plot(result.t_s, result.a_dec_mps2, label="a_dec")
@@ -106,7 +101,7 @@ def impact_figure(result: Any) -> Figure:
 
 def impact_sweep_figure(table: pd.DataFrame) -> Figure:
     """Peak, plateau and point-C deceleration and max depth against entry velocity (Fig. 14)."""
-    fig = _figure(8.0, 4.0)
+    fig = new_figure(8.0, 4.0)
     ax = fig.subplots(1, 2)
     v = table["velocity_mps"]
     ax[0].plot(v, table["peak_decel_mps2"], "o-", label="peak A")
@@ -121,7 +116,7 @@ def impact_sweep_figure(table: pd.DataFrame) -> Figure:
 
 def thrust_figure(result: Any) -> Figure:
     """Thrust step of a :class:`ThrustResult`."""
-    fig = _figure(6.0, 3.6)
+    fig = new_figure(6.0, 3.6)
     ax = fig.subplots()
     ax.plot(result.t_s, result.thrust_N)
     p = result.params
