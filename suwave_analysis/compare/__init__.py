@@ -20,6 +20,7 @@ from typing import Any
 __all__ = ["ComparisonProblem", "ComparisonReport", "compare", "diagnose", "DiagnosisReport"]
 
 _LAZY = {
+    "DiagnosisReport": ("diagnose.core", "DiagnosisReport"),
     "ComparisonProblem": ("problem", "ComparisonProblem"),
     "ComparisonReport": ("report", "ComparisonReport"),
     "compare": ("report", "compare"),
@@ -37,6 +38,7 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-# Imported eagerly: the submodule ``compare.diagnose`` has the function's name, and whoever imports the
-# submodule first would otherwise leave the package attribute bound to the module, not the function.
-from .diagnose import DiagnosisReport, diagnose  # noqa: E402
+# The sub-package ``compare.diagnose`` has the function's name: whoever imports the sub-package first would
+# leave the package attribute bound to the module, not the function. So the (light) sub-package is imported
+# here, and its function binds the name; the engine behind it is imported on first use.
+from .diagnose import diagnose  # noqa: E402
