@@ -153,6 +153,7 @@ class ComparisonReport:
         return out
 
     def findings(self, significant_only: bool = True) -> list[Finding]:
+        """Every trial's findings (only the significant ones unless ``significant_only`` is false)."""
         return [f for t in self.trials for f in t.findings if f.significant or not significant_only]
 
     def to_pandas(self) -> pd.DataFrame:
@@ -169,6 +170,7 @@ class ComparisonReport:
         return pd.DataFrame(rows).set_index(["trial", "channel"]) if rows else pd.DataFrame()
 
     def summary(self) -> dict[str, Any]:
+        """Counts of trials, channels and significant findings, the worst finding and the weighted RMSE."""
         sig = self.findings()
         worst = max(sig, key=lambda f: f.ratio, default=None)
         return {"n_trials": len(self.trials), "n_channels": sum(len(t.channels) for t in self.trials),

@@ -297,6 +297,8 @@ def least_squares_fit(
         ``hac_lags`` bins on each side (default N/128 of the 2n-point FFT): residual power counts only
         where the Jacobian has energy (a sample-ordered, uniformly sampled residual is assumed).
         ``"cluster"``: cluster-robust sandwich over ``clusters`` (see there).
+    hac_lags : int, optional
+        Lags of the ``"hac"`` covariance, or smoothing bins of the ``"spectral"`` one (defaults above).
     n_eff : float, optional
         Effective number of independent residuals; the covariance is multiplied by ``n / n_eff``
         (and the t-quantile uses ``n_eff − k`` degrees of freedom).

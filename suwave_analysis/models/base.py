@@ -44,6 +44,7 @@ class Model:
         return self._effects
 
     def base_params(self) -> Parameters:  # pragma: no cover - abstract
+        """The base model's parameters (docs/model.md), before effects; defined by each model."""
         raise NotImplementedError
 
     def params(self) -> Parameters:
@@ -127,6 +128,7 @@ class Model:
         return method
 
     def effect_names(self) -> list[str]:
+        """Names of the effects added to this model, in order."""
         return [e.name for e in self._effects]
 
     def __repr__(self) -> str:
@@ -190,7 +192,9 @@ class SimulationResult:
         return df
 
     def summary(self) -> dict[str, Any]:  # pragma: no cover - overridden
+        """The scalar outcomes of the run (SI), as the CLI prints them; defined by each result."""
         return {}
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: the :meth:`summary`."""
         return self.summary()

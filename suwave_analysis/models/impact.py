@@ -229,6 +229,7 @@ class ImpactResult(SimulationResult):
         return {"A": (self.t_peak_s, self.peak_decel_mps2), "B": self.plateau_mps2, "C": (self.t_C_s, self.a_C_mps2)}
 
     def summary(self) -> dict[str, Any]:
+        """Entry speed, maximum depth, peak deceleration and points A, B, C of the simulated drop (SI)."""
         return {"velocity_mps": self.v0_mps, "max_depth_m": self.x_max_m, "peak_decel_mps2": self.peak_decel_mps2,
                 "peak_decel_g": self.peak_decel_mps2 / G, "t_peak_s": self.t_peak_s, "x_peak_m": self.x_peak_m,
                 "plateau_mps2": self.plateau_mps2, "a_C_mps2": self.a_C_mps2, "t_C_s": self.t_C_s,
@@ -255,6 +256,7 @@ class ImpactModel(Model):
         super().__init__(effects)
 
     def base_params(self) -> Parameters:
+        """The impact model's parameters (docs/model.md §3), before effects."""
         return impact_params()
 
     def __repr__(self) -> str:

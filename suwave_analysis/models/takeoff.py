@@ -207,6 +207,7 @@ class TakeoffResult(SimulationResult):
     n_steps: int = 0
 
     def replace(self, **changes: Any) -> "TakeoffResult":
+        """A copy with some fields changed (``dataclasses.replace``)."""
         return replace(self, **changes)
 
     def __getattr__(self, name: str) -> np.ndarray:
@@ -236,6 +237,7 @@ class TakeoffResult(SimulationResult):
 
     @property
     def latched(self) -> bool:
+        """Whether the wing latched (a finite ``latch_time_s``)."""
         return math.isfinite(self.latch_time_s)
 
     def signal(self, name: str) -> np.ndarray:
@@ -255,6 +257,7 @@ class TakeoffResult(SimulationResult):
         return cols
 
     def summary(self) -> dict[str, Any]:
+        """Outcome, latch time and the takeoff's scalar results (SI)."""
         return {"outcome": self.outcome,
                 "latch_time_s": self.latch_time_s if self.latched else None,
                 "latch_angle_deg": self.latch_angle_deg if self.latched else None,
@@ -304,6 +307,8 @@ class TakeoffResult(SimulationResult):
         frame : {"N", "vicon"}
             ``N``: x flight direction, y up from the water surface, z = ẑN. ``vicon``: X = x,
             Y = −z, Z = y + water_level_m (Vicon lab axes, Z up).
+        water_level_m : float
+            Height of the water surface in the Vicon frame [m] (``frame="vicon"`` only).
 
         Returns
         -------
@@ -344,6 +349,7 @@ class TakeoffModel(Model):
     kind: ClassVar[str] = "takeoff"
 
     def base_params(self) -> Parameters:
+        """The takeoff model's parameters (docs/model.md §2, Table I), before effects."""
         return takeoff_params()
 
     def vector(self, values: Mapping[str, float]) -> np.ndarray:
@@ -363,8 +369,14 @@ class TakeoffModel(Model):
 
         Parameters
         ----------
-        t : float  time from the command [s]
-        q, qd : array_like  (x, y, qW, qB[, s]) and their rates
+        t : float
+            Time from the command [s].
+        q, qd : array_like
+            ``(x, y, qW, qB[, s])`` and their rates.
+        params : Parameters or mapping, optional
+            Parameter values (default: the model's).
+        latched : bool
+            Evaluate the latched system (the body locked to the wing).
         """
         values = self.resolve(params)
         p = self.vector(values)

@@ -94,6 +94,7 @@ class ThrustModel(Model):
     kind: ClassVar[str] = "thrust"
 
     def base_params(self) -> Parameters:
+        """The thrust model's parameters (docs/model.md §1), before effects."""
         return thrust_params()
 
     def simulate(self, params: Any = None, t: Any = None) -> ThrustResult:

@@ -80,6 +80,7 @@ def jsonable(obj: Any) -> Any:
 
 
 def dumps(obj: Any, indent: int | None = 2) -> str:
+    """JSON text of ``obj`` made JSON-safe (:func:`jsonable`: NaN and infinities become null)."""
     return json.dumps(jsonable(obj), indent=indent, allow_nan=False, sort_keys=False)
 
 

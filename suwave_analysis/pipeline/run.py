@@ -242,6 +242,7 @@ class RunResult:
 
     @property
     def failures(self) -> list[dict[str, Any]]:
+        """The failed trials and steps of the run (``results.json``'s ``failures``)."""
         return self.results["failures"]
 
     @property

@@ -90,6 +90,7 @@ class StepConfig:
 
     @property
     def key(self) -> tuple[str, str]:
+        """``(kind, name)``, the step's key in the step registry."""
         return (self.kind, self.name)
 
 
@@ -141,9 +142,11 @@ class PipelineSpec:
     sha256: str = ""
 
     def steps_for(self, kind: str) -> list[StepConfig]:
+        """The configured steps of one trial kind, in file order."""
         return [s for s in self.steps if s.kind == kind]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form of the pipeline (paths as strings), as recorded in results.json."""
         return {
             "path": str(self.path), "name": self.name, "title": self.title, "description": self.description,
             "inputs": [str(p) for p in self.inputs], "input_patterns": list(self.input_patterns),

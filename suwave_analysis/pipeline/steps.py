@@ -60,6 +60,7 @@ class Step:
 
     @property
     def key(self) -> tuple[str, str]:
+        """``(kind, name)``, the step's key in the registry."""
         return (self.kind, self.name)
 
     def unavailable(self) -> str | None:
@@ -86,14 +87,17 @@ def register_step(step: Step) -> Step:
 
 
 def unregister_step(kind: str, name: str) -> None:
+    """Remove the step ``(kind, name)`` from the registry (nothing happens when it is not there)."""
     _STEPS.pop((kind, name), None)
 
 
 def get_step(kind: str, name: str) -> Step:
+    """The registered step ``(kind, name)``; ``KeyError`` when there is none."""
     return _STEPS[(kind, name)]
 
 
 def registered_steps() -> dict[tuple[str, str], Step]:
+    """A copy of the registry: ``(kind, name) -> Step``."""
     return dict(_STEPS)
 
 

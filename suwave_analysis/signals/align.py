@@ -47,6 +47,7 @@ class LagEstimate:
     resolution_s: float
 
     def to_dict(self) -> dict[str, float]:
+        """JSON-ready form: lag [s], correlation, resolution [s]."""
         return {"lag_s": self.lag_s, "correlation": self.correlation, "resolution_s": self.resolution_s}
 
 

@@ -64,9 +64,11 @@ class Event:
 
     @property
     def duration_s(self) -> float | None:
+        """``t_end_s - t_s`` [s] for an event with an end, else None."""
         return None if self.t_end_s is None else self.t_end_s - self.t_s
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (kind, time, index, confidence, level, end and the extra fields)."""
         return {"kind": self.kind, "t_s": self.t_s, "index": self.index, "confidence": self.confidence,
                 "level": self.level, "t_end_s": self.t_end_s, **self.extra}
 
@@ -111,8 +113,14 @@ def detect_steps(t_s: np.ndarray, command: np.ndarray, *, min_step: float | None
     ----------
     t_s, command : ndarray
         Time stamps [s] and command values.
+    min_step : float, optional
+        Smallest change counted as a step (command units); default above.
     direction : {"up", "down", "both"}
         Which steps to report.
+    settle_samples : int
+        Samples within which a step must complete.
+    jump : {"first", "mid"}
+        Time of a single-sample jump: the first sample at the new level, or the midpoint.
     """
     t, y = _check(t_s, command)
     ok = np.isfinite(y)

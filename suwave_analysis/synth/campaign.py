@@ -72,6 +72,7 @@ class TrialTruth:
     truth: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: file, sidecar, kind, seed, parameters and true values."""
         return {"path": str(self.path), "sidecar": str(self.sidecar), "kind": self.kind, "seed": self.seed,
                 "params": dict(self.params), "truth": _jsonable(self.truth)}
 
@@ -113,9 +114,11 @@ class CampaignManifest:
         return out
 
     def of_kind(self, kind: str) -> list[TrialTruth]:
+        """The trials of one kind."""
         return [t for t in self.trials if t.kind == kind]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form, as written to ``manifest.json``."""
         return {"out_dir": str(self.out_dir), "campaign_file": str(self.campaign_file), "seed": self.seed,
                 "noise": _jsonable(self.noise), "variation": _jsonable(self.variation),
                 "hidden_effect": _jsonable(self.hidden_effect), "trials": [t.to_dict() for t in self.trials]}

@@ -52,9 +52,11 @@ class Finding:
 
     @property
     def check_id(self) -> str:
+        """``<check>@<version>``, the check's name in JUnit XML and annotations."""
         return f"{self.check}@{self.version}"
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form of the finding."""
         return {k: getattr(self, k) for k in ("file", "check", "version", "status", "message", "value",
                                                "limit", "unit", "line", "location", "channel")}
 
@@ -69,6 +71,7 @@ class ValidationReport:
 
     @property
     def failed(self) -> list[Finding]:
+        """The failed findings."""
         return [f for f in self.findings if f.status == "fail"]
 
     @property
@@ -77,18 +80,21 @@ class ValidationReport:
         return 1 if self.failed else 0
 
     def counts(self) -> dict[str, int]:
+        """Number of findings per status (pass, fail, warn, skip)."""
         out = {"pass": 0, "fail": 0, "warn": 0, "skip": 0}
         for f in self.findings:
             out[f.status] += 1
         return out
 
     def by_file(self) -> dict[str, list[Finding]]:
+        """The findings grouped by file (every validated file, even without findings)."""
         out: dict[str, list[Finding]] = {name: [] for name in self.files}
         for f in self.findings:
             out.setdefault(f.file, []).append(f)
         return out
 
     def to_dict(self) -> dict[str, Any]:
+        """The ``suwave validate --json`` document."""
         return {
             "passed": self.exit_code == 0,
             "exit_code": self.exit_code,

@@ -67,6 +67,7 @@ class Rules:
         self.source = source
 
     def checks(self) -> list[str]:
+        """Names of the configured checks (the rules' top-level tables that are not kinds)."""
         return [k for k in self._data if k not in KINDS]
 
     def get(self, kind: str | None, check: str) -> dict[str, Any]:
@@ -77,9 +78,11 @@ class Rules:
         return out
 
     def enabled(self, kind: str | None, check: str) -> bool:
+        """Whether ``check`` runs for ``kind`` (its ``enabled`` setting, default true)."""
         return bool(self.get(kind, check).get("enabled", True))
 
     def to_dict(self) -> dict[str, Any]:
+        """A deep copy of the merged rules."""
         return copy.deepcopy(self._data)
 
 

@@ -126,6 +126,7 @@ class DiagnosisReport:
 
     @property
     def missing_effect(self) -> str | None:
+        """The verdict: the catalogue effect the model misses, or None."""
         return self.verdict_effect
 
     def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
