@@ -39,7 +39,7 @@ def command(param: str, catalogue: Path, kind: str | None, scope: str | None, st
         shown = ", ".join(known[:30]) + (" ..." if len(known) > 30 else "")
         raise InputError(catalogue, found=f"no values of {param!r}", expected=f"one of {shown or 'none'}")
     table = Table(title=f"{param}: {len(frame)} values from {frame['run_id'].nunique()} runs")
-    for col in ("date (UTC)", "pipeline", "campaign", "kind", "step", "scope", "trial", "value", "stderr",
+    for col in ("date (UTC)", "pipeline", "campaign", "kind", "step", "scope", "trial", "value", "unit", "stderr",
                 "95 % interval"):
         table.add_column(col, justify="right" if col in ("value", "stderr") else "left")
 
@@ -49,7 +49,8 @@ def command(param: str, catalogue: Path, kind: str | None, scope: str | None, st
     for r in frame.itertuples():
         ci = "" if r.ci95_lo != r.ci95_lo else f"[{g(r.ci95_lo)}, {g(r.ci95_hi)}]"
         table.add_row(f"{r.date_utc:%Y-%m-%d %H:%M}", r.pipeline, r.campaign, r.kind, r.step, r.scope,
-                      r.trial if r.scope == "trial" else "", g(r.value), g(r.stderr), ci)
+                      r.trial if r.scope == "trial" else "", g(r.value), r.unit if isinstance(r.unit, str) else "",
+                      g(r.stderr), ci)
     if json_path != "-":
         console = Console()
         if not console.is_terminal:  # a pipe or a file: do not squeeze the table into 80 columns

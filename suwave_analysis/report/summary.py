@@ -18,7 +18,6 @@ import math
 from pathlib import PurePath
 from typing import Any, Mapping, Sequence
 
-from ..models.params import Parameter
 from ..models.results import ScopedParameter, errors_of, parameters_of
 
 __all__ = ["PARAM_COLUMNS", "TABLE_COLUMNS", "param_rows", "parameter_table", "findings", "verdicts", "summarize"]
@@ -48,10 +47,16 @@ def _records(result: Any) -> tuple[list[ScopedParameter], list[dict[str, Any]]]:
     return parameters_of(result), errors_of(result)
 
 
-def _ci(p: Parameter) -> tuple[float | None, float | None]:
-    if p.ci95 is None:
-        return None, None
-    return tuple(float(c) if math.isfinite(c) else None for c in p.ci95)  # type: ignore[return-value]
+def _fields(sp: ScopedParameter) -> dict[str, Any]:
+    """value, unit, stderr, ci95_lo, ci95_hi, at_bound, source of one typed record (NaN as None)."""
+    p = sp.param
+    lo, hi = (None, None) if p.ci95 is None else (c if math.isfinite(c) else None for c in p.ci95)
+    return {"value": p.value, "unit": p.unit, "stderr": p.stderr if math.isfinite(p.stderr) else None,
+            "ci95_lo": lo, "ci95_hi": hi, "at_bound": p.at_bound, "source": p.source}
+
+
+def _kept(records: list[ScopedParameter], exclude: Sequence[str]) -> list[ScopedParameter]:
+    return [sp for sp in records if sp.path.split(".", 1)[0] not in exclude]
 
 
 def parameter_table(result: Any, exclude: Sequence[str] = ()) -> list[dict[str, Any]]:
@@ -61,16 +66,7 @@ def parameter_table(result: Any, exclude: Sequence[str] = ()) -> list[dict[str, 
     ``exclude`` leaves out the records under these top-level keys of the result (e.g. ``"logs"``).
     """
     params, _ = _records(result)
-    rows = []
-    for sp in params:
-        if sp.path.split(".", 1)[0] in exclude:
-            continue
-        p = sp.param
-        lo, hi = _ci(p)
-        rows.append({"parameter": sp.key, "where": sp.scope, "value": p.value, "unit": p.unit,
-                     "stderr": p.stderr if math.isfinite(p.stderr) else None, "ci95_lo": lo, "ci95_hi": hi,
-                     "at_bound": p.at_bound, "source": p.source})
-    return rows
+    return [{"parameter": sp.key, "where": sp.scope, **_fields(sp)} for sp in _kept(params, exclude)]
 
 
 def param_rows(outcome: Mapping[str, Any], exclude: Sequence[str] = ()) -> list[dict[str, Any]]:
@@ -78,20 +74,12 @@ def param_rows(outcome: Mapping[str, Any], exclude: Sequence[str] = ()) -> list[
 
     ``exclude`` leaves out the records under these top-level keys of the result.
     """
-    result = outcome.get("result") or {}
     base = {"kind": outcome["kind"], "step": outcome["step"], "scope": outcome["scope"],
             "campaign": PurePath(str(outcome.get("campaign", ""))).name,
             "trial": ", ".join(outcome.get("trials", [])), "file": ", ".join(outcome.get("files", []))}
-    params, errors = _records(result)
-    rows = []
-    for sp in params:
-        if sp.path.split(".", 1)[0] in exclude:
-            continue
-        p = sp.param
-        lo, hi = _ci(p)
-        rows.append(dict(base, param=sp.key, path=sp.path, quantity="parameter", value=p.value, unit=p.unit,
-                         stderr=p.stderr if math.isfinite(p.stderr) else None, ci95_lo=lo, ci95_hi=hi,
-                         at_bound=p.at_bound, source=p.source))
+    params, errors = _records(outcome.get("result") or {})
+    rows = [dict(base, param=sp.key, path=sp.path, quantity="parameter", **_fields(sp))
+            for sp in _kept(params, exclude)]
     for e in errors:
         if e["path"].split(".", 1)[0] in exclude or not _num(e.get("value")):
             continue

@@ -243,6 +243,14 @@ def test_baseline_gate_catches_a_degraded_motor(tmp_path: Path, capsys) -> None:
     empty = tmp_path / "empty.json"
     empty.write_text("{}")
     assert main(["validate", str(worn), "--baseline", str(empty)]) == 2
+    # the gate's message carries the unit of the typed record
+    assert bad.unit == "N" and bad.message.endswith(" N")
+    # a baseline from before the typed records (values found by shape) is refused, naming the version
+    doc = json.loads(baseline.read_text())
+    old_doc = {k: v for k, v in doc.items() if k not in ("schema_version", "records")}
+    (tmp_path / "old.json").write_text(json.dumps(old_doc))
+    assert main(["validate", str(worn), "--baseline", str(tmp_path / "old.json")]) == 2
+    assert "schema_version" in capsys.readouterr().err
 
 
 def test_flight_logs_bad_data_fraction(real_logs: Path, tmp_path: Path) -> None:
