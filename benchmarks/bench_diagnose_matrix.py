@@ -32,7 +32,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from suwave_analysis.models.effects import Effect
-from suwave_analysis.models.effects._filters import resonator2
+from suwave_analysis.models.effects.filters import resonator2
 from suwave_analysis.models.params import Parameter
 
 

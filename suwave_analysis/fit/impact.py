@@ -144,7 +144,7 @@ class ImpactFitReport:
     def to_dict(self) -> dict[str, Any]:
         """The ``suwave fit impact --json`` document."""
         out: dict[str, Any] = {"C_B": self.param("C_B"), "C_V": self.param("C_V"),
-                               "paper_procedure": dict(self.paper),
+                               "paper_procedure": dict(self.paper) | {"units": {n: impact_params()[n].unit for n in ("C_B", "C_V")}},
                                "drops": [d.to_dict() | {"entry_offset_s": self.entry_offset_s(i)}
                                          for i, d in enumerate(self.drops)],
                                "failures": [failure_dict(f, e) for f, e in self.failures],

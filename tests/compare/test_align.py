@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.signals.offset import grid_offset, uniform_rate
+from suwave_analysis.data import median_step, sampling_rate
+from suwave_analysis.errors import ParameterError
+from suwave_analysis.signals.offset import grid_offset
 
 
 def test_grid_offset_finds_the_minimum_to_a_fraction_of_the_step() -> None:
@@ -16,6 +18,10 @@ def test_grid_offset_finds_the_minimum_to_a_fraction_of_the_step() -> None:
         grid_offset(lambda x: x, 1.0, 0.0, 0.1)
 
 
-def test_uniform_rate() -> None:
-    assert uniform_rate(np.arange(0, 1, 0.002)) == pytest.approx(500.0)
-    assert np.isnan(uniform_rate(np.array([1.0])))
+def test_sampling_rate() -> None:
+    assert sampling_rate(np.arange(0, 1, 0.002)) == pytest.approx(500.0)
+    assert np.isnan(sampling_rate(np.array([1.0])))
+    with pytest.raises(ParameterError, match="fewer than two increasing"):
+        sampling_rate(np.array([1.0, 1.0]), required=True)
+    # repeated and backward time stamps do not count (one rule for every caller)
+    assert median_step(np.array([0.0, 0.01, 0.01, 0.02, 0.015, 0.03])) == pytest.approx(0.01)

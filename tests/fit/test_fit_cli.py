@@ -49,6 +49,7 @@ def test_fit_impact_json_to_stdout(campaigns, capsys) -> None:
     assert set(doc) >= {"C_B", "C_V", "paper_procedure", "drops", "failures"}
     assert abs(doc["C_B"]["value"] - 0.6) < 0.03 * 0.6 and abs(doc["C_V"]["value"] - 50) < 1.5
     assert set(doc["paper_procedure"]) >= {"C_B", "C_V"}
+    assert doc["paper_procedure"]["units"] == {"C_B": "1", "C_V": "kg/m^3"}
     assert len(doc["drops"]) == 4
     assert (doc["C_B"]["unit"], doc["C_V"]["unit"]) == ("1", "kg/m^3")
     assert doc["C_V"]["lower"] == 0.0 and doc["C_V"]["upper"] == 1e4  # the impact model's bounds
