@@ -39,11 +39,12 @@ from scipy import signal as sps
 
 from ..data import sampling_rate
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
 from ..signals.offset import grid_offset
-from .base import Measurement, Phase, event_error
+from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, finite_gradient
 from .registry import TrialKind
 
 __all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
@@ -77,7 +78,7 @@ class CommandTimes:
     resolution_s: tuple[float, ...] = ()
 
 
-def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+def thrust_table(trial: Trial) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     """``(table, t_s, thrust_N, rows)``: the thrust samples sorted, gaps and repeated times dropped (step 1)."""
     rec = trial.recording
     tab = rec.tables.get("thrust")
@@ -97,7 +98,7 @@ def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     return tab, t[uniq], y[uniq], keep[uniq]
 
 
-def command_times(trial: Any, tab: Any, rows: np.ndarray) -> CommandTimes:
+def command_times(trial: Trial, tab: Any, rows: np.ndarray) -> CommandTimes:
     """The command steps by the one precedence of step 2 (``rows`` as from :func:`thrust_table`).
 
     A command column with no step in it is an error (FitError naming its range): the log says where the
@@ -177,7 +178,7 @@ class ThrustMeasurement(Measurement):
     kind = "thrust"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str = "thrust",
+    def __init__(self, trial: Trial, model: Any, name: str, table: str = "thrust",
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, table, options)
         self._duration = float(self.options.get("duration_s", WINDOW_S))
@@ -310,9 +311,44 @@ class ThrustMeasurement(Measurement):
         return [Phase("onset", w0, a), Phase("rise", a, b), Phase("steady state", b, w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 
+_T = LibraryTerm
+#: direct discovery's candidate terms on a stand log: gain, drift, lag and shape errors of the thrust
+LIBRARY_TERMS = {
+    "const": _T("tare", "a constant offset of the load cell (tare)", "N"),
+    "T": _T("T", "a thrust gain error (force proportional to the thrust)", "1"),
+    "t_T": _T("time*T", "a thrust that decays with time at full throttle (battery sag)", "1/s"),
+    "T2": _T("T^2", "a force proportional to the square of the thrust", "1/N"),
+    "dT": _T("lag", "a lag on the thrust command: coefficient = -delay [s]", "s"),
+    "d2T": _T("d2T/dt2", "a second-order (inertial) response of the thrust", "s^2"),
+    "t": _T("time", "a drift of the load cell growing with time", "N/s"),
+}
+
+
+def _library_columns(t: np.ndarray, signals: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The library on a step's signals: ``T`` [N], the predicted thrust."""
+    T = np.asarray(signals["T"], float)
+    on = T > 0
+    t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
+    dT = finite_gradient(t, T)
+    return {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2, "dT": dT,
+            "d2T": finite_gradient(t, dT), "t": t}
+
+
+def _result_signals(result: Any) -> dict[str, np.ndarray]:
+    return {"T": np.asarray(result.thrust_N, float)}
+
+
+def _measured_signals(get: Any) -> dict[str, np.ndarray]:
+    T = get("T")
+    return {"T": T, "chan": T}
+
+
+LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "thrust_N")
+
 KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
-                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, doc="a thrust-stand step: load cell and ESC/command column")
+                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0, library=LIBRARY,
+                 doc="a thrust-stand step: load cell and ESC/command column")
