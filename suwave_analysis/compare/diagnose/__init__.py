@@ -1,6 +1,6 @@
 """Diagnosis: which physical effect (or discovered term) a model is missing.
 
-* :func:`diagnose` / :class:`DiagnosisReport` (``core``): the engine and its report.
+* :func:`diagnose` (``core``): the engine; :class:`DiagnosisReport` and ``CandidateResult`` (``report``): its results.
 * ``hypothesis``: one candidate refitted and tested; ``ladder``: nested models ranked; ``catalogue``:
   the candidate effects of a kind; ``discovered``: rungs of discovered terms; ``adapters``: the comparison
   problems the engine works on.

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -40,14 +39,13 @@ import numpy as np
 from ...errors import FitError, ModelError, SuwaveError
 from ...ingest.campaign import Trial
 from ...kinds.registry import get_kind
-from ...models.params import Parameters
-from ...models.results import error_entry, param_block, parameter_entry, with_schema
 from .catalogue import Candidate, candidates_for
 from .discovered import discovered_rungs
 from ..discover.terms import DiscoveryResult
 from .hypothesis import (HypothesisFit, Thresholds, problem_params, effective_sample_size,  # noqa: F401
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
+from .report import CandidateResult, DiagnosisReport
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
            "fit_hypothesis", "run_diagnosis", "diagnose"]
@@ -56,118 +54,6 @@ __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", 
 #: function evaluations of the short fit from each extra start of a resonance-like candidate
 MULTISTART_NFEV = 12
 
-
-
-# ------------------------------------------------------------------------------------ results
-@dataclass
-class CandidateResult:
-    """One candidate effect refitted: its error, information criteria, parameters and significance."""
-
-    candidate: Candidate
-    fit: HypothesisFit | None
-    delta_bic: float
-    delta_aicc: float
-    delta_bic_raw: float
-    z: float
-    gain: float
-    significant: bool
-    reasons: list[str]
-    error: str | None = None
-    screen_delta_bic: float = float("nan")
-    screen_rmse: float = float("nan")
-    refined: bool = False          #: refitted with every physically free parameter of its effects
-    free: tuple[str, ...] = ()     #: the effect parameters of ``fit`` (default: the candidate's screening ones)
-
-    @property
-    def refitted(self) -> bool:
-        return self.fit is not None
-
-    def typed_params(self) -> Parameters:
-        """The refitted effect parameters (of :attr:`free`, default the candidate's), typed."""
-        if self.fit is None:
-            return Parameters()
-        typed = self.fit.params
-        return Parameters(typed[k] for k in (self.free or self.candidate.free) if k in typed)
-
-    def to_dict(self) -> dict[str, Any]:
-        """This candidate in the ``suwave diagnose --json`` document (docs/diagnose.md)."""
-        c = self.candidate
-        params = {k: {**param_block(p), "null": c.null.get(k)} for k, p in self.typed_params().items()}
-        return {"effect": c.name, "description": c.description, "kind": c.category,
-                "rmse": self.fit.rmse if self.fit else None,
-                "rms_over_noise": self.fit.rms if self.fit else None,
-                "delta_bic": self.delta_bic, "delta_aicc": self.delta_aicc, "delta_bic_raw": self.delta_bic_raw,
-                "n_eff": self.fit.n_eff if self.fit else None, "z": self.z, "gain": self.gain,
-                "params": params, "significant": self.significant, "reasons": self.reasons,
-                "error": self.error, "seconds": self.fit.seconds if self.fit else None,
-                "refitted": self.refitted, "refined": self.refined, "screen_delta_bic": self.screen_delta_bic,
-                "screen_rmse": self.screen_rmse}
-
-
-@dataclass
-class DiagnosisReport:
-    """Everything ``suwave diagnose`` reports; ``to_dict()`` is the ``--json`` contract of issue 6."""
-
-    model: str
-    trials: list[str]
-    noise_rms: float
-    baseline: HypothesisFit
-    candidates: list[CandidateResult]
-    verdict_effect: str | None
-    explanation: str
-    confidence: float
-    ladder: Ladder
-    discovery: DiscoveryResult | None = None
-    findings: list[dict[str, Any]] = field(default_factory=list)
-    seconds: float = 0.0
-    unit: str = ""
-    failures: list[dict[str, str]] = field(default_factory=list)
-    tied_with: list[str] = field(default_factory=list)
-    discovery_error: str | None = None
-
-    @property
-    def missing_effect(self) -> str | None:
-        """The verdict: the catalogue effect the model misses, or None."""
-        return self.verdict_effect
-
-    def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-        """The ``parameters`` and ``errors`` records (:mod:`~suwave_analysis.models.results`): the baseline
-        refit's free parameters (scope ``baseline``) and each refitted candidate's (scope: the effect), with
-        their RMSE in :attr:`unit`."""
-        b = self.baseline
-        params = [parameter_entry(p, scope="baseline", path=f"baseline.params.{k}") for k, p in b.params.items()]
-        errors = [error_entry("rmse", b.rmse, self.unit, scope="baseline", path="baseline.rmse")]
-        for c in self.candidates:
-            if c.fit is None:
-                continue
-            at = f"candidates.[{c.candidate.name}]"
-            params += [parameter_entry(p, scope=c.candidate.name, path=f"{at}.params.{k}")
-                       for k, p in c.typed_params().items()]
-            errors.append(error_entry("rmse", c.fit.rmse, self.unit, scope=c.candidate.name, path=f"{at}.rmse"))
-        return params, errors
-
-    def to_dict(self) -> dict[str, Any]:
-        """The ``suwave diagnose --json`` document (docs/diagnose.md), with the typed ``records``."""
-        b = self.baseline
-        typed = b.params
-        return with_schema({
-            "model": self.model,
-            "trials": list(self.trials),
-            "unit": self.unit,
-            "noise_rms": self.noise_rms,
-            "baseline": {"rmse": b.rmse, "rms_over_noise": b.rms, "bic": b.bic(), "aicc": b.aicc(),
-                         "n": b.n, "n_eff": b.n_eff,
-                         "params": {k: param_block(typed[k]) for k in b.free}},
-            "candidates": [c.to_dict() for c in self.candidates],
-            "discovered": self.discovery.to_list() if self.discovery else [],
-            "discovery_error": self.discovery_error,
-            "verdict": {"missing_effect": self.verdict_effect, "explanation": self.explanation,
-                        "confidence": self.confidence, "tied_with": list(self.tied_with)},
-            "ladder": self.ladder.to_list(),
-            "findings": list(self.findings),
-            "failures": list(self.failures),
-            "seconds": self.seconds,
-        }, *self.entries())
 
 
 # ------------------------------------------------------------------------------------ the engine
