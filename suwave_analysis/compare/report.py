@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError
-from ..signals.offset import uniform_rate
+from ..models.results import block_entry, error_entry, with_schema
+from ..data import sampling_rate
 from .locate import Finding, phase_findings, window_findings
 from .metrics import fit_percent, rmse
 from ..kinds.base import Phase, build_measurements, model_kind
@@ -152,6 +153,7 @@ class ComparisonReport:
         return out
 
     def findings(self, significant_only: bool = True) -> list[Finding]:
+        """Every trial's findings (only the significant ones unless ``significant_only`` is false)."""
         return [f for t in self.trials for f in t.findings if f.significant or not significant_only]
 
     def to_pandas(self) -> pd.DataFrame:
@@ -168,13 +170,37 @@ class ComparisonReport:
         return pd.DataFrame(rows).set_index(["trial", "channel"]) if rows else pd.DataFrame()
 
     def summary(self) -> dict[str, Any]:
+        """Counts of trials, channels and significant findings, the worst finding and the weighted RMSE."""
         sig = self.findings()
         worst = max(sig, key=lambda f: f.ratio, default=None)
         return {"n_trials": len(self.trials), "n_channels": sum(len(t.channels) for t in self.trials),
                 "n_significant_findings": len(sig), "worst_finding": worst.to_dict() if worst else None,
                 "weighted_rmse": self.fit_summary.get("weighted_rmse")}
 
+    def entries(self) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """The ``parameters`` and ``errors`` records (:mod:`~suwave_analysis.models.results`): the shared
+        fitted parameters (scope ``shared``), each trial's nuisance parameters and own model values (scope:
+        the trial), and each trial's per-channel RMSE and fit % and weighted RMSE."""
+        params = [block_entry(n, b, scope="shared", path=f"parameters.{n}", source="compare fit")
+                  for n, b in self.parameters.items()]
+        errors = []
+        for t in self.trials:
+            at = f"trials.[{t.name}]"
+            params += [block_entry(n, b, scope=t.name, path=f"{at}.nuisance.{n}", trial=t.name, file=t.path)
+                       for n, b in t.nuisance.items()]
+            params += [block_entry(n, b, scope=t.name, path=f"{at}.model_values.{n}", trial=t.name, file=t.path,
+                                   source="trial (sidecar or vehicle)") for n, b in t.model_values.items()]
+            for c, m in t.channels.items():
+                errors += [error_entry("rmse", m.rmse, m.unit, scope=t.name, path=f"{at}.channels.{c}.rmse",
+                                       trial=t.name, file=t.path, channel=c),
+                           error_entry("fit_percent", m.fit_percent, "%", scope=t.name,
+                                       path=f"{at}.channels.{c}.fit_percent", trial=t.name, file=t.path, channel=c)]
+            errors.append(error_entry("weighted_rmse", t.weighted_rmse, "1", scope=t.name,
+                                      path=f"{at}.weighted_rmse", trial=t.name, file=t.path))
+        return params, errors
+
     def to_dict(self, include_before: bool = True) -> dict[str, Any]:
+        """The ``suwave compare --json`` document (with the typed ``records``)."""
         out: dict[str, Any] = {"model": self.model, "kind": self.kind, "effects": list(self.effects),
                                "fit": list(self.fit), "parameters": self.parameters,
                                "fit_summary": self.fit_summary, "summary": self.summary(),
@@ -182,7 +208,7 @@ class ComparisonReport:
                                "failures": [dict(f) for f in self.failures]}
         if include_before:
             out["before"] = None if self.before is None else self.before._short()
-        return out
+        return with_schema(out, *self.entries())
 
     def _short(self) -> dict[str, Any]:
         return {"model": self.model, "fit_summary": self.fit_summary, "parameters": self.parameters,
@@ -203,7 +229,7 @@ def _fit_summary(res: Any) -> dict[str, Any]:
 def _residual_tests(t: np.ndarray, wres: np.ndarray, sigs: Mapping[str, np.ndarray], fitted: int,
                     max_lag: int) -> dict[str, Any]:
     lb = ljung_box(wres, fitted=fitted)
-    fs = uniform_rate(t)
+    fs = sampling_rate(t)
     lag = int(min(max_lag, max(1, np.isfinite(wres).sum() // 4)))
     xc = []
     for name, x in sigs.items():

@@ -99,7 +99,7 @@ class Segment:
 
 
 # --------------------------------------------------------------------------------------------------- detectors
-def _runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Start and end (exclusive) indices of the runs of True."""
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(np.int8), [0]])))
     return edges[::2], edges[1::2]
@@ -118,7 +118,7 @@ def find_dives(t_s: np.ndarray, mag_mps2: np.ndarray) -> list[tuple[float, float
     t = np.asarray(t_s, float)
     m = np.asarray(mag_mps2, float)
     low = np.isfinite(m) & (m < FREE_FALL_MPS2)
-    a, b = _runs(low)
+    a, b = runs(low)
     if a.size == 0:
         return []
     # join runs broken by a glitch of a few samples

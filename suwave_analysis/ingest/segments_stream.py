@@ -26,7 +26,7 @@ from ..data import Recording, Table
 from ..errors import FormatError
 from . import _dataflash_columnar as col
 from .channels import STANDARD_TABLES, map_channels
-from .segments import POST_ENTRY_S, PRE_FALL_S, Segment, _runs, entry_speed, find_dives, find_segments, FREE_FALL_MPS2
+from .segments import POST_ENTRY_S, PRE_FALL_S, Segment, runs, entry_speed, find_dives, find_segments, FREE_FALL_MPS2
 
 __all__ = ["stream_segments", "STREAM_MIN_BYTES", "CHUNK_BYTES", "CARRY_S"]
 
@@ -113,7 +113,7 @@ def stream_segments(path: str | Path, log: str, channels: Mapping[str, Any] | No
                 rec = None
             if rec is not None:
                 if clock_offset_s:
-                    from .campaign import shift_clock
+                    from ..data import shift_clock
 
                     rec = shift_clock(rec, clock_offset_s)
                 rec = map_channels(rec, channels, where=where, accel_range_g=accel_range_g)
@@ -168,7 +168,7 @@ def _scan(carry: Table, dives: list[tuple[float, float]], final: bool) -> tuple[
         new.append(_slice(carry, t_rel - PRE_FALL_S, t_ent + POST_ENTRY_S))
     low = mag < FREE_FALL_MPS2
     if low.size and low[-1]:  # a fall runs into the next chunk
-        a, _ = _runs(low)
+        a, _ = runs(low)
         cut = min(cut, float(t[a[-1]]) - PRE_FALL_S)
     return _slice(carry, cut), new
 

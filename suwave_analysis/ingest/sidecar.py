@@ -14,26 +14,17 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
+from ..markers import DEFAULT_MARKERS  # docs/model.md §6, re-exported for sidecar readers
+from .tomlfile import read_toml
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
 KINDS = ("takeoff", "impact", "thrust")
-
-#: docs/model.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
-DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
-    "W1": MappingProxyType({"body": "W", "u_mm": -30.0, "v_mm": 12.0, "z_mm": 0.0}),
-    "W2": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": 220.0}),
-    "W3": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": -220.0}),
-    "B1": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": 30.0, "z_mm": 0.0}),
-    "B2": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": -30.0, "z_mm": 0.0}),
-    "B3": MappingProxyType({"body": "B", "u_mm": -120.0, "v_mm": 30.0, "z_mm": 15.0}),
-})
 
 #: docs/model.md defaults for keys that have one (everything else is absent unless given)
 DEFAULTS: Mapping[str, Any] = MappingProxyType({
@@ -236,18 +227,7 @@ def load_toml(path: str | Path, *, campaign: bool = False) -> dict[str, Any]:
         The TOML does not parse (line and column given) or breaks the schema.
     """
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise InputError(path, problem=f"cannot open: {exc.strerror or exc}") from None
-    try:
-        doc = tomllib.loads(raw.decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise SchemaError(path, f"byte {exc.start}", found="bytes that are not UTF-8",
-                          expected="a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(path, None, problem=f"invalid TOML ({exc})", expected="TOML key = value lines") from None
+    doc = read_toml(path, "sidecar")
     return validate(doc, path, campaign=campaign)
 
 

@@ -59,10 +59,8 @@ def impact_decel_spec(report: Any, max_drops: int = 12) -> dict[str, Any]:
         d, c = report.drops[i], _COLOURS[j % len(_COLOURS)]
         lines.append(series(f"{d.v0_mps:.2f} m/s measured", d.t_s, d.a_dec_mps2, "line", c, 1.0))
         if vals is not None:
-            shift = report.entry_offset_s(i)
-            t = np.linspace(0.0, max(float(d.t_s[-1]) - shift, 1e-3), 400)
-            a = np.asarray(d.simulate(vals["C_B"], vals["C_V"], t).a_dec_mps2, float)
-            lines.append(series(f"{d.v0_mps:.2f} m/s model", t + shift, a, "dash", c, 1.4))
+            t, a = report.fitted_deceleration(i)
+            lines.append(series(f"{d.v0_mps:.2f} m/s model", t, a, "dash", c, 1.4))
     notes = [f"Global fit: C_B = {vals['C_B']:.3f}, C_V = {vals['C_V']:.1f} kg/m³."] if vals else []
     return figure_spec("impact-fig13", "Fig. 13: deceleration of each drop and the global fit",
                        [panel("deceleration a_dec", "m/s^2", lines, height=340)], x_label="time from water entry",
@@ -100,15 +98,12 @@ def impact_peaks_spec(report: Any) -> dict[str, Any]:
     bottom = [series("maximum depth (drops)", v, depth, "dots", "#d62728")]
     notes = []
     if report.result is not None and drops:
-        vals = dict(drops[0].values, C_B=report.result.values["C_B"], C_V=report.result.values["C_V"])
-        model = drops[0].model()
         grid = np.linspace(max(0.5, v.min() * 0.9), v.max() * 1.05, 25)
-        sims = [model.simulate(vals, v0=float(v0)) for v0 in grid]
-        top.append(series("model (fitted)", grid, [r.peak_decel_mps2 for r in sims], "line", "#1f77b4"))
-        bottom.append(series("model (fitted)", grid, [r.x_max_m for r in sims], "line", "#d62728"))
-        at = [model.simulate(vals, v0=float(v0)) for v0 in v]
-        for what, meas, mod in (("peak decelerations", peak, np.array([r.peak_decel_mps2 for r in at])),
-                                ("maximum depths", depth, np.array([r.x_max_m for r in at]))):
+        g_peak, g_depth = report.fitted_peaks(grid)
+        top.append(series("model (fitted)", grid, g_peak, "line", "#1f77b4"))
+        bottom.append(series("model (fitted)", grid, g_depth, "line", "#d62728"))
+        at_peak, at_depth = report.fitted_peaks(v)
+        for what, meas, mod in (("peak decelerations", peak, at_peak), ("maximum depths", depth, at_depth)):
             note = offset_note(what, meas, mod)
             if note:
                 notes.append(note)

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..data import median_step
 from .align import parabolic_peak
 
 __all__ = ["Event", "detect_steps", "detect_onset", "detect_free_fall", "detect_water_entry", "detect_peak",
@@ -63,9 +64,11 @@ class Event:
 
     @property
     def duration_s(self) -> float | None:
+        """``t_end_s - t_s`` [s] for an event with an end, else None."""
         return None if self.t_end_s is None else self.t_end_s - self.t_s
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (kind, time, index, confidence, level, end and the extra fields)."""
         return {"kind": self.kind, "t_s": self.t_s, "index": self.index, "confidence": self.confidence,
                 "level": self.level, "t_end_s": self.t_end_s, **self.extra}
 
@@ -110,8 +113,14 @@ def detect_steps(t_s: np.ndarray, command: np.ndarray, *, min_step: float | None
     ----------
     t_s, command : ndarray
         Time stamps [s] and command values.
+    min_step : float, optional
+        Smallest change counted as a step (command units); default above.
     direction : {"up", "down", "both"}
         Which steps to report.
+    settle_samples : int
+        Samples within which a step must complete.
+    jump : {"first", "mid"}
+        Time of a single-sample jump: the first sample at the new level, or the midpoint.
     """
     t, y = _check(t_s, command)
     ok = np.isfinite(y)
@@ -214,7 +223,7 @@ def detect_free_fall(t_s: np.ndarray, f: np.ndarray, *, threshold: float = 2.0, 
     dropped; segment boundaries are interpolated at the threshold crossing.
     """
     t, f = _check(t_s, f)
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     m = _moving_median(np.abs(f), max(1, int(round(smooth_s / dt)) | 1))
     low = np.isfinite(m) & (m < threshold)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], low.astype(np.int8), [0]])))
@@ -235,7 +244,7 @@ def _hinge_refine(t: np.ndarray, y: np.ndarray, t_guess: float, t_floor: float, 
     """Change point of ``y = [t > te]·(a (t − te) + b (t − te)²)``, ``a, b >= 0``, by least squares."""
     from scipy import optimize
 
-    dt = float(np.median(np.diff(t)))
+    dt = median_step(t)
     span = max(t_hi - t_guess, 5 * dt)
     pre = max(2 * span, 20 * dt)
     sel = (t >= t_guess - pre) & (t <= t_hi)

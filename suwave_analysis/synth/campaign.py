@@ -72,6 +72,7 @@ class TrialTruth:
     truth: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: file, sidecar, kind, seed, parameters and true values."""
         return {"path": str(self.path), "sidecar": str(self.sidecar), "kind": self.kind, "seed": self.seed,
                 "params": dict(self.params), "truth": _jsonable(self.truth)}
 
@@ -113,9 +114,11 @@ class CampaignManifest:
         return out
 
     def of_kind(self, kind: str) -> list[TrialTruth]:
+        """The trials of one kind."""
         return [t for t in self.trials if t.kind == kind]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form, as written to ``manifest.json``."""
         return {"out_dir": str(self.out_dir), "campaign_file": str(self.campaign_file), "seed": self.seed,
                 "noise": _jsonable(self.noise), "variation": _jsonable(self.variation),
                 "hidden_effect": _jsonable(self.hidden_effect), "trials": [t.to_dict() for t in self.trials]}
@@ -186,7 +189,7 @@ def effect_truth(effect: Any, kind: str) -> dict[str, Any]:
             "params": {k: float(v) for k, v in effect.params().valuesdict().items()}}
 
 
-def _model(kind: str, effect: Any) -> Any:
+def kind_model(kind: str, effect: Any) -> Any:
     if kind == "thrust":
         from ..models.thrust import ThrustModel as M
     elif kind == "impact":
@@ -299,7 +302,7 @@ def make_campaign(
         eff = resolve_effect(spec, k) if spec is not None else None
         if eff is not None:
             hidden[k] = effect_truth(eff, k)
-        model = _model(k, eff)
+        model = kind_model(k, eff)
         gen = {"takeoff": _takeoff_trial, "impact": _impact_trial, "thrust": _thrust_trial}[k]
         for i in range(int(n)):
             s = _trial_seed(seed, k, i)
@@ -352,7 +355,7 @@ def _sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping
     return doc
 
 
-def _values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
+def model_values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
     """Every parameter value of the model (effects' namespaced ones included) as simulated, before any
     effect's ``adjust`` hook: the truth in the model's own terms (``t0`` stays the base onset when
     ``dead_time`` adds its ``dt``)."""
@@ -369,7 +372,7 @@ def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     if fmt not in ("plain", "rcbenchmark"):
         raise ValueError(f"thrust_format {fmt!r}; expected 'plain', 'rcbenchmark' or 'mixed'")
     overrides = dict(var.get("vehicle", {}))
-    values = _values(model, overrides)
+    values = model_values(model, overrides)
 
     def thrust_of_t(t: np.ndarray) -> np.ndarray:
         return np.asarray(model.simulate(overrides, t).thrust_N, dtype=float)
@@ -419,7 +422,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     overrides = dict(var.get("vehicle", {}))
     if "mass_kg" in var:
         overrides["m"] = float(var["mass_kg"])
-    values = _values(model, overrides)
+    values = model_values(model, overrides)
     first = model.simulate(overrides, v0)
     t_C = float(first.t_C_s)
     # past C the model goes on (the wing rises, |v| v drag): follow it until the specific force is back at
@@ -499,7 +502,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     water = float(var.get("water_level_mm", 0.0)) * 1e-3
     overrides = dict(var.get("vehicle", {}))
     overrides["qC"] = math.radians(qc_deg)
-    values = _values(model, overrides)
+    values = model_values(model, overrides)
     sub = 2 if fmt == "mcap" else 1  # the IMU samples at twice the capture rate
     t_file, t_model = sensors.capture_frames(rate * sub, t_cmd, t_end)
     grid = np.unique(t_model)

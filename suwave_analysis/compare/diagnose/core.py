@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -43,9 +42,10 @@ from ...kinds.registry import get_kind
 from .catalogue import Candidate, candidates_for
 from .discovered import discovered_rungs
 from ..discover.terms import DiscoveryResult
-from .hypothesis import (HypothesisFit, Thresholds, _problem_params, effective_sample_size,  # noqa: F401
+from .hypothesis import (HypothesisFit, Thresholds, problem_params, effective_sample_size,  # noqa: F401
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
+from .report import CandidateResult, DiagnosisReport
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
            "fit_hypothesis", "run_diagnosis", "diagnose"]
@@ -56,113 +56,6 @@ MULTISTART_NFEV = 12
 
 
 
-# ------------------------------------------------------------------------------------ results
-@dataclass
-class CandidateResult:
-    """One candidate effect refitted: its error, information criteria, parameters and significance."""
-
-    candidate: Candidate
-    fit: HypothesisFit | None
-    delta_bic: float
-    delta_aicc: float
-    delta_bic_raw: float
-    z: float
-    gain: float
-    significant: bool
-    reasons: list[str]
-    error: str | None = None
-    screen_delta_bic: float = float("nan")
-    screen_rmse: float = float("nan")
-    refined: bool = False          #: refitted with every physically free parameter of its effects
-    free: tuple[str, ...] = ()     #: the effect parameters of ``fit`` (default: the candidate's screening ones)
-
-    @property
-    def refitted(self) -> bool:
-        return self.fit is not None
-
-    def to_dict(self) -> dict[str, Any]:
-        c = self.candidate
-        params = {}
-        if self.fit is not None:
-            for k in (self.free or c.free):
-                if k in self.fit.values:
-                    params[k] = {"value": self.fit.values[k], "stderr": self.fit.stderr.get(k, float("nan")),
-                                 "null": c.null.get(k)}
-        return {"effect": c.name, "description": c.description, "kind": c.category,
-                "rmse": self.fit.rmse if self.fit else None,
-                "rms_over_noise": self.fit.rms if self.fit else None,
-                "delta_bic": self.delta_bic, "delta_aicc": self.delta_aicc, "delta_bic_raw": self.delta_bic_raw,
-                "n_eff": self.fit.n_eff if self.fit else None, "z": self.z, "gain": self.gain,
-                "params": params, "significant": self.significant, "reasons": self.reasons,
-                "error": self.error, "seconds": self.fit.seconds if self.fit else None,
-                "refitted": self.refitted, "refined": self.refined, "screen_delta_bic": self.screen_delta_bic,
-                "screen_rmse": self.screen_rmse}
-
-
-@dataclass
-class DiagnosisReport:
-    """Everything ``suwave diagnose`` reports; ``to_dict()`` is the ``--json`` contract of issue 6."""
-
-    model: str
-    trials: list[str]
-    noise_rms: float
-    baseline: HypothesisFit
-    candidates: list[CandidateResult]
-    verdict_effect: str | None
-    explanation: str
-    confidence: float
-    ladder: Ladder
-    discovery: DiscoveryResult | None = None
-    findings: list[dict[str, Any]] = field(default_factory=list)
-    seconds: float = 0.0
-    unit: str = ""
-    failures: list[dict[str, str]] = field(default_factory=list)
-    tied_with: list[str] = field(default_factory=list)
-    discovery_error: str | None = None
-    #: ``build(effects) -> problem view`` of the engine (not serialised): :meth:`predict` redraws a rung
-    build: Any = field(default=None, repr=False, compare=False)
-
-    @property
-    def missing_effect(self) -> str | None:
-        return self.verdict_effect
-
-    def predict(self, rung: int) -> dict[str, dict[str, tuple]] | None:
-        """``{trial: {channel: (t_s, predicted, measured)}}`` of rung ``rung``; None if it cannot be rebuilt."""
-        step = self.ladder.steps[rung]
-        if self.build is None or step.effect_objs is None or not step.values:
-            return None
-        problem = getattr(self.build(step.effect_objs), "problem", None)
-        return None if problem is None or not hasattr(problem, "predict") else problem.predict(step.values)
-
-    def noise_floors(self) -> dict[str, dict[str, float]]:
-        """``{trial: {channel: sigma}}``: each measured channel's noise floor (SI), empty without the engine."""
-        problem = getattr(self.build(()), "problem", None) if self.build is not None else None
-        return {m.name: {c: float(ch.sigma) for c, ch in m.channels.items()}
-                for m in getattr(problem, "measurements", [])}
-
-    def to_dict(self) -> dict[str, Any]:
-        b = self.baseline
-        return {
-            "model": self.model,
-            "trials": list(self.trials),
-            "unit": self.unit,
-            "noise_rms": self.noise_rms,
-            "baseline": {"rmse": b.rmse, "rms_over_noise": b.rms, "bic": b.bic(), "aicc": b.aicc(),
-                         "n": b.n, "n_eff": b.n_eff,
-                         "params": {k: {"value": b.values[k], "stderr": b.stderr.get(k, float("nan"))}
-                                    for k in b.free}},
-            "candidates": [c.to_dict() for c in self.candidates],
-            "discovered": self.discovery.to_list() if self.discovery else [],
-            "discovery_error": self.discovery_error,
-            "verdict": {"missing_effect": self.verdict_effect, "explanation": self.explanation,
-                        "confidence": self.confidence, "tied_with": list(self.tied_with)},
-            "ladder": self.ladder.to_list(),
-            "findings": list(self.findings),
-            "failures": list(self.failures),
-            "seconds": self.seconds,
-        }
-
-
 # ------------------------------------------------------------------------------------ the engine
 def full_free(cand: Candidate, problem: Any) -> list[str]:
     """Every physically free parameter of a candidate's effects in a problem (``vary=True``).
@@ -171,7 +64,7 @@ def full_free(cand: Candidate, problem: Any) -> list[str]:
     selected candidate is refined with all of them (e.g. ``wing_aero``: ``A_W`` and also ``L_AC``,
     ``C_m0``). Effect parameters are namespaced ``"<effect>.<name>"``.
     """
-    spec = _problem_params(problem)
+    spec = problem_params(problem)
     prefixes = {k.split(".", 1)[0] for k in cand.free if "." in k}
     extra = [k for k, v in spec.items() if v[3] and "." in k and k.split(".", 1)[0] in prefixes]
     return list(dict.fromkeys([k for k in cand.free if k in spec] + extra))
@@ -262,7 +155,7 @@ def score_test(base: HypothesisFit, problem: Any, cand: Candidate, start: Mappin
     rms : float
         Linearised weighted residual rms (1.0 = the noise floor).
     """
-    spec = _problem_params(problem)
+    spec = problem_params(problem)
     v0 = {k: spec[k][0] for k in spec}
     v0.update({k: float(v) for k, v in start.items() if k in v0})
 
@@ -304,7 +197,7 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
     near its start frequency) gets a short fit (:data:`MULTISTART_NFEV`) from each of its starts (null,
     typical, spread and spectral-peak ones) and the best is continued to convergence.
     """
-    spec = _problem_params(prob)
+    spec = problem_params(prob)
     typical = {k: spec[k][0] for k in cand.free if k in spec}
     if any(typical[k] != start.get(k) for k in typical):
         r_typ = np.asarray(prob.residual({**start, **typical}), float)
@@ -347,7 +240,7 @@ def _plan_candidates(build: Callable[[tuple], Any], candidates: Sequence[Candida
     for cand in candidates:
         try:
             prob = build(tuple(cand.effects()))
-            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in _problem_params(prob)]))
+            free = list(dict.fromkeys(base.free + [k for k in cand.free if k in problem_params(prob)]))
             # start at the baseline optimum with the effect switched off (its null), unless the
             # effect declares a start (a null where the gradient vanishes, e.g. a cosine tilt)
             null_start = {k: v for k, v in cand.null.items() if v is not None}
