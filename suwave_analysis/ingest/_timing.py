@@ -7,9 +7,11 @@ Thresholds (documented in docs/ingest.md):
 * :data:`DROPOUT_FACTOR` -- a step longer than 1.5 nominal steps is a ``"dropout"`` (samples lost).
 * :data:`JITTER_THRESHOLD` -- when the RMS deviation of the other steps from the nominal step exceeds
   5 % of it, the clock is reported as ``"jitter"``.
-* clipping: samples at or beyond 99.9 % of a declared full scale, or, without one, runs of at least
-  :data:`CLIP_RUN` consecutive samples sitting exactly on the channel's extreme value (a flat top),
-  when that extreme is at least twice the median magnitude and holds less than half of the samples.
+* clipping is a flat top at a rail, never a smooth peak: runs of at least :data:`CLIP_RUN` consecutive
+  samples with exactly the same value, that value being the channel's maximum or minimum, and either at a
+  declared rail (``|value|`` >= 99.9 % of the declared full scale) or at an inferred one (the extreme is
+  at least twice the median magnitude and holds less than half of the samples). A peak that passes the
+  full scale without sitting on one value is out of range, not clipped (``suwave validate`` reports it).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from ..data import Defect
 from ..errors import FormatError
 
 __all__ = ["RATE_TOLERANCE", "DROPOUT_FACTOR", "JITTER_THRESHOLD", "CLIP_RUN", "check_increasing",
-           "clock_defects", "clipping_defect"]
+           "clock_defects", "clipping_defect", "flat_top_runs", "rail_stands_out", "true_runs"]
 
 RATE_TOLERANCE = 0.01
 DROPOUT_FACTOR = 1.5
@@ -86,41 +88,52 @@ def clock_defects(t: np.ndarray, declared_hz: float | None, channel: str,
     return out
 
 
+def flat_top_runs(values: np.ndarray, min_run: int = CLIP_RUN) -> list[tuple[int, int, float]]:
+    """``(start, length, value)`` of the runs of >= ``min_run`` consecutive samples exactly equal to the
+    channel's finite maximum or minimum (a flat top), in time order."""
+    v = np.asarray(values, dtype=float)
+    hi, lo = np.nanmax(v, initial=-np.inf), np.nanmin(v, initial=np.inf)
+    if not (np.isfinite(hi) and np.isfinite(lo)) or hi == lo:
+        return []
+    out = []
+    for extreme in (hi, lo):
+        out += [(i, n, float(extreme)) for i, n in true_runs(v == extreme) if n >= min_run]
+    return sorted(out)
+
+
+def rail_stands_out(values: np.ndarray, extreme: float) -> bool:
+    """Whether a flat top at ``extreme`` can be an inferred rail: it stands out of the signal (at least
+    twice the median magnitude) and is not the bulk of the samples (less than half of them)."""
+    v = np.asarray(values, dtype=float)
+    a = np.abs(v[np.isfinite(v)])
+    return bool(a.size) and abs(extreme) >= 2.0 * float(np.median(a)) and float(np.mean(v == extreme)) < 0.5
+
+
 def clipping_defect(values: np.ndarray, t: np.ndarray, channel: str, full_scale: float | None,
                     unit: str) -> Defect | None:
-    """A ``"clipping"`` defect when ``values`` sit at the full scale (or on a flat-topped extreme)."""
-    v = np.asarray(values, dtype=float)
-    if full_scale is not None:
-        limit = 0.999 * full_scale
-        if not (np.nanmax(v, initial=-np.inf) >= limit or np.nanmin(v, initial=np.inf) <= -limit):
-            return None  # two reductions: no mask on the common, unclipped path
-        with np.errstate(invalid="ignore"):
-            mask = np.abs(v) >= limit  # NaN compares False
-        how = f"at or beyond the full scale {full_scale:.6g} {unit}"
-    else:
-        a = np.abs(v)
-        if not np.isfinite(a).any():
-            return None
-        peak = float(np.nanmax(a))
-        if peak == 0.0:
-            return None
-        mask = a == peak
-        run = _longest_run(mask)
-        # a flat top stands out of the signal: not a constant channel, not the bulk of the samples
-        if run < CLIP_RUN or mask.mean() > 0.5 or peak < 2.0 * float(np.nanmedian(a)):
-            return None
-        how = f"flat-topped at {peak:.6g} {unit} ({run} consecutive samples; possible clipping)"
-    n = int(mask.sum())
-    if n == 0:
+    """A ``"clipping"`` defect when ``values`` have a flat top at a declared or an inferred rail."""
+    runs = flat_top_runs(values)
+    if not runs:
+        return None  # the common, clean path: two reductions and two masks
+    keep = []
+    for i, n, val in runs:
+        declared = full_scale is not None and abs(val) >= 0.999 * full_scale
+        if declared or rail_stands_out(values, val):
+            keep.append((i, n, val, declared))
+    if not keep:
         return None
-    idx = np.flatnonzero(mask)
-    return Defect("clipping", f"{n} sample(s) {how}", channel=channel, t_start_s=float(t[idx[0]]),
-                  t_end_s=float(t[idx[-1]]), count=n)
+    count = sum(k[1] for k in keep)
+    i, n, val, declared = max(keep, key=lambda k: k[1])
+    rail = f"the declared full scale {full_scale:.6g} {unit}" if declared else "an inferred rail (a flat top)"
+    return Defect("clipping", f"{count} sample(s) in {len(keep)} flat run(s) at {val:.6g} {unit}, longest {n} "
+                  f"consecutive equal samples, at {rail}", channel=channel, t_start_s=float(t[keep[0][0]]),
+                  t_end_s=float(t[keep[-1][0] + keep[-1][1] - 1]), count=count)
 
 
-def _longest_run(mask: np.ndarray) -> int:
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, length) of the runs of True in ``mask``."""
     if not mask.any():
-        return 0
-    m = np.concatenate([[0], mask.astype(np.int8), [0]])
-    d = np.diff(m)
-    return int((np.flatnonzero(d == -1) - np.flatnonzero(d == 1)).max())
+        return []
+    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    return list(zip(starts.tolist(), (ends - starts).tolist()))

@@ -13,7 +13,7 @@ Layout::
   the rate: the ``sample_rate_hz`` read option (sidecar key), else a rate in the comments
   (``sample_rate_hz``, ``sample_rate``, ``data_rate``, ``rate_hz``, ``fs``).
 * Axis columns: ``a_x``, ``ax``, ``acc_x``, ``AccX``, ``X`` ... -> ``"a_x","a_y","a_z"`` [m/s^2] (specific
-  force, as measured); ``g_x``, ``gx``, ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
+  force, as measured; an enDAQ-style ``X (100g)`` is in g and declares a 100 g range); ``g_x``, ``gx``, ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
   unit decides when the name does not (``X (g)`` is an acceleration, ``X (deg/s)`` a rate). Columns with
   no unit take ``accel_unit``/``gyro_unit`` from the comments; a PicoQuake export is in g and deg/s.
   Other columns are kept (lower-cased names) in SI.
@@ -352,9 +352,11 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
     columns: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     src_units: dict[str, str] = {}
-    full_scale = {"accel": None, "gyro": None}
+    full_scale: dict[str, float | None] = {"accel": None, "gyro": None}
+    scale_source: dict[str, str] = {}
     if accel_range_g is not None:
         full_scale["accel"] = float(accel_range_g) * to_si(1.0, "g")[0]
+        scale_source["accel"] = "option accel_range_g"
     for key, role in (("acc_range", "accel"), ("accel_range_g", "accel"), ("accel_range", "accel"),
                       ("gyro_range", "gyro")):
         if key in meta_kv and full_scale[role] is None:
@@ -362,8 +364,16 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
                 raw = meta_kv[key]
                 val = parse_quantity(raw, "g" if role == "accel" else "deg/s")
                 full_scale[role] = val if val > 0 else None
+                scale_source[role] = f"comment {key}"
             except UnitError:
                 pass
+    if full_scale["accel"] is None:  # enDAQ CSV export: "X (100g)" is in g from a 100 g sensor
+        for role, _, _, raw in roles:
+            m = re.fullmatch(r"(\d+(?:\.\d+)?)\s*g", (split_name_unit(raw)[1] or "") if raw else "")
+            if role == "accel" and m:
+                full_scale["accel"] = float(m.group(1)) * to_si(1.0, "g")[0]
+                scale_source["accel"] = f"column header {raw!r}"
+                break
     order = sorted(range(len(roles)), key=lambda j: {"accel": 0, "gyro": 1}.get(roles[j][0], 2))
     for j in order:
         role, name, unit, raw = roles[j]
@@ -383,7 +393,8 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
                               "converted to m/s^2 from its own unit", channel="accel", location=f"line {header_line}"))
     meta: dict[str, Any] = {"sensor": "accel", "source_units": src_units, "time_source": time_source,
                             "declared_rate_hz": declared, "declared_rate_source": source,
-                            "full_scale": {k: v for k, v in full_scale.items() if v is not None}}
+                            "full_scale": {k: v for k, v in full_scale.items() if v is not None},
+                            "full_scale_source": scale_source.get("accel")}
     table = Table("accel", t, columns, units, meta)
     rec_meta: dict[str, Any] = {"comments": meta_kv, "header_line": header_line, "delimiter": delim,
                                 "encoding": encoding, "sample_rate_hz": declared}

@@ -136,13 +136,23 @@ def read_ide(path: Path, *, accel_range_g: float | None = None, fmt: str = "enda
             meta: dict[str, Any] = {"channel_id": cid, "channel": ch.name, "source_units": src}
             if sensor:
                 meta["sensor"] = sensor
-            tables[tname] = Table(tname, t, cols, units, meta)
-            defects += clock_defects(t, None, tname)
+            declared = getattr(ch, "sampleRate", None)  # the channel definition's rate, when the file has one
+            if declared:
+                meta["declared_rate_hz"] = float(declared)
+                meta["declared_rate_source"] = f"enDAQ channel {cid} definition"
+            fs = None
             if sensor == "accel":
-                m = re.search(r"(\d+)\s*g\b", ch.name)
-                fs_g = accel_range_g if (accel_range_g is not None and tname == "accel") else (
-                    float(m.group(1)) if m else None)
-                fs = None if fs_g is None else fs_g * to_si(1.0, "g")[0]
+                m = re.search(r"(\d+(?:\.\d+)?)\s*g\b", ch.name)
+                if accel_range_g is not None and tname == "accel":
+                    fs_g, how = float(accel_range_g), "option accel_range_g"
+                else:
+                    fs_g, how = (float(m.group(1)), f"enDAQ channel name {ch.name!r}") if m else (None, None)
+                if fs_g is not None:
+                    fs = fs_g * to_si(1.0, "g")[0]
+                    meta["full_scale"], meta["full_scale_source"] = {"accel": fs}, how
+            tables[tname] = Table(tname, t, cols, units, meta)
+            defects += clock_defects(t, meta.get("declared_rate_hz"), tname)
+            if sensor == "accel":
                 for key in cols:
                     d = clipping_defect(cols[key], t, f"{tname}/{key}", fs, "m/s^2")
                     if d is not None:

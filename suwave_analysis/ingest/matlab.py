@@ -3,7 +3,11 @@
 Each numeric 2-D variable with at least two columns is one drop: column 0 is time [s], the next
 (up to three) columns are accelerometer axes in g (specific force). Each becomes an accelerometer table
 named after its variable (``meta["sensor"] == "accel"``, columns ``"a_x","a_y","a_z"`` in m/s^2).
-Variables that are not such matrices are skipped and listed in ``Recording.meta["skipped"]``.
+Variables that are not such matrices are skipped and listed in ``Recording.meta["skipped"]``, except the
+scalars that declare the acquisition settings: a sampling rate [Hz] named ``fs``, ``sample_rate``,
+``sample_rate_hz``, ``sampling_rate``, ``samplerate``, ``srate`` or ``rate_hz`` (any case) and an accelerometer
+range [g] named ``accel_range_g`` or ``range_g``. They are kept in every table's meta (``declared_rate_hz``,
+``full_scale``) for the rate and clipping checks; the ``accel_range_g`` read option (sidecar) overrides the range.
 The time unit and the acceleration unit can be changed with the ``time_unit`` and ``accel_unit`` read
 options. Time must increase strictly (FormatError otherwise); rate, dropouts and jitter are checked
 as for the accelerometer CSV. MATLAB v7.3 files (HDF5) are refused with a message saying so.
@@ -25,6 +29,18 @@ from .registry import register
 __all__ = ["MatlabIngester", "read_mat"]
 
 _AXES = ("a_x", "a_y", "a_z")
+_RATE_VARS = {"fs", "sample_rate", "sample_rate_hz", "sampling_rate", "samplerate", "srate", "rate_hz"}
+_RANGE_VARS = {"accel_range_g", "range_g"}
+
+
+def _declared(doc: dict[str, Any], names: set[str]) -> tuple[float, str] | None:
+    """A positive finite scalar variable whose lower-cased name is in ``names``: (value, name)."""
+    for key, val in doc.items():
+        if key.lower() in names and isinstance(val, np.ndarray) and val.size == 1 and val.dtype.kind in "fiu":
+            x = float(val.ravel()[0])
+            if np.isfinite(x) and x > 0:
+                return x, key
+    return None
 
 
 def read_mat(path: Path, *, time_unit: str = "s", accel_unit: str = "g", accel_range_g: float | None = None,
@@ -65,7 +81,18 @@ def read_mat(path: Path, *, time_unit: str = "s", accel_unit: str = "g", accel_r
     tables: dict[str, Table] = {}
     defects: list[Defect] = []
     skipped: dict[str, str] = {}
-    for name in sorted(k for k in doc if not k.startswith("__")):
+    rate = _declared(doc, _RATE_VARS)
+    scale = (float(accel_range_g), "option accel_range_g") if accel_range_g is not None else _declared(doc, _RANGE_VARS)
+    settings: dict[str, Any] = {}
+    if rate is not None:
+        settings.update(declared_rate_hz=rate[0], declared_rate_source=f"MATLAB variable {rate[1]!r}")
+    fs = None
+    if scale is not None:
+        fs = scale[0] * to_si(1.0, "g")[0]
+        how = scale[1] if scale[1].startswith("option") else f"MATLAB variable {scale[1]!r}"
+        settings.update(full_scale={"accel": fs}, full_scale_source=how)
+    declared_names = {v[1] for v in (rate, scale) if v is not None}
+    for name in sorted(k for k in doc if not k.startswith("__") and k not in declared_names):
         arr = doc[name]
         if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "fiu" or arr.ndim != 2:
             skipped[name] = f"{type(arr).__name__} {getattr(arr, 'dtype', '')} {getattr(arr, 'shape', '')}".strip()
@@ -87,8 +114,8 @@ def read_mat(path: Path, *, time_unit: str = "s", accel_unit: str = "g", accel_r
         for j in range(4, data.shape[1]):
             cols[f"col{j}"] = data[:, j]
         units = {k: ("m/s^2" if k in _AXES else "1") for k in cols}
-        defects += clock_defects(t, None, name, lambda i, n=name: f"variable {n!r}, row {i + 1}")
-        fs = None if accel_range_g is None else float(accel_range_g) * to_si(1.0, "g")[0]
+        defects += clock_defects(t, settings.get("declared_rate_hz"), name,
+                                 lambda i, n=name: f"variable {n!r}, row {i + 1}")
         for k in _AXES:
             if k in cols:
                 d = clipping_defect(cols[k], t, f"{name}/{k}", fs, "m/s^2")
@@ -97,7 +124,7 @@ def read_mat(path: Path, *, time_unit: str = "s", accel_unit: str = "g", accel_r
         tables[name] = Table(name, t, cols, units, {"sensor": "accel", "variable": name,
                                                     "source_units": {"t": time_unit, **{k: accel_unit for k in
                                                                                         cols if k in _AXES}},
-                                                    "shape": list(arr.shape)})
+                                                    "shape": list(arr.shape), **settings})
     if not tables:
         raise FormatError(path, None, found=f"variables {', '.join(skipped) or 'none'}",
                           expected="numeric matrices [time s, accel axes in g] (one per drop)")

@@ -7,12 +7,14 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..data import Table
-from ..units import G
+from ..ingest._timing import flat_top_runs, rail_stands_out, true_runs
+from ..units import G, to_si
 from .checks import Emit, register_check
 from .target import Target
 
 __all__: list[str] = []
 
+G0 = to_si(1.0, "g")[0]  #: standard gravity: what a sensor range "16 g" means [m/s^2]
 _TIME_WORDS = ("monoton", "increas", "duplicate", "decreas", "out of order", "backwards")
 
 
@@ -35,6 +37,37 @@ def _numeric(tab: Table) -> dict[str, np.ndarray]:
 def _loc(t: Target, tab: Table, i: int) -> dict[str, Any]:
     line = t.line_of_row(i) if len(t.recording.tables) == 1 or t.kind in ("impact", "thrust") else None
     return {"line": line, "location": f"t = {tab.t_s[i]:.4f} s (row {i + 1})"}
+
+
+def _accel_range_g(t: Target, tab: Table, s: Mapping[str, Any]) -> tuple[float, str, bool]:
+    """Accelerometer full scale [g], where it comes from, and whether it was declared (not the default).
+
+    Order: the sidecar's ``accel_range_g``, the range the file declares (``Table.meta["full_scale"]``, set
+    by the ingester from a CSV comment, a MATLAB variable, an enDAQ channel name...), the rules' default.
+    """
+    if t.config.get("accel_range_g"):
+        return float(t.config["accel_range_g"]), "sidecar accel_range_g", True
+    fs = (tab.meta.get("full_scale") or {}).get("accel")
+    if fs:
+        return float(fs) / G0, f"declared by {tab.meta.get('full_scale_source') or 'the file'}", True
+    return float(s["accel_range_g"]), "the rules' default: the file declares no range, set accel_range_g in the " \
+        "sidecar", False
+
+
+def _nominal_rate_hz(t: Target, tab: Table, s: Mapping[str, Any]) -> tuple[float, str, bool]:
+    """Nominal sampling rate [Hz] (0: none), where it comes from, and whether it was declared.
+
+    Order: the sidecar's ``sample_rate_hz``, the rate the file declares (``Table.meta["declared_rate_hz"]``:
+    a CSV or LabVIEW header, a MATLAB variable, an enDAQ channel definition), the rules' ``nominal_hz``.
+    """
+    if t.config.get("sample_rate_hz"):
+        return float(t.config["sample_rate_hz"]), "sidecar sample_rate_hz", True
+    declared = tab.meta.get("declared_rate_hz")
+    if declared:
+        return float(declared), f"declared by {tab.meta.get('declared_rate_source') or 'the file'}", True
+    nominal = float(s.get("nominal_hz", 0.0))
+    return nominal, f"the rules' default for {t.kind} trials: the file declares no rate, set sample_rate_hz in the " \
+        "sidecar", False
 
 
 @register_check("ingest", 1, needs_recording=False)
@@ -91,8 +124,11 @@ def _time(t: Target, s: Mapping[str, Any], e: Emit) -> None:
 
 @register_check("sampling_rate", 1, kinds=("takeoff", "impact", "thrust"), needs="a table with >= 3 samples")
 def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
-    """The sampling rate is the nominal one (512 Hz for drops) and its jitter is small."""
-    nominal = float(t.config.get("sample_rate_hz") or s.get("nominal_hz", 0.0))
+    """The sampling rate is the nominal one and its jitter is small.
+
+    The nominal is the sidecar's, else the file's declared rate, else the rules' default (512 Hz for drops);
+    a rate off a declared nominal fails, one off the default only warns (the default is an assumption).
+    """
     for tab in _primary_tables(t):
         if len(tab) < 3:
             continue
@@ -100,11 +136,12 @@ def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         dt = dt[dt > 0]
         med = float(np.median(dt))
         rate = 1.0 / med
+        nominal, source, declared = _nominal_rate_hz(t, tab, s)
         if nominal > 0:
             rel = abs(rate - nominal) / nominal
-            msg = f"table {tab.name}: {rate:.2f} Hz against the nominal {nominal:g} Hz"
-            (e.fail if rel > s["rel_tolerance"] else e.ok)(msg, value=rate, limit=nominal, unit="Hz",
-                                                            channel=tab.name)
+            msg = f"table {tab.name}: {rate:.2f} Hz against the nominal {nominal:g} Hz ({source})"
+            off = e.fail if declared else e.warn
+            (off if rel > s["rel_tolerance"] else e.ok)(msg, value=rate, limit=nominal, unit="Hz", channel=tab.name)
         regular = dt[dt < s.get("dropout_factor", 3.0) * med]
         jitter = float(np.std(regular) / med) if regular.size else 0.0
         (e.fail if jitter > s["max_jitter"] else e.ok)(
@@ -168,19 +205,12 @@ def _visible_before(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> Non
                    limit=float(s["min_visible_before_command"]), unit="1", channel=f"{tab.name}/{m}")
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """(start, length) of the runs of True in ``mask``."""
-    if not mask.any():
-        return []
-    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
-    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
-    return list(zip(starts.tolist(), (ends - starts).tolist()))
-
-
 @register_check("clipping", 1, needs="accelerometer, gyro or thrust channels")
 def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
-    """Runs of samples stuck at the sensor's range (or at a flat top at the extreme value)."""
-    rng_g = float(t.config.get("accel_range_g") or s["accel_range_g"])
+    """Flat tops at a rail: runs of equal samples at a channel's extreme, at the range or an inferred rail.
+
+    A smooth peak is never clipping, however high (the range check reports a peak beyond the range).
+    """
     reported = set()
     for d in t.recording.defects:  # the ingester saw it first (it knows the declared full scale)
         if d.kind == "clipping":
@@ -191,30 +221,30 @@ def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
             e.fail(f"{d.channel}: {d.message}", channel=d.channel, value=float(d.count), unit="samples", **where)
             reported.add(d.channel)
     for tab in _primary_tables(t):
-        cols = _numeric(tab)
-        for col, arr in cols.items():
+        for col, arr in _numeric(tab).items():
             is_accel = tab.meta.get("sensor") == "accel" and col in ("a_x", "a_y", "a_z")
             if not (is_accel or col in ("g_x", "g_y", "g_z", "thrust")) or f"{tab.name}/{col}" in reported:
                 continue
-            finite = arr[np.isfinite(arr)]
-            if finite.size < 10:
+            if np.count_nonzero(np.isfinite(arr)) < 10:
                 continue
-            runs = []
+            rail, src = np.inf, ""
             if is_accel:
-                rail = s["rail_fraction"] * rng_g * G
-                runs = [r for r in _runs(np.abs(arr) >= rail) if r[1] >= s["min_run"]]
-                limit = rng_g * G
-            if not runs and np.unique(finite).size >= 50:  # flat top: stuck exactly at the extreme value
-                for extreme in (finite.max(), finite.min()):
-                    runs += [r for r in _runs(arr == extreme) if r[1] >= s["min_run"]]
-                limit = float(np.abs(finite).max())
-            if runs:
-                i, n = max(runs, key=lambda r: r[1])
-                e.fail(f"{tab.name}/{col}: {len(runs)} clipped runs at {arr[i]:.6g} {tab.units[col]}, longest "
-                       f"{n} samples", value=float(abs(arr[i])), limit=limit, unit=tab.units[col],
-                       channel=f"{tab.name}/{col}", **_loc(t, tab, i))
-            else:
-                e.ok(f"{tab.name}/{col}: no clipping", channel=f"{tab.name}/{col}")
+                rng_g, src, _ = _accel_range_g(t, tab, s)
+                rail = s["rail_fraction"] * rng_g * G0
+            runs = flat_top_runs(arr, int(s["min_run"]))
+            many = bool(runs) and np.unique(arr[np.isfinite(arr)]).size >= 50  # not a coarse or stepped channel
+            at_rail = [r for r in runs if abs(r[2]) >= rail]
+            inferred = [r for r in runs if abs(r[2]) < rail and many and rail_stands_out(arr, r[2])]
+            keep = at_rail + inferred
+            if not keep:
+                e.ok(f"{tab.name}/{col}: no clipping (no flat top at a rail)", channel=f"{tab.name}/{col}")
+                continue
+            i, n, val = max(keep, key=lambda r: r[1])
+            where = f"the {rng_g:.4g} g rail ({src})" if at_rail else "an inferred rail (a flat top at the extreme)"
+            e.fail(f"{tab.name}/{col}: {len(keep)} clipped run(s) at {val:.6g} {tab.units[col]}, longest {n} "
+                   f"consecutive equal samples, at {where}", value=float(abs(val)),
+                   limit=float(rail if at_rail else abs(val)), unit=tab.units[col], channel=f"{tab.name}/{col}",
+                   **_loc(t, tab, i))
 
 
 @register_check("range", 1, kinds=("impact", "thrust", "takeoff"), needs="thrust, acceleration or marker channels")
@@ -234,12 +264,14 @@ def _range(t: Target, s: Mapping[str, Any], e: Emit) -> None:
                 value=float(thr[lo]), limit=float(s["min_thrust_N"]), unit="N", channel=f"{tab.name}/thrust",
                 **_loc(t, tab, int(lo)))
         if tab.meta.get("sensor") == "accel":
-            rng = float(t.config.get("accel_range_g") or s["accel_range_g"]) * G
+            rng_g, src, declared = _accel_range_g(t, tab, s)
+            rng = rng_g * G0
             mags = np.sqrt(sum(cols[c] ** 2 for c in ("a_x", "a_y", "a_z") if c in cols))
             if np.isfinite(mags).any():
                 i = int(np.nanargmax(mags))
-                (e.fail if mags[i] > 1.001 * rng else e.ok)(
-                    f"peak specific force {mags[i] / G:.2f} g against the accelerometer's {rng / G:g} g",
+                beyond = e.fail if declared else e.warn  # beyond an assumed range: the assumption is wrong
+                (beyond if mags[i] > 1.001 * rng else e.ok)(
+                    f"peak specific force {mags[i] / G0:.2f} g against the accelerometer's {rng_g:.4g} g ({src})",
                     value=float(mags[i]), limit=rng, unit="m/s^2", channel=tab.name, **_loc(t, tab, i))
         if tab.name == "trajectories" and len(tab) > 2:
             dt = np.diff(tab.t_s)
@@ -318,7 +350,7 @@ def _has_free_fall(t: Target, min_s: float = 0.2, level_g: float = 0.25) -> bool
             continue
         mag = np.sqrt(cols["a_x"] ** 2 + cols["a_y"] ** 2 + cols["a_z"] ** 2)
         rate = tab.rate_hz or 0.0
-        runs = _runs(mag < level_g * G)
+        runs = true_runs(mag < level_g * G)
         if rate and any(n / rate >= min_s for _, n in runs):
             return True
     return False

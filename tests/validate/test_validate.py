@@ -30,11 +30,28 @@ def test_clean_campaign_passes(campaign: Path, capsys) -> None:
 
 
 def test_wrong_sampling_rate(tmp_path: Path) -> None:
-    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0)
+    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0, declared_hz=512.0)  # declares 512, runs at 500
     report = validate([f])
     (bad,) = _failed(report, "sampling_rate")
     assert bad.value == pytest.approx(500.0) and bad.limit == 512.0 and bad.unit == "Hz"
+    assert "declared by comment sample_rate_hz" in bad.message
     assert bad.file == str(f) and report.exit_code == 1
+
+
+def test_rate_the_file_declares_is_the_nominal(tmp_path: Path) -> None:
+    """A 4 kHz logger that says so passes; with no declaration, the 512 Hz default only warns, saying so."""
+    ok = validate([write_drop(tmp_path / "impact" / "fast.csv", rate=4000.0, n=8000)])
+    assert not _failed(ok, "sampling_rate") and ok.exit_code == 0, ok.text()
+    (rate,) = [f for f in ok.findings if f.check == "sampling_rate" and f.limit is not None and f.unit == "Hz"]
+    assert rate.limit == 4000.0 and rate.status == "pass"
+    bare = validate([write_drop(tmp_path / "impact" / "bare.csv", rate=4000.0, n=8000, declared_hz=None)])
+    (warn,) = [f for f in bare.findings if f.check == "sampling_rate" and f.status == "warn"]
+    assert warn.limit == 512.0 and "declares no rate" in warn.message and "default" in warn.message
+    assert bare.exit_code == 0, bare.text()
+    side = write_drop(tmp_path / "impact" / "side.csv", rate=4000.0, n=8000, declared_hz=None,
+                      sidecar="impact_velocity_mps = 6.0\nsample_rate_hz = 512.0\n")
+    (bad,) = _failed(validate([side]), "sampling_rate")  # the sidecar is a declaration: a mismatch fails
+    assert bad.limit == 512.0 and "sidecar" in bad.message
 
 
 def test_jitter(tmp_path: Path) -> None:
@@ -166,12 +183,13 @@ def test_malformed_rules_exit_2(campaign: Path, tmp_path: Path, capsys) -> None:
 
 
 def test_rules_override_a_threshold(tmp_path: Path) -> None:
-    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0)
+    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0, declared_hz=None)
     rules = tmp_path / "rules.toml"
     rules.write_text("[impact.sampling_rate]\nnominal_hz = 500\n")
-    assert not _failed(validate([f], rules=load_rules(rules)), "sampling_rate")
+    assert not [x for x in validate([f], rules=load_rules(rules)).findings
+                if x.check == "sampling_rate" and x.status != "pass"]
     rules.write_text("[sampling_rate]\nseverity = 'warn'\n")
-    rep = validate([write_drop(tmp_path / "impact" / "slow2.csv", rate=500.0)], rules=rules)
+    rep = validate([write_drop(tmp_path / "impact" / "slow2.csv", rate=500.0, declared_hz=512.0)], rules=rules)
     assert rep.exit_code == 0 and any(f.status == "warn" for f in rep.findings)
 
 
@@ -182,7 +200,7 @@ def test_missing_path_is_a_usage_error(tmp_path: Path) -> None:
 def test_junit_validates_against_the_schema(campaign: Path, tmp_path: Path) -> None:
     import xmlschema
 
-    write_drop(campaign / "impact" / "slow.csv", rate=500.0)
+    write_drop(campaign / "impact" / "slow.csv", rate=500.0, declared_hz=512.0)
     out = tmp_path / "junit.xml"
     assert main(["validate", str(campaign), "--junit", str(out)]) == 1
     xmlschema.XMLSchema(str(JUNIT_XSD)).validate(str(out))
@@ -196,7 +214,7 @@ def test_junit_validates_against_the_schema(campaign: Path, tmp_path: Path) -> N
 
 
 def test_github_annotations_and_summary(tmp_path: Path, capsys, monkeypatch) -> None:
-    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0)
+    f = write_drop(tmp_path / "impact" / "slow.csv", rate=500.0, declared_hz=512.0)
     summary = tmp_path / "summary.md"
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))
     assert main(["validate", str(f), "--format", "github"]) == 1

@@ -11,8 +11,13 @@ G0 = 9.80665  # what a logger means by 1 g
 
 def write_drop(path: Path, *, rate: float = 512.0, n: int = 1024, entry_s: float = 0.8, seed: int = 0,
                times: np.ndarray | None = None, clip_g: float | None = None, rows: slice | None = None,
-               sidecar: str | None = 'impact_velocity_mps = 6.0\n') -> Path:
-    """A drop: free fall (0 g), entry, a braking pulse of ~6 g, then rest at 1 g."""
+               sidecar: str | None = 'impact_velocity_mps = 6.0\n', declared_hz: float | None | str = "rate",
+               comments: tuple[str, ...] = ()) -> Path:
+    """A drop: free fall (0 g), entry, a braking pulse of ~6 g, then rest at 1 g.
+
+    The file declares ``declared_hz`` in a ``# sample_rate_hz`` comment (by default the true ``rate``; None: no
+    declaration); ``comments`` are further ``# key: value`` lines.
+    """
     rng = np.random.default_rng(seed)
     t = np.arange(n) / rate if times is None else times
     a = np.where(t < entry_s, 0.0, 1.0)
@@ -25,7 +30,9 @@ def write_drop(path: Path, *, rate: float = 512.0, n: int = 1024, entry_s: float
     if clip_g is not None:
         ax = np.minimum(ax, clip_g)
     sel = slice(None) if rows is None else rows
-    lines = [f"# sample_rate_hz: {rate:g}", "t_s,a_x [g],a_y [g],a_z [g]"]
+    declared = rate if declared_hz == "rate" else declared_hz
+    lines = ([] if declared is None else [f"# sample_rate_hz: {declared:g}"]) + [f"# {c}" for c in comments]
+    lines += ["t_s,a_x [g],a_y [g],a_z [g]"]
     lines += [f"{ti:.6f},{x:.5f},{y:.5f},{z:.5f}" for ti, x, y, z in
               zip(t[sel], ax[sel], ay[sel], az[sel])]
     path.parent.mkdir(parents=True, exist_ok=True)
