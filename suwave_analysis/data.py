@@ -65,7 +65,10 @@ class Defect:
     location : str, optional
         Place in the file: ``"line 120"``, ``"byte 40960"``.
     count : int
-        How many samples/records/frames it covers.
+        How many samples/records/frames (for ``bad_data``: bytes) it covers.
+    merged : int
+        How many defects this record stands for: 1, or more for the summary of the defects of one kind
+        that were not listed one by one (so that counts of corrupt frames stay right).
     """
 
     kind: str
@@ -75,10 +78,11 @@ class Defect:
     t_end_s: float | None = None
     location: str | None = None
     count: int = 1
+    merged: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in ("kind", "message", "channel", "t_start_s", "t_end_s",
-                                               "location", "count")}
+                                               "location", "count", "merged")}
 
 
 @dataclass(frozen=True)

@@ -90,7 +90,7 @@ def collapse_defects(defects: Iterable[Defect], limit: int = MAX_DEFECTS) -> lis
         out.append(Defect(
             kind, f"{len(rest)} more {kind} defects not listed (first at {rest[0].location}), "
                   f"{sum(r.count for r in rest)} records/bytes in all",
-            location=rest[0].location, count=sum(r.count for r in rest),
+            location=rest[0].location, count=sum(r.count for r in rest), merged=sum(r.merged for r in rest),
         ))
     return out
 

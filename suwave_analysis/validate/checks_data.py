@@ -294,16 +294,18 @@ def _range(t: Target, s: Mapping[str, Any], e: Emit) -> None:
 def _bad_data(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The fraction of corrupt frames (BAD_DATA, skipped bytes, corruption) is small."""
     rec = t.recording
-    bad = [d for d in rec.defects if d.kind in ("bad_data", "corrupt")]  # one defect per corrupt frame/run
-    total = sum(rec.messages.values()) + len(bad)
+    bad = [d for d in rec.defects if d.kind in ("bad_data", "corrupt")]  # one per corrupt frame/run, or a summary
+    n_bad = sum(d.merged for d in bad)  # a summary record stands for every defect it summarises
+    # MAVLink counts its BAD_DATA among the messages (as pymavlink does); other formats count only good records
+    total = sum(rec.messages.values()) - int(rec.messages.get("BAD_DATA", 0)) + n_bad
     if total == 0:
         return
     nbytes = sum(d.count for d in bad if d.kind == "bad_data")  # bad_data counts the bytes it skipped
     size = max(t.path.stat().st_size, 1)
-    frac = max(len(bad) / total, nbytes / size)
+    frac = max(n_bad / total, nbytes / size)
     first = bad[0].location if bad else None
     (e.fail if frac > s["max_fraction"] else e.ok)(
-        f"{len(bad)} corrupt frames among {total} records, {nbytes} of {size} bytes skipped "
+        f"{n_bad} corrupt frames among {total} records, {nbytes} of {size} bytes skipped "
         f"({100 * frac:.3f} %)" + (f", first at {first}" if first else ""), value=frac,
         limit=float(s["max_fraction"]), unit="1", location=first)
 
