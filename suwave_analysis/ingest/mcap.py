@@ -51,6 +51,7 @@ from .registry import register
 __all__ = ["MAGIC", "McapIngester", "read_mcap", "flatten"]
 
 MAGIC = b"\x89MCAP0\r\n"
+MAGIC_LF = MAGIC.replace(b"\r\n", b"\n")  #: the magic after a CR-LF -> LF conversion (git autocrlf, dos2unix)
 _CRLF_SCAN_MAX = 1 << 30  # a damaged magic is checked for a text-mode newline conversion up to this size [bytes]
 _JOINT_UNITS = {"position": "rad|m", "velocity": "rad/s|m/s", "effort": "N*m|N"}
 _KNOWN_UNITS = {
@@ -307,6 +308,17 @@ def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
         raise FormatError(path, problem=f"cannot read: {exc.strerror or exc}") from None
     check_not_empty(path, size, "an MCAP file")
     if head != MAGIC:
+        if head.startswith(MAGIC_LF):  # the CR of the magic's CR-LF is gone: every CR-LF became LF
+            with open(path, "rb") as fh:
+                fh.seek(max(size - len(MAGIC), 0))
+                tail = fh.read()
+            end = " and at its end" if tail.endswith(MAGIC_LF) else ""
+            raise FormatError(path, f"byte {len(MAGIC_LF) - 1}",
+                              found=f"the MCAP magic with its CR-LF turned into LF ({MAGIC_LF!r} at the start{end}): "
+                                    "the file went through a text-mode newline conversion (CR-LF -> LF), which "
+                                    "deleted bytes",
+                              expected=f"a binary MCAP file starting with {MAGIC!r} (copy the original again in "
+                                       "binary mode; in git, mark *.mcap as binary)")
         if head.startswith(MAGIC[:-1]) and size <= _CRLF_SCAN_MAX:  # b"\x89MCAP0\r" + "\r" of a CR-LF copy
             with open(path, "rb") as fh:
                 check_newline_conversion(path, fh.read(), "a binary MCAP file")
@@ -461,7 +473,9 @@ class McapIngester:
     def sniff(self, head: bytes, path: Path) -> float:
         if head.startswith(MAGIC):
             return 1.0
-        return 0.5 if head.startswith(MAGIC[:-1] + b"\r\n") else 0.0  # a CR-LF copy: read() says so
+        if head.startswith(MAGIC[:-1] + b"\r\n") or head.startswith(MAGIC_LF):
+            return 0.5  # a newline-converted copy (LF -> CR-LF or CR-LF -> LF): read() says so
+        return 0.0
 
     def read(self, path: Path, *, fast_cdr: bool = True) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts

@@ -79,3 +79,31 @@ def test_crlf_csv_forced_as_a_flight_format_is_not_called_converted(tmp_path):
         with pytest.raises(FormatError) as info:
             ingest.read(p, format=fmt)
         assert "newline conversion" not in str(info.value)
+
+
+def _check_lf_refused(src: Path, tmp_path: Path) -> None:
+    """The opposite direction (CR-LF -> LF, as git autocrlf or dos2unix do): named as such, at the magic."""
+    from suwave_analysis.validate import validate
+
+    bad = tmp_path / ("lf_" + src.name)
+    bad.write_bytes(src.read_bytes().replace(b"\r\n", b"\n"))
+    for forced in (None, "mcap"):
+        with pytest.raises(FormatError) as info:
+            ingest.read(bad, format=forced)
+        msg = str(info.value)
+        assert "\n" not in msg and "CR-LF turned into LF" in msg and "text-mode newline conversion" in msg, msg
+        assert info.value.location == "byte 6" and "found content starting" not in msg
+    rep = validate([bad])
+    (fail,) = [f for f in rep.findings if f.check == "ingest" and f.status == "fail"]
+    assert "CR-LF turned into LF" in fail.message and rep.exit_code == 1
+
+
+def test_mcap_converted_crlf_to_lf_is_named(tmp_path):
+    _check_lf_refused(DATA / "tiny.mcap", tmp_path)
+
+
+def test_real_mcap_converted_crlf_to_lf_is_named(tmp_path):
+    path = REAL_LOGS / "mcap" / "rosbag2_talker.mcap"
+    if not path.is_file():
+        pytest.skip("real log mcap/rosbag2_talker.mcap not present")
+    _check_lf_refused(path, tmp_path)
