@@ -76,7 +76,15 @@ def _ingest(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     err = t.error
     if err is None:
         rec = t.recording
-        e.ok(f"read as {rec.format}: {len(rec.tables)} tables, {sum(len(x) for x in rec)} rows")
+        rows = sum(len(x) for x in rec)
+        if rows == 0:  # read, but nothing in it could be decoded: nothing to analyse
+            lost = [d for d in rec.defects if d.kind == "undecodable"]
+            n_msg = sum(rec.messages.values())
+            why = f"; {len(lost)} undecodable channel(s), first: {lost[0].message}" if lost else ""
+            e.fail(f"read as {rec.format} but no decodable data: 0 rows from {n_msg} records{why}", value=0.0,
+                   limit=1.0, unit="rows")
+            return
+        e.ok(f"read as {rec.format}: {len(rec.tables)} tables, {rows} rows")
         return
     if any(w in str(err).lower() for w in _TIME_WORDS):
         return  # reported by time_monotonic, with the same location
