@@ -13,17 +13,22 @@ One table per message type (``"ATT"``, ``"PARM"``, ...); types with an instance 
 Time
 ----
 ``t_s = TimeUS / 1e6`` (boot-relative seconds; old logs: ``TimeMS / 1e3``); the ``TimeUS``/``TimeMS``
-column itself is not repeated. Records without a time field (``FMT``, ``UNIT``, old ``PARM``) take
-the time of the record before them in the file (the first time stamp for those at the very start).
+column itself is not repeated. In old GPS records ``TimeMS`` is the GPS time of week; their boot time is
+their own ``T`` field [ms] (:data:`LEGACY_TIME_FIELDS`), kept as a column too. Records without a time field
+(``FMT``, ``UNIT``, old ``PARM``, ``CAM``) take the time of the record before them in the file (the first
+time stamp for those at the very start).
 
 Units
 -----
 From ``FMTU``/``UNIT``/``MULT``: value x multiplier (when the format char has none of its own), then to
 SI with :data:`ARDUPILOT_UNITS` (deg -> rad, deg/s -> rad/s, Gauss -> T, us -> s, rpm -> rad/s, ...);
 latitude/longitude stay in degrees (unit ``"deg"``). Columns whose unit the log does not declare (old
-logs without ``FMTU``) get the units of :data:`LEGACY_UNITS` (ATT/AHR2 angles, IMU, GPS, POS, BARO,
-RCOU/RCIN, NKF1, MAG, CURR/BAT) and otherwise keep the logged value with the unit ``"?"``; text
-columns have unit ``""``. Numbers keep their logged numpy type when no conversion applies (float32,
+logs without ``FMTU``) get the units of :data:`LEGACY_FORMATS` when their message has one of the old
+formats listed there (keyed by message name and FMT format string: the ArduCopter 3.1-3.3 ``CURR`` logs
+battery volts and amps x 100 and the board Vcc in mV as integers, ``NTUN`` logs cm, ``CTUN`` climb rates
+cm/s), else those of :data:`LEGACY_UNITS` (ATT/AHR2 angles, IMU, GPS, POS, BARO, RCOU/RCIN, NKF1, MAG,
+CURR/BAT of later formats), and otherwise keep the logged value with the unit ``"?"``; text columns have
+unit ``""``. Numbers keep their logged numpy type when no conversion applies (float32,
 int16, ...); converted ones are float64.
 """
 
@@ -46,7 +51,8 @@ from . import _dataflash_columnar as col
 from ._flight_common import check_newline_conversion, check_not_empty, collapse_defects, column_from_values, spans
 from .registry import register
 
-__all__ = ["ARDUPILOT_UNITS", "LEGACY_UNITS", "DataFlashIngester", "read_dataflash", "decode", "decode_pymavlink"]
+__all__ = ["ARDUPILOT_UNITS", "LEGACY_UNITS", "LEGACY_FORMATS", "LEGACY_TIME_FIELDS", "DataFlashIngester",
+           "read_dataflash", "decode", "decode_pymavlink"]
 
 _D = math.pi / 180.0
 #: ArduPilot UNIT label -> (factor to SI, SI unit)
@@ -70,7 +76,7 @@ LEGACY_UNITS: dict[str, dict[str, str]] = {
     "IMU": {"GyrX": "rad/s", "GyrY": "rad/s", "GyrZ": "rad/s", "AccX": "m/s/s", "AccY": "m/s/s",
             "AccZ": "m/s/s", "Temp": "degC", "T": "degC"},
     "GPS": {"Lat": "deglatitude", "Lng": "deglongitude", "Alt": "m", "RelAlt": "m", "Spd": "m/s",
-            "GCrs": "degheading", "VZ": "m/s"},
+            "GCrs": "degheading", "VZ": "m/s", "TimeMS": "ms", "T": "ms"},
     "POS": {"Lat": "deglatitude", "Lng": "deglongitude", "Alt": "m", "RelHomeAlt": "m", "RelOriginAlt": "m"},
     "BARO": {"Alt": "m", "Press": "Pa", "Temp": "degC", "CRt": "m/s"},
     "RCOU": {f"{p}{i}": "us" for p in ("C", "Ch") for i in range(1, 17)},
@@ -81,6 +87,27 @@ LEGACY_UNITS: dict[str, dict[str, str]] = {
     "CURR": {"Volt": "V", "Curr": "A", "CurrTot": "mAh", "Volt2": "V"},
     "BAT": {"Volt": "V", "VoltR": "V", "Curr": "A", "CurrTot": "mAh", "Temp": "degC"},
 }
+_CURR_CENTI = {"Volt": ("V", 0.01), "Curr": ("A", 0.01), "Vcc": ("V", 1e-3), "CurrTot": ("mAh", 1.0),
+               "Volt2": ("V", 0.01)}
+_NTUN_CM = {**{k: ("m", 0.01) for k in ("DPosX", "DPosY", "PosX", "PosY")},
+            **{k: ("m/s", 0.01) for k in ("DVelX", "DVelY", "VelX", "VelY")},
+            **{k: ("m/s/s", 0.01) for k in ("DAccX", "DAccY")}}
+#: message formats from before FMTU/MULT (ArduCopter 3.1-3.3) whose fields are scaled or not in SI, keyed
+#: by (message, FMT format string), so that a later format of the same name is not touched:
+#: field -> (unit label, multiplier), as FMTU/MULT would declare them. Sources: ArduCopter 3.1 ``Log.pde``
+#: (``battery_voltage = voltage() * 100``, ``current_amps = current_amps() * 100``, ``board_voltage`` in mV),
+#: 3.2/3.3 ``LogFile``/``DataFlash`` structures (the same fields; ``Volt2`` x 100); inertial navigation in cm.
+LEGACY_FORMATS: dict[tuple[str, str], dict[str, tuple[str, float]]] = {
+    ("CURR", "hIhhhf"): _CURR_CENTI,        # 3.1: ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot
+    ("CURR", "IhIhhhf"): _CURR_CENTI,       # 3.2: TimeMS,ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot
+    ("CURR", "IhhhHfh"): _CURR_CENTI,       # 3.3-dev: TimeMS,Throttle,Volt,Curr,Vcc,CurrTot,Volt2
+    ("CURR", "QhhhHfh"): _CURR_CENTI,       # 3.3: TimeUS,Throttle,Volt,Curr,Vcc,CurrTot,Volt2
+    ("NTUN", "Iffffffffff"): _NTUN_CM,      # 3.1-3.3: TimeMS,DPosX,DPosY,PosX,PosY,DVelX,DVelY,VelX,VelY,DAccX,DAccY
+    ("CTUN", "Ihhfffecchh"): {"DCRt": ("m/s", 0.01), "CRt": ("m/s", 0.01)},  # 3.2: climb rates int16 cm/s
+    ("CTUN", "Ihhhffecchh"): {"DCRt": ("m/s", 0.01), "CRt": ("m/s", 0.01)},  # 3.3-dev
+}
+#: GPS records of old logs: ``TimeMS`` is the GPS time of week, the boot time is this field [ms]
+LEGACY_TIME_FIELDS: dict[str, tuple[str, float]] = {"GPS": ("T", 1e-3), "GPS2": ("T", 1e-3)}
 _OWN_MULT = set("cCeEL")  # format chars that carry their own multiplier (pymavlink ignores MULT then)
 _TIME_COLS = ("TimeUS", "TimeMS")
 
@@ -178,6 +205,9 @@ def _times(dec: col.DataFlashColumns) -> dict[str, np.ndarray]:
             stamps[name] = np.asarray(cols["TimeUS"], dtype=float) / 1e6
         elif "TimeMS" in cols and not ({"Week", "GWk"} & set(cols)):
             stamps[name] = np.asarray(cols["TimeMS"], dtype=float) / 1e3
+        elif name in LEGACY_TIME_FIELDS and LEGACY_TIME_FIELDS[name][0] in cols:  # old GPS: its own boot time
+            field, factor = LEGACY_TIME_FIELDS[name]
+            stamps[name] = np.asarray(cols[field], dtype=float) * factor
     if len(stamps) == len(dec.columns):
         return stamps
     names = list(dec.offsets)
@@ -209,12 +239,18 @@ def _column_si(dec: col.DataFlashColumns, name: str) -> dict[str, tuple[float, s
     uids, mids = dec.units.get(name), dec.mults.get(name)
     out = {}
     index = {c: i for i, c in enumerate(d.columns)}
+    old_format = LEGACY_FORMATS.get((name, d.format), {}) if uids is None else {}
     for c, ch in dec.col_formats.get(name, dict(zip(d.columns, d.format))).items():
         i = index.get(c, -1)
         if ch in "nNZ":
             out[c] = (1.0, "")
             continue
         if uids is None or i < 0:
+            if c in old_format:
+                label, mult = old_format[c]
+                factor, unit = _si(label)
+                out[c] = (factor * mult, unit)
+                continue
             legacy = LEGACY_UNITS.get(name.rstrip("0123456789"), {}).get(c) if uids is None else None
             out[c] = _si(legacy) if legacy else (1.0, "?")
             continue

@@ -6,6 +6,9 @@
                     ATT with centi-degree 'c' fields, PARM, MSG; TimeUS clock.
 * ``tiny_redef.bin`` the same with ATT redefined mid-log (another format): pymavlink fallback.
 * ``tiny.log``      DataFlash text log with a banner line, TimeMS clock and a NaN parameter.
+* ``copter31.log``  ArduCopter 3.1-era text log (no FMTU/MULT): the 3.1 formats of GPS (``TimeMS`` = GPS
+                    time of week, boot time in ``T``, written a few ms after the record before it), CURR
+                    (``Volt`` and ``Curr`` x 100 as integers, ``Vcc`` in mV; no time field) and IMU.
 * ``tiny.tlog``     MAVLink 2 tlog: autopilot 1/1 (HEARTBEAT, ATTITUDE, ATTITUDE_QUATERNION, RAW_IMU,
                     SERVO_OUTPUT_RAW, NAMED_VALUE_FLOAT x2 names), GCS 255/190 HEARTBEAT, one frame with
                     a broken CRC.
@@ -103,6 +106,34 @@ def make_text_log() -> str:
         lines.append(f"IMU, {t}, {0.01 * k:.4f}, 0.0200, -0.0100, 0.1000, -0.2000, -9.8100\n")
         if k % 4 == 0:
             lines.append(f"ATT, {t + 1}, {1.5 * k:.2f}, -2.25, 180.00\n")
+    return "".join(lines)
+
+
+COPTER31_HEAD = """ArduCopter V3.1
+
+FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns
+FMT, 129, 23, PARM, Nf, Name,Value
+FMT, 130, 45, GPS, BIHBcLLeeEefI, Status,TimeMS,Week,NSats,HDop,Lat,Lng,RelAlt,Alt,Spd,GCrs,VZ,T
+FMT, 131, 31, IMU, Iffffff, TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ
+FMT, 141, 19, CURR, hIhhhf, ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot
+PARM, BATT_MONITOR, 4
+"""
+
+
+def make_copter31_log() -> str:
+    """IMU at 50 Hz; GPS at 5 Hz stamped ``T`` = 3..9 ms after the IMU line before it; CURR at 10 Hz."""
+    lines = [COPTER31_HEAD]
+    for k in range(60):
+        t = 120_000 + 20 * k
+        lines.append(f"IMU, {t}, 0.0100, -0.0200, 0.0030, 0.1000, -0.2000, -9.8100\n")
+        if k % 5 == 2:
+            volt, amps = 1532 - k // 5, 53 + 10 * (k // 5)
+            lines.append(f"CURR, {120 + k}, {100_000 + 7 * k}, {volt}, {amps}, 5010, {12.5 + 0.01 * k:.6f}\n")
+        if k % 10 == 4:
+            t_gps = t + 3 + (k // 10) % 7  # 3..8 ms after the IMU record above it
+            tow = 130_040_800 + 200 * (k // 10)
+            lines.append(f"GPS, 3, {tow}, 1769, 10, 1.52, -35.3547178, 149.1696673, 5.52, 590.45, 1.56, "
+                         f"321.44, -0.250000, {t_gps}\n")
     return "".join(lines)
 
 
@@ -245,6 +276,7 @@ def main() -> None:
     (HERE / "tiny.bin").write_bytes(make_dataflash())
     (HERE / "tiny_redef.bin").write_bytes(make_dataflash(redefine=True))
     (HERE / "tiny.log").write_text(make_text_log())
+    (HERE / "copter31.log").write_text(make_copter31_log())
     (HERE / "tiny.tlog").write_bytes(make_tlog())
     (HERE / "tiny_v1.tlog").write_bytes(make_tlog(v1=True))
     (HERE / "tiny_signed.tlog").write_bytes(make_tlog(signed=True))
