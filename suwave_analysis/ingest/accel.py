@@ -8,6 +8,10 @@ Layout::
     0.000,0.01,-0.02,0.00
     ...
 
+A LabVIEW-style export is read too: ``Key - value`` preamble lines (``Sampling Frequency - 5000``) are
+metadata like comments, and a row of units under the names (``s<TAB>g<TAB>g<TAB>g``) gives each column
+its unit; numbers such as ``2.44141E-3`` are ordinary floats. ``Sampling Frequency`` is the declared rate.
+
 * Time column: ``t``, ``time``, ``t_s``, ``Time (s)``, ``t_ms``, ``time [us]``, ``Time (µs)``, ... (no unit =
   seconds). With no time column, a ``count``/``sample``/``index`` column or the row number is divided by
   the rate: the ``sample_rate_hz`` read option (sidecar key), else a rate in the comments
@@ -52,7 +56,10 @@ _ACCEL_PREFIX = {"", "a", "acc", "accel", "acceleration", "accelerometer", "f", 
 _GYRO_PREFIX = {"g", "gyr", "gyro", "gyroscope", "w", "omega", "rot", "rotation", "angvel", "ang_vel", "rate"}
 _TIME_NAMES = {"t", "time", "timestamp", "time_stamp", "elapsed", "elapsed_time", "seconds"}
 _COUNT_NAMES = {"count", "sample", "samples", "index", "idx", "n", "sample_index", "sample_number", "frame"}
-_RATE_KEYS = ("sample_rate_hz", "sample_rate", "data_rate", "rate_hz", "rate", "fs", "sampling_rate")
+_RATE_KEYS = ("sample_rate_hz", "sample_rate", "data_rate", "rate_hz", "rate", "fs", "sampling_rate",
+              "sampling_frequency", "sample_frequency", "sampling_freq")
+#: a LabVIEW-style preamble line ``Sampling Frequency - 5000`` (no delimiter in it): metadata, like a comment
+_DASH_META = re.compile(r"^(?P<key>[A-Za-z][^\t,;:=]*?)\s+-\s+(?P<value>\S[^\t]*)$")
 _HEAD_LIMIT = 1 << 18  # bytes searched for the header
 _CHUNK = 4 << 20  # bytes parsed per pyarrow call: bounds the working memory (bench_ingest_lab.py)
 _BLOCK_SIZE = 1 << 19  # pyarrow block within a chunk (one per thread)
@@ -155,14 +162,40 @@ def _scan_head(path: Path) -> tuple[list[str], list[str], int, int, str, str]:
         if stripped.startswith("#"):
             comments.append(stripped)
             continue
+        dash = _DASH_META.match(stripped)
+        if dash:  # LabVIEW-style "Key - value" preamble
+            comments.append(f"# {dash.group('key').strip()}: {dash.group('value').strip()}")
+            continue
         if not raw.endswith((b"\n", b"\r")) and end == len(head) and len(head) == _HEAD_LIMIT:
             break
         delim = detect_delimiter(text)
         cells = split_line(text, delim)
+        units_row = _units_row(head, end, delim, len(cells), path)
+        if units_row is not None:  # a row of units under the names (LabVIEW): "Time [s]", "Accel X [g]"...
+            units, end = units_row
+            cells = [f"{c} [{u}]" if c and u else c for c, u in zip(cells, units)]
+            line_no += 1
         enc = decode(head[:end], path)[1]
         return comments, cells, end, line_no, enc, delim
     raise FormatError(path, f"line {line_no + 1}", found="end of file" if len(head) < _HEAD_LIMIT else
                       f"no header in the first {_HEAD_LIMIT} bytes", expected="a header row of column names")
+
+
+def _units_row(head: bytes, pos: int, delim: str, ncol: int, path: Path) -> tuple[list[str], int] | None:
+    """The row after the header at byte ``pos`` when it holds only units (``s<TAB>g<TAB>g``): (units, end)."""
+    m = re.compile(rb"[^\r\n]*(?:\r\n|\r|\n)").match(head, pos)
+    if m is None:
+        return None
+    cells = split_line(decode(m.group(0).rstrip(b"\r\n"), path)[0], delim)
+    if len(cells) != ncol or not any(cells) or _is_numeric_row(cells):
+        return None
+    for c in cells:
+        if c and c not in _ACCEL_UNITS | _RATE_UNITS | _TIME_UNITS:
+            try:
+                normalise_unit(c)
+            except UnitError:
+                return None
+    return cells, m.end()
 
 
 def _is_numeric_row(cells: list[str]) -> bool:
@@ -421,6 +454,8 @@ class AccelCsvIngester:
                 continue
             if s.startswith("#"):
                 picoquake |= "picoquake" in s.lower()
+                continue
+            if _DASH_META.match(s):  # LabVIEW-style preamble
                 continue
             cells = split_line(s, detect_delimiter(s))
             low = " ".join(cells).lower()
