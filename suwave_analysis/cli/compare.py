@@ -16,6 +16,7 @@ def _split_names(values: tuple[str, ...]) -> list[str]:
 
 
 EXIT_PARTIAL = 1  #: some trials could not be compared (listed); as ``suwave fit``: 0 all, 2 none or usage
+EXIT_FLAGGED = 1  #: a fitted model parameter ended on its bound (fit/flags.py)
 
 
 def check_plot_dir(path: Path | None) -> None:
@@ -60,7 +61,9 @@ def _print(report: Any) -> None:
     for name, p in d["parameters"].items():
         lo, hi = p["ci95"]
         click.echo(f"  {name} = {_g(p['value'], 6)} {p['unit']}  (95 % CI {_g(lo, 6)} .. {_g(hi, 6)}; "
-                   f"default {_g(p['default'], 6)})")
+                   f"default {_g(p['default'], 6)}){'  AT ITS BOUND' if p.get('at_bound') else ''}")
+    for msg in d.get("flags", []):
+        click.echo(f"FLAGGED: {msg}")
     for t in d["trials"]:
         w = t["window"]
         click.echo(f"{t['name']}  window {w['t_start_s']:.4f}..{w['t_end_s']:.4f} s  "
@@ -115,8 +118,9 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     estimated from the data and their ratio; the event errors; the nuisance estimates; and where the
     model fails (phases and windows whose error is significantly above the noise). A file whose kind is
     given nowhere (sidecar, campaign.toml, directory name) is read as a MODEL trial. Trials that cannot
-    be compared are listed (stderr, and "failures" in the JSON) while the others are compared. Exit codes
-    as ``suwave fit``: 0 every trial compared, 1 some could not be (listed), 2 none could be, or a usage
+    be compared are listed (stderr, and "failures" in the JSON) while the others are compared. A fitted
+    parameter that ends on its bound is FLAGGED (console, "flags" in the JSON). Exit codes as ``suwave fit``:
+    0 every trial compared, 1 some could not be (listed) or a result is flagged, 2 none could be, or a usage
     error.
     """
     from ..compare.report import compare
@@ -145,6 +149,12 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
         for path in save_figures(report, plot_dir):
             if json_path != "-":
                 click.echo(f"figure: {path}")
+    if json_path == "-":
+        for msg in report.flags:
+            click.echo(f"flagged: {msg}", err=True)
     if report.failures:
         click.echo(f"{len(report.failures)} trial(s) not compared (listed above); the others are compared", err=True)
         raise SystemExit(EXIT_PARTIAL)
+    if report.flags:
+        click.echo(f"{len(report.flags)} flag(s): the flagged values are not estimates (listed above)", err=True)
+        raise SystemExit(EXIT_FLAGGED)

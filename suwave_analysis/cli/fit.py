@@ -6,8 +6,9 @@
 The library does the work (:func:`suwave_analysis.fit.thrust.fit_thrust`,
 :func:`suwave_analysis.fit.impact.fit_impact`); this module parses options and prints.
 Trials that cannot be fitted are listed (stderr, one line each, and ``"failures"`` in the JSON) while the
-others are still fitted. Exit codes: 0 every trial fitted, 1 some failed (the others fitted), 2 nothing could
-be fitted or a usage error.
+others are still fitted. A result that is not an estimate (a parameter on its bound, an impact window without
+deceleration) is FLAGGED on the console and under ``"flags"`` in the JSON. Exit codes: 0 every trial fitted,
+1 some failed (the others fitted) or a result is flagged, 2 nothing could be fitted or a usage error.
 """
 
 from __future__ import annotations
@@ -45,18 +46,23 @@ def _one_line_warnings() -> Iterator[None]:
 
 
 EXIT_OK, EXIT_PARTIAL = 0, 1  #: every trial fitted / some failed (listed); nothing fitted: FitError -> exit 2
+EXIT_FLAGGED = 1  #: a result is flagged (a parameter on its bound, a window without its feature): fit/flags.py
 
 
 def _finish(report: Any, json_path: str | None, plot: str | None, figure: Any, what: str, kind: str) -> None:
-    """Print, write JSON/figure, and exit: 0 all fitted, 1 some trials failed, 2 (FitError) nothing fitted."""
+    """Print, write JSON/figure, and exit: 0 all fitted, 1 some trials failed or a result is flagged, 2 (FitError)
+    nothing fitted."""
     n_ok = len(report.logs if hasattr(report, "logs") else report.drops)
     if json_path is not None:
         write_json(report.to_dict(), json_path)
     if json_path != "-":
         click.echo(str(report))
     else:
+        for msg in getattr(report, "flags", []):
+            click.echo(f"flagged: {msg}", err=True)
         for msg in getattr(report, "warnings", []):
-            click.echo(f"warning: {msg}", err=True)
+            if msg not in getattr(report, "flags", []):
+                click.echo(f"warning: {msg}", err=True)
     for f, e in report.failures:
         click.echo(f"not fitted: {e}", err=True)
     if plot and n_ok:
@@ -73,6 +79,10 @@ def _finish(report: Any, json_path: str | None, plot: str | None, figure: Any, w
     if report.failures:
         click.echo(f"{len(report.failures)} trial(s) not fitted (listed above); the others are fitted", err=True)
         raise SystemExit(EXIT_PARTIAL)
+    flags = getattr(report, "flags", [])
+    if flags:
+        click.echo(f"{len(flags)} flag(s): the flagged values are not estimates (listed above)", err=True)
+        raise SystemExit(EXIT_FLAGGED)
 
 
 def _check_t0(ctx: Any, param: Any, value: float | None) -> float | None:

@@ -29,7 +29,8 @@ def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: st
 
     Writes index.html (self-contained report), results.json and params.csv, and appends the fitted
     parameters to the results catalogue. Exit code 0 when everything ran, 1 when some trial or step
-    failed (they are listed in the report), 2 when the pipeline itself is invalid.
+    failed or a result is flagged (a parameter on its bound, a window without its feature; all listed in the
+    report), 2 when the pipeline itself is invalid.
     """
     if workers is not None and scheduler:
         raise click.UsageError("give --workers or --scheduler, not both")
@@ -44,6 +45,8 @@ def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: st
                f"in {res.results['run']['elapsed_s']:.1f} s", err=True)
     for line in summ["headline"]:
         click.echo(f"  {line}", err=True)
+    for f in res.flags:
+        click.echo(f"  flagged: {f['trial']} ({f['kind']} {f['step']}): {f['flag']}", err=True)
     for f in res.failures:
         what = " ".join(str(x) for x in (f["kind"], f["step"]) if x)
         click.echo(f"  failed: {f['trial']} ({what}): {(f['error'] or {}).get('message')}", err=True)

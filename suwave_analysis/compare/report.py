@@ -166,6 +166,16 @@ class ComparisonReport:
                 rows.append(row)
         return pd.DataFrame(rows).set_index(["trial", "channel"]) if rows else pd.DataFrame()
 
+    @property
+    def flags(self) -> list[str]:
+        """Fitted model parameters that ended on a bound: not estimates (see :mod:`..fit.flags`; exit 1)."""
+        from ..fit.flags import bound_flags
+
+        res = getattr(self.problem, "result_", None)
+        params = getattr(self.problem, "params", {})
+        bounds = {n: (params[n].lower, params[n].upper) for n in self.fit if n in params}
+        return bound_flags(res, self.fit, who="compare fit", bounds=bounds)
+
     def summary(self) -> dict[str, Any]:
         sig = self.findings()
         worst = max(sig, key=lambda f: f.ratio, default=None)
@@ -178,7 +188,7 @@ class ComparisonReport:
                                "fit": list(self.fit), "parameters": self.parameters,
                                "fit_summary": self.fit_summary, "summary": self.summary(),
                                "trials": [t.to_dict() for t in self.trials],
-                               "failures": [dict(f) for f in self.failures]}
+                               "failures": [dict(f) for f in self.failures], "flags": self.flags}
         if include_before:
             out["before"] = None if self.before is None else self.before._short()
         return out
@@ -304,7 +314,8 @@ def _parameters(problem: ComparisonProblem, res: Any) -> dict[str, dict[str, Any
         lo, hi = res.ci95.get(name, (None, None)) if res is not None else (None, None)
         out[name] = {"value": res.values[name] if res is not None else p.value,
                      "stderr": res.stderr.get(name) if res is not None else None,
-                     "ci95": [lo, hi], "unit": p.unit, "default": problem.defaults[name]}
+                     "ci95": [lo, hi], "unit": p.unit, "default": problem.defaults[name],
+                     "at_bound": bool(res is not None and name in getattr(res, "at_bound", []))}
     return out
 
 

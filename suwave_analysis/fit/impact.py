@@ -53,7 +53,7 @@ from ..signals.events import detect_free_fall, detect_peak, detect_water_entry, 
 from ..units import G, RHO_WATER
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, ParamSpec, least_squares_fit
-from .impact_checks import first_event_end, fit_warnings
+from .impact_checks import first_event_end, fit_flags, fit_warnings
 from .trials import as_trials, failure_dict, name_table
 
 __all__ = ["Drop", "ImpactFitReport", "fit_impact", "prepare_drops", "drop_from_arrays", "paper_coefficients",
@@ -520,6 +520,11 @@ class ImpactFitReport:
     paper : dict
         ``{"C_B", "C_V"}``: means of the per-drop paper values (C_V over drops where A precedes C).
     failures : list of (str, SuwaveError)
+    warnings : list of str
+        What the user should know (a defaulted mass, entry-time corrections on their bound, ...).
+    flags : list of str
+        Why the result is not an estimate (C_B/C_V on a bound, a window without deceleration): see
+        :mod:`.flags` (exit code 1 of ``suwave fit impact``).
     """
 
     drops: list[Drop]
@@ -530,6 +535,7 @@ class ImpactFitReport:
     warnings: list[str] = field(default_factory=list)
     skipped: list[tuple[str, str]] = field(default_factory=list)
     n_trials: int = 0
+    flags: list[str] = field(default_factory=list)
 
     def masses(self) -> list[tuple[float, str]]:
         """The distinct (mass [kg], source) pairs used by the drops."""
@@ -554,7 +560,7 @@ class ImpactFitReport:
                                "drops": [d.to_dict() | {"entry_offset_s": self.entry_offset_s(i)}
                                          for i, d in enumerate(self.drops)],
                                "failures": [failure_dict(f, e) for f, e in self.failures],
-                               "warnings": list(self.warnings),
+                               "warnings": list(self.warnings), "flags": list(self.flags),
                                "mass": [{"mass_kg": m, "source": src} for m, src in self.masses()]}
         if self.result is not None:
             out["fit"] = {"rmse_mps2": self.result.rmse, "n": self.result.n, "success": self.result.success,
@@ -588,6 +594,8 @@ class ImpactFitReport:
         lines.append(f"paper procedure: {', '.join(pp) if pp else 'no values (no point C / no peak before C)'}")
         for f, e in self.failures:
             lines.append(f"FAILED {f}: {e}")
+        for msg in self.flags:
+            lines.append(f"FLAGGED: {msg}")
         for msg in self.warnings:
             lines.append(f"WARNING: {msg}")
         return "\n".join(lines)
@@ -730,4 +738,5 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
         warns.append(f"mass {drops[0].values['m']:g} kg is the SUWAVE's (docs/model.md default) for a "
                      f"{'/'.join(sorted({d.geometry for d in drops}))} nose: give the body's mass_kg in a sidecar "
                      "or --mass (C_B and C_V scale with it)")
-    return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items))
+    return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items),
+                           fit_flags(result, drops))

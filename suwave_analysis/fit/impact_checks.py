@@ -1,19 +1,20 @@
 """Checks of an impact analysis: where a drop's first water-entry event ends (so a secondary impact or an
-arrest is never the peak or point C), and the warnings of a global fit (bounds, disagreement with the paper
-procedure)."""
+arrest is never the peak or point C), the flags of a global fit (C_B/C_V on a bound, a window without
+deceleration) and its warnings (entry-time corrections on their bound, disagreement with the paper procedure)."""
 
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from scipy.ndimage import median_filter
 
 from ..units import G
 from .engine import FitResult
+from .flags import bound_flags, no_deceleration_flags
 
-__all__ = ["first_event_end", "fit_warnings", "IMPACT_RISE_MAX_S", "DISAGREE_SIGMA", "DISAGREE_REL"]
+__all__ = ["first_event_end", "fit_flags", "fit_warnings", "IMPACT_RISE_MAX_S", "DISAGREE_SIGMA", "DISAGREE_REL"]
 
 IMPACT_RISE_MAX_S = 0.02  #: a second impact rises within this (or three first-pulse rise times, if shorter) [s]
 
@@ -95,21 +96,22 @@ DISAGREE_SIGMA = 5.0  #: global fit and paper procedure disagree beyond this man
 DISAGREE_REL = 0.2  #: ... and by more than this fraction of the paper value
 
 
+def fit_flags(result: FitResult | None, drops: Sequence[Any]) -> list[str]:
+    """What makes an impact fit's result not an estimate (see :mod:`.flags`): C_B or C_V on a bound, or a
+    drop whose window holds no deceleration."""
+    core = [n for n in (result.at_bound if result is not None else []) if not n.startswith("dt[")]
+    return bound_flags(result, core) + no_deceleration_flags(drops)
+
+
 def fit_warnings(result: FitResult | None, paper: Mapping[str, Any]) -> list[str]:
-    """What the user must not miss about a global fit: parameters on a bound, and a global fit that
-    disagrees with the paper procedure by far more than their uncertainties (> 5 combined standard
-    errors and > 20 %)."""
+    """What the user should know about a global fit: entry-time corrections on their bound, and a global fit
+    that disagrees with the paper procedure by far more than their uncertainties (> 5 combined standard
+    errors and > 20 %). C_B or C_V on a bound is a flag (:func:`fit_flags`)."""
     out: list[str] = []
     if result is None:
         return out
     if result.at_bound:
-        core = [n for n in result.at_bound if not n.startswith("dt[")]
         offs = [n for n in result.at_bound if n.startswith("dt[")]
-        for n in core:
-            spec = result.bounds.get(n) if hasattr(result, "bounds") else None
-            where = f" [{spec[0]:g}, {spec[1]:g}]" if spec else ""
-            out.append(f"global fit: {n} = {result.values[n]:.4g} ended on its bound{where}: its value and "
-                       "interval are not an estimate (the model does not describe the window)")
         if offs:
             out.append(f"global fit: {len(offs)} of the per-drop entry-time corrections ended on their bound "
                        f"({', '.join(offs)}): the measured rise differs from the model's (--no-entry-offsets to "

@@ -159,7 +159,13 @@ class ThrustFitReport:
 
     @property
     def warnings(self) -> list[str]:
-        """Fits whose parameters ended on a bound (their values and intervals are not estimates)."""
+        """Kept for callers of earlier versions: the same list as :attr:`flags`."""
+        return self.flags
+
+    @property
+    def flags(self) -> list[str]:
+        """Fits whose parameters ended on a bound (their values and intervals are not estimates; see
+        :mod:`.flags`: exit code 1 of ``suwave fit thrust``)."""
         out = []
         for s in self.logs:
             for label, f in (("", s.fit), ("paper fit: ", s.paper)):
@@ -189,6 +195,7 @@ class ThrustFitReport:
             "pooled": pooled,
             "failures": [failure_dict(f, e) for f, e in self.failures],
             "warnings": self.warnings,
+            "flags": self.flags,
             "filter": self.filter,
             "t0_free": self.t0_free,
             "method": "values and ci95 from the raw tared signal (offset free, spectral sandwich covariance); "
@@ -224,8 +231,8 @@ class ThrustFitReport:
                            rows)
         for f, e in self.failures:
             lines.append(f"FAILED {f}: {e}")
-        for msg in self.warnings:
-            lines.append(f"WARNING: {msg}")
+        for msg in self.flags:
+            lines.append(f"FLAGGED: {msg}")
         return "\n".join(lines)
 
 

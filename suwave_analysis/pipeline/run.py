@@ -245,9 +245,14 @@ class RunResult:
         return self.results["failures"]
 
     @property
+    def flags(self) -> list[dict[str, Any]]:
+        """Step results that are not estimates (``summary["flags"]``: a parameter on its bound, ...)."""
+        return list(self.results.get("summary", {}).get("flags") or [])
+
+    @property
     def exit_code(self) -> int:
-        """0: everything ran; 1: the run completed but some trial or step failed."""
-        return 1 if self.failures else 0
+        """0: everything ran; 1: the run completed but some trial or step failed, or a result is flagged."""
+        return 1 if self.failures or self.flags else 0
 
 
 @contextmanager

@@ -115,6 +115,12 @@ def _summary(results: Mapping[str, Any]) -> str:
     if lines:
         out.append("<ul>" + "".join(f"<li>{e(s)}</li>" for s in lines) + "</ul>")
     out.append("</div>")
+    flags = summ.get("flags") or []
+    if flags:  # results that are not estimates, before anything else
+        out.append('<h3 id="flags">Flags</h3><div class="box err">')
+        out.append(_table(["kind", "step", "trial", "flag"], ([f["kind"], f["step"], f["trial"], f["flag"]]
+                                                             for f in flags), [False] * 4))
+        out.append("</div>")
 
     out.append("<h3>What was fitted</h3>")
     fitted = summ.get("fitted", [])

@@ -158,6 +158,9 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
             v = verdicts(o)
             if v is not None:
                 missing.append(v)
+    flagged = [{"kind": o["kind"], "step": o["step"], "scope": o.get("scope"),
+                "trial": ", ".join(o.get("trials", [])), "flag": msg}
+               for o in steps if o.get("status") == "ok" for msg in _flags(o.get("result"))]
     failing.sort(key=lambda f: -(f["ratio"] if _num(f.get("ratio")) else 0.0))
     by_phase = _by_phase(failing, results)
     counts = {
@@ -168,7 +171,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         "steps_skipped": sum(o.get("status") == "skipped" for o in steps),
         "steps_cached": sum(bool(o.get("cached")) for o in steps),
     }
-    headline = []
+    headline = [f"{len(flagged)} flagged result(s): values that are not estimates (see Flags)"] if flagged else []
     for o in steps:  # the pooled fits, with their uncertainty
         if o.get("step") == "fit" and o.get("scope") == "pooled" and o.get("status") == "ok":
             ps = [r for r in fitted if r["scope"] == "pooled" and r["kind"] == o["kind"]
@@ -199,10 +202,16 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
             c = r.get("counts", {})
             headline.append("validation: " + ("passed" if r.get("passed") else "FAILED") + " ("
                             + ", ".join(f"{v} {k}" for k, v in c.items()) + ")")
-    return {"counts": counts, "fitted": fitted, "failing": failing[:50], "n_failing": len(failing),
+    return {"counts": counts, "fitted": fitted, "failing": failing[:50], "n_failing": len(failing), "flags": flagged,
             "validation": validation,
             "failing_by_phase": by_phase,
             "missing_effects": missing, "headline": headline}
+
+
+def _flags(result: Any) -> list[str]:
+    """The ``"flags"`` of a step result (fit/compare JSON; see ``suwave_analysis/fit/flags.py``)."""
+    flags = result.get("flags") if isinstance(result, Mapping) else None
+    return [str(f) for f in flags] if isinstance(flags, list) else []
 
 
 def _by_phase(failing: list[dict[str, Any]], results: Mapping[str, Any]) -> list[dict[str, Any]]:

@@ -81,17 +81,47 @@ def test_model_drops_have_no_early_event_end() -> None:
         assert end is None or t[k][end[0]] - d.t_entry_s > d.t_C_s
 
 
-def test_bound_and_disagreement_are_warnings_in_the_report_and_json() -> None:
+def test_bound_is_a_flag_and_disagreement_a_warning_in_the_report_and_json() -> None:
     t, a = pass_through_drop()
     trials = [trial(t, a, f"cone{i}", {"nose": "cone", "cone_half_angle_deg": 45.0}) for i in range(3)]
     rep = fit_impact(trials, max_time_s=0.3)
     assert rep.result is not None and "C_B" in rep.result.at_bound
     js = rep.to_dict()
-    assert js["warnings"] == rep.warnings
-    assert any("C_B" in w and "bound" in w for w in rep.warnings)
+    assert js["warnings"] == rep.warnings and js["flags"] == rep.flags
+    assert any("C_B" in w and "bound" in w for w in rep.flags)  # not an estimate: a flag (exit 1)
+    assert not any("C_B" in w and "ended on its bound" in w for w in rep.warnings)
     assert any("mass 0.584 kg" in w for w in rep.warnings)  # SUWAVE default mass on a cone: said so
     assert js["mass"] == [{"mass_kg": 0.584, "source": "docs/model.md default: the SUWAVE's mass"}]
-    assert "WARNING:" in str(rep) and "mass: 0.584 kg" in str(rep)
+    assert "FLAGGED:" in str(rep) and "WARNING:" in str(rep) and "mass: 0.584 kg" in str(rep)
+
+
+def soft_spring_drop(rate: float = 4000.0, seed: int = 0):
+    """A drop seen through a soft mount: after entry the specific force creeps up to 0.6 g (never above 1 g in
+    the first 100 ms) before the mount bottoms out, so a window of 50 ms holds no deceleration at all."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(-0.6, 0.3, 1.0 / rate)
+    f = np.zeros_like(t)
+    w = t > 0
+    f[w] = 0.6 * G * (1 - np.exp(-t[w] / 0.01))
+    late = t > 0.1
+    f[late] += 0.9 * G * (1 - np.exp(-(t[late] - 0.1) / 0.02))  # the mount bottoms out later: 1.5 g
+    f[t < -0.5] = G
+    f += rng.normal(0, 0.05, t.size)
+    return t, np.stack([f, rng.normal(0, 0.05, t.size), rng.normal(0, 0.05, t.size)], axis=1)
+
+
+def test_a_window_without_deceleration_is_flagged(tmp_path) -> None:
+    t, a = soft_spring_drop()
+    trials = [trial(t, a, f"soft{i}", {"nose": "cone", "cone_half_angle_deg": 45.0, "impact_velocity_mps": 4.4})
+              for i in range(2)]
+    rep = fit_impact(trials, max_time_s=0.05, fit_C_B=False)
+    assert rep.drops and all(d.peak_decel_mps2 <= 0 for d in rep.drops)
+    flags = [f for f in rep.flags if "holds no deceleration" in f]
+    assert len(flags) == 2 and "soft0" in flags[0] and rep.to_dict()["flags"] == rep.flags
+    assert "FLAGGED: soft0: the window holds no deceleration" in str(rep)
+    # a drop with a deceleration pulse is not flagged for it
+    good = fit_impact([trial(*wedge_drop(), "wedge", {"impact_velocity_mps": 4.0})])
+    assert not [f for f in good.flags if "deceleration" in f]
 
 
 def test_console_table_tells_multi_drop_names_apart() -> None:
