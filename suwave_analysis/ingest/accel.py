@@ -15,9 +15,10 @@ its unit; numbers such as ``2.44141E-3`` are ordinary floats. ``Sampling Frequen
 * Time column: ``t``, ``time``, ``t_s``, ``Time (s)``, ``t_ms``, ``time [us]``, ``Time (µs)``, ... (no unit =
   seconds). With no time column, a ``count``/``sample``/``index`` column or the row number is divided by
   the rate: the ``sample_rate_hz`` read option (sidecar key), else a rate in the comments
-  (``sample_rate_hz``, ``sample_rate``, ``data_rate``, ``rate_hz``, ``fs``).
+  (``sample_rate_hz``, ``sample_rate``, ``data_rate``, ``rate_hz``, ``fs``, ``sampling_frequency``).
 * Axis columns: ``a_x``, ``ax``, ``acc_x``, ``AccX``, ``X`` ... -> ``"a_x","a_y","a_z"`` [m/s^2] (specific
-  force, as measured; an enDAQ-style ``X (100g)`` is in g and declares a 100 g range); ``g_x``, ``gx``, ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
+  force, as measured; an enDAQ-style ``X (100g)`` is in g and declares a 100 g range); ``g_x``, ``gx``,
+  ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
   unit decides when the name does not (``X (g)`` is an acceleration, ``X (deg/s)`` a rate). Columns with
   no unit take ``accel_unit``/``gyro_unit`` from the comments; a PicoQuake export is in g and deg/s.
   Other columns are kept (lower-cased names) in SI.

@@ -70,7 +70,7 @@ def _nominal_rate_hz(t: Target, tab: Table, s: Mapping[str, Any]) -> tuple[float
         "sidecar", False
 
 
-@register_check("ingest", 1, needs_recording=False)
+@register_check("ingest", 2, needs_recording=False)
 def _ingest(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The file can be read by one of the registered ingesters."""
     err = t.error
@@ -130,7 +130,7 @@ def _time(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         e.ok("time strictly increasing in every analysed table")
 
 
-@register_check("sampling_rate", 1, kinds=("takeoff", "impact", "thrust"), needs="a table with >= 3 samples")
+@register_check("sampling_rate", 2, kinds=("takeoff", "impact", "thrust"), needs="a table with >= 3 samples")
 def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The sampling rate is the nominal one and its jitter is small.
 
@@ -213,7 +213,7 @@ def _visible_before(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> Non
                    limit=float(s["min_visible_before_command"]), unit="1", channel=f"{tab.name}/{m}")
 
 
-@register_check("clipping", 1, needs="accelerometer, gyro or thrust channels")
+@register_check("clipping", 2, needs="accelerometer, gyro or thrust channels")
 def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """Flat tops at a rail: runs of equal samples at a channel's extreme, at the range or an inferred rail.
 
@@ -255,7 +255,7 @@ def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
                    **_loc(t, tab, i))
 
 
-@register_check("range", 1, kinds=("impact", "thrust", "takeoff"), needs="thrust, acceleration or marker channels")
+@register_check("range", 2, kinds=("impact", "thrust", "takeoff"), needs="thrust, acceleration or marker channels")
 def _range(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """Values are physically plausible: thrust within the stand's capacity, decelerations within range."""
     for tab in _primary_tables(t):
@@ -298,7 +298,7 @@ def _range(t: Target, s: Mapping[str, Any], e: Emit) -> None:
                     channel=f"{tab.name}/{where[0]}", **_loc(t, tab, where[1]))
 
 
-@register_check("bad_data", 1, kinds=("flight",), needs="a MAVLink, DataFlash, MCAP or ULog file")
+@register_check("bad_data", 2, kinds=("flight",), needs="a MAVLink, DataFlash, MCAP or ULog file")
 def _bad_data(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The fraction of corrupt frames (BAD_DATA, skipped bytes, corruption) is small."""
     rec = t.recording

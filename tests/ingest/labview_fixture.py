@@ -1,4 +1,5 @@
-"""Regenerate ``tests/data/ingest/labview_shock_5kHz.txt``: the layout of a LabVIEW text export of a shock test (deterministic).
+"""Regenerate ``tests/data/ingest/labview_shock_5kHz.txt``, the layout of a LabVIEW text export of a shock test
+(deterministic).
 
     python tests/ingest/labview_fixture.py
 

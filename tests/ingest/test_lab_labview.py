@@ -1,6 +1,7 @@
 """The LabVIEW-style accelerometer export (issue 14): ``Key - value`` preamble, TAB names, a units row, E notation.
 
-The fixture ``tests/data/ingest/labview_shock_5kHz.txt`` is written by ``tests/ingest/labview_fixture.py`` (committed; not compared bit for bit).
+The fixture ``tests/data/ingest/labview_shock_5kHz.txt`` is written by ``tests/ingest/labview_fixture.py``
+(committed; not compared bit for bit).
 """
 
 from __future__ import annotations

@@ -205,7 +205,7 @@ def test_junit_validates_against_the_schema(campaign: Path, tmp_path: Path) -> N
     assert main(["validate", str(campaign), "--junit", str(out)]) == 1
     xmlschema.XMLSchema(str(JUNIT_XSD)).validate(str(out))
     text = out.read_text()
-    assert 'name="sampling_rate@1"' in text and "<failure" in text and 'name="limit" value="512"' in text
+    assert 'name="sampling_rate@2"' in text and "<failure" in text and 'name="limit" value="512"' in text
     # and the schema is not a rubber stamp
     bad = tmp_path / "bad.xml"
     bad.write_text('<testsuites><testsuite name="x"><testcase name="a"/></testsuite></testsuites>')
@@ -219,7 +219,7 @@ def test_github_annotations_and_summary(tmp_path: Path, capsys, monkeypatch) -> 
     monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))
     assert main(["validate", str(f), "--format", "github"]) == 1
     out = capsys.readouterr().out
-    assert f"::error file={f}" in out.replace("%3A", ":") and "title=sampling_rate@1" in out
+    assert f"::error file={f}" in out.replace("%3A", ":") and "title=sampling_rate@2" in out
     assert "| file |" in summary.read_text()
 
 
