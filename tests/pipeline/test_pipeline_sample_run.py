@@ -32,7 +32,8 @@ def sample_run(tmp_path_factory) -> tuple[Path, int]:
 def test_the_sample_run_writes_the_report_results_and_params(sample_run) -> None:
     out, code = sample_run
     doc = json.loads((out / "results.json").read_text())
-    assert code == (1 if doc["failures"] else 0)
+    assert code == (1 if doc["failures"] or doc["summary"]["flags"] else 0)
+    assert not doc["summary"]["flags"]  # the sample data is clean: no fitted value may be flagged on it
     kinds = {t["kind"] for t in doc["trials"]}
     assert kinds == {"takeoff", "impact", "thrust"}
     n_files = sum(1 for p in SAMPLE.rglob("*") if p.is_file() and p.suffix in (".csv", ".mcap"))
