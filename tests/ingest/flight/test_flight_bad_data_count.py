@@ -49,3 +49,13 @@ def test_bad_data_count_beyond_the_listed_defects_matches_pymavlink(tmp_path: Pa
     assert int(m.group(1)) == n_bad and int(m.group(2)) == len(ref)
     assert f.value >= n_bad / len(ref) * (1 - 1e-12)  # the larger of the frame and the byte fractions
     assert f.status == "fail" and rep.exit_code == 1
+
+
+def test_real_tlog_bad_data_count_matches_pymavlink() -> None:
+    from realdata import real_log
+
+    path = real_log("tlog", "ardusub_small.tlog")
+    ref = pymavlink_tlog(path)
+    n_bad = sum(1 for m in ref if m[0] == "BAD_DATA")
+    (f,) = [x for x in validate([path]).findings if x.check == "bad_data"]
+    assert f.message.startswith(f"{n_bad} corrupt frames among {len(ref)} records")  # 4 among 35,916
