@@ -115,7 +115,7 @@ FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns
 FMT, 129, 23, PARM, Nf, Name,Value
 FMT, 130, 45, GPS, BIHBcLLeeEefI, Status,TimeMS,Week,NSats,HDop,Lat,Lng,RelAlt,Alt,Spd,GCrs,VZ,T
 FMT, 131, 31, IMU, Iffffff, TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ
-FMT, 141, 19, CURR, hIhhhf, ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot
+FMT, 9, 19, CURR, hIhhhf, ThrOut,ThrInt,Volt,Curr,Vcc,CurrTot
 PARM, BATT_MONITOR, 4
 """
 
