@@ -29,7 +29,9 @@ unit are dimensionless (``"1"``); text fields have unit ``""``.
 Defects
 -------
 Each ``BAD_DATA`` (bad CRC, bad prefix) is a ``bad_data`` Defect with its byte offset and size; a
-last frame cut short is ``truncated``. Neither is fatal.
+last frame cut short is ``truncated``. Neither is fatal. A log that went through a newline conversion is
+refused with a FormatError saying so: LF -> CR-LF (every LF after a CR), or CR-LF -> LF (at least two
+corrupt frames become valid when a CR is put back before one of their LF bytes, :func:`lost_cr_frames`).
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ from ._flight_common import check_newline_conversion, check_not_empty, collapse_
 from ._flight_tlog import TlogColumns, decode_tlog
 from .registry import register
 
-__all__ = ["MAVLINK_UNITS", "TlogIngester", "read_tlog", "tables_from_columns"]
+__all__ = ["MAVLINK_UNITS", "TlogIngester", "lost_cr_frames", "read_tlog", "tables_from_columns"]
 
 _D = math.pi / 180.0
 #: MAVLink unit string -> (factor to SI, SI unit)
@@ -194,6 +196,37 @@ def _frames(dec: TlogColumns) -> int:
     return sum(c for k, c in dec.counts.items() if k != "BAD_DATA")
 
 
+_LOST_CR_MAX_CHECKS = 200  #: corrupt frames tried for a lost CR (bounds the cost on a badly damaged log)
+
+
+def lost_cr_frames(buf: bytes, bad: list[tuple[int, int, str, float]]) -> tuple[int, int, int | None]:
+    """How many corrupt frames become valid when one CR is put back before an LF in them: ``(tried, repaired,
+    byte offset of the first LF it was put back before)``.
+
+    A CR-LF -> LF conversion (git ``autocrlf``, ``dos2unix``) deletes the CR of every CR-LF pair; each frame
+    that held one then fails its CRC. Putting the CR back makes such a frame valid again, while for a frame
+    damaged otherwise the chance that one inserted byte satisfies the CRC-16 is about 2^-16 per try.
+    """
+    tried = repaired = 0
+    first: int | None = None
+    for off, nbytes, _, _ in bad[:_LOST_CR_MAX_CHECKS]:
+        lo, hi = max(0, off - 8), min(len(buf), off + nbytes + 1)
+        lfs = [q for q in range(max(off, 1), hi) if buf[q] == 0x0A and buf[q - 1] != 0x0D]
+        if not lfs:
+            continue
+        tried += 1
+        win = bytes(buf[lo:hi + 600])
+        base = decode_tlog(win)
+        for q in lfs:
+            k = q - lo
+            fixed = decode_tlog(win[:k] + b"\r" + win[k:])
+            if _frames(fixed) > _frames(base) and len(fixed.bad) < len(base.bad):
+                repaired += 1
+                first = q if first is None else first
+                break
+    return tried, repaired, first
+
+
 def read_tlog(path: str | Path) -> Recording:
     """Read a MAVLink telemetry log.
 
@@ -216,6 +249,16 @@ def read_tlog(path: str | Path) -> Recording:
         raise FormatError(path, "byte 0", found=f"no valid MAVLink frame in {len(buf)} bytes",
                           expected="8-byte big-endian time stamps each followed by a 0xFE/0xFD MAVLink frame")
     check_newline_conversion(path, buf, "a binary MAVLink telemetry log")  # frames found: it is a tlog
+    if dec.bad and b"\n" in buf:
+        tried, repaired, at = lost_cr_frames(buf, dec.bad)
+        if repaired >= 2:  # one repair by chance is ~2^-16; two are a conversion
+            raise FormatError(path, f"byte {at}",
+                              found=f"{repaired} of {tried} corrupt frames with an LF byte become valid when a CR "
+                                    "is put back before it (the first at this LF): the file went through a "
+                                    "text-mode newline conversion "
+                                    "(CR-LF -> LF), which deleted bytes",
+                              expected="a binary MAVLink telemetry log (copy the original again in binary mode; in "
+                                       "git, mark *.tlog as binary)")
     tables, meta = tables_from_columns(dec)
     defects = [Defect("bad_data", f"BAD_DATA ({reason}), {nbytes} bytes skipped", location=f"byte {off}",
                       t_start_s=t, count=int(nbytes)) for off, nbytes, reason, t in dec.bad]

@@ -107,3 +107,44 @@ def test_real_mcap_converted_crlf_to_lf_is_named(tmp_path):
     if not path.is_file():
         pytest.skip("real log mcap/rosbag2_talker.mcap not present")
     _check_lf_refused(path, tmp_path)
+
+
+def _tlog_with_crlf_payloads(n: int = 30) -> bytes:
+    """A MAVLink 2 tlog whose NAMED_VALUE_FLOAT values hold the bytes 0x0D 0x0A (as real telemetry does)."""
+    import struct
+
+    from pymavlink.dialects.v20 import ardupilotmega as m
+
+    mav = m.MAVLink(None, srcSystem=1, srcComponent=1)
+    out = bytearray()
+    crlf = struct.unpack("<f", b"\x0d\x0a\x20\x41")[0]  # a float whose first two bytes are CR LF
+    for k in range(n):
+        t_us = 1_700_000_000_000_000 + k * 100_000
+        out += struct.pack(">Q", t_us) + m.MAVLink_heartbeat_message(1, 3, 81, 0, 4, 3).pack(mav)
+        value = crlf if k % 3 == 0 else 1.0 + k
+        out += struct.pack(">Q", t_us + 10) + m.MAVLink_named_value_float_message(k, b"Depth", value).pack(mav)
+    return bytes(out)
+
+
+def test_tlog_converted_crlf_to_lf_is_named(tmp_path):
+    good = tmp_path / "crlf_payloads.tlog"
+    good.write_bytes(_tlog_with_crlf_payloads())
+    assert good.read_bytes().count(b"\r\n") >= 10
+    assert not [d for d in ingest.read(good).defects if d.kind == "bad_data"]  # untouched: reads clean
+    bad = tmp_path / "lf.tlog"
+    bad.write_bytes(good.read_bytes().replace(b"\r\n", b"\n"))
+    with pytest.raises(FormatError) as info:
+        ingest.read(bad)
+    msg = str(info.value)
+    assert "CR-LF -> LF" in msg and "become valid when a CR is put back" in msg and "\n" not in msg
+
+
+def test_real_tlog_converted_crlf_to_lf_is_named(tmp_path):
+    for name in ("ardusub_small.tlog", "uavlogviewer_vtol.tlog"):
+        src = REAL_LOGS / "tlog" / name
+        if not src.is_file():
+            pytest.skip(f"real log tlog/{name} not present")
+        bad = tmp_path / ("lf_" + name)
+        bad.write_bytes(src.read_bytes().replace(b"\r\n", b"\n"))  # 7 and 10 CR-LF pairs lose their CR
+        with pytest.raises(FormatError, match="CR-LF -> LF"):
+            ingest.read(bad)
