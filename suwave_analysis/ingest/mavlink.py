@@ -196,6 +196,12 @@ def _frames(dec: TlogColumns) -> int:
     return sum(c for k, c in dec.counts.items() if k != "BAD_DATA")
 
 
+def _good_at(dec: TlogColumns, offset: int) -> bool:
+    """Whether a valid frame starts at byte ``offset`` of the decoded buffer."""
+    return any(offset in cols["_offset"] for name, cols in dec.columns.items()
+               if name != "BAD_DATA" and "_offset" in cols)
+
+
 _LOST_CR_MAX_CHECKS = 200  #: corrupt frames tried for a lost CR (bounds the cost on a badly damaged log)
 
 
@@ -214,13 +220,14 @@ def lost_cr_frames(buf: bytes, bad: list[tuple[int, int, str, float]]) -> tuple[
         lfs = [q for q in range(max(off, 1), hi) if buf[q] == 0x0A and buf[q - 1] != 0x0D]
         if not lfs:
             continue
-        tried += 1
         win = bytes(buf[lo:hi + 600])
-        base = decode_tlog(win)
+        if _good_at(decode_tlog(win), off - lo):  # read alone, the frame passes: not what failed in the file
+            continue
+        tried += 1
         for q in lfs:
             k = q - lo
-            fixed = decode_tlog(win[:k] + b"\r" + win[k:])
-            if _frames(fixed) > _frames(base) and len(fixed.bad) < len(base.bad):
+            # the very frame that failed now passes its CRC (not some other frame found by a shifted resync)
+            if _good_at(decode_tlog(win[:k] + b"\r" + win[k:]), off - lo):
                 repaired += 1
                 first = q if first is None else first
                 break
