@@ -148,3 +148,17 @@ def test_real_tlog_converted_crlf_to_lf_is_named(tmp_path):
         bad.write_bytes(src.read_bytes().replace(b"\r\n", b"\n"))  # 7 and 10 CR-LF pairs lose their CR
         with pytest.raises(FormatError, match="CR-LF -> LF"):
             ingest.read(bad)
+
+
+def test_a_corrupt_but_unconverted_tlog_is_not_called_converted(tmp_path):
+    """Random damage makes frames fail too; a CR put back does not make THOSE frames valid."""
+    import numpy as np
+
+    buf = bytearray(_tlog_with_crlf_payloads(120))
+    rng = np.random.default_rng(14)
+    for i in rng.integers(0, len(buf), 150):
+        buf[i] ^= 0x55
+    p = tmp_path / "flipped.tlog"
+    p.write_bytes(bytes(buf))
+    rec = ingest.read(p)  # read with its BAD_DATA, not refused as newline-converted
+    assert [d for d in rec.defects if d.kind == "bad_data"]
