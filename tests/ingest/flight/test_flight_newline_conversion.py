@@ -156,9 +156,9 @@ def test_a_corrupt_but_unconverted_tlog_is_not_called_converted(tmp_path):
 
     buf = bytearray(_tlog_with_crlf_payloads(120))
     rng = np.random.default_rng(14)
-    for i in rng.integers(0, len(buf), 150):
+    for i in rng.integers(200, len(buf), 150):  # the first frames intact: it is still recognisably a tlog
         buf[i] ^= 0x55
     p = tmp_path / "flipped.tlog"
     p.write_bytes(bytes(buf))
-    rec = ingest.read(p)  # read with its BAD_DATA, not refused as newline-converted
+    rec = ingest.read(p, format="tlog")  # read with its BAD_DATA, not refused as newline-converted
     assert [d for d in rec.defects if d.kind == "bad_data"]
