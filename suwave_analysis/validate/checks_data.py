@@ -235,7 +235,7 @@ def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
                 continue
             if np.count_nonzero(np.isfinite(arr)) < 10:
                 continue
-            rail, src = np.inf, ""
+            rail, src, rng_g = np.inf, "", 0.0
             if is_accel:
                 rng_g, src, _ = _accel_range_g(t, tab, s)
                 rail = s["rail_fraction"] * rng_g * G0
@@ -247,11 +247,12 @@ def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
             if not keep:
                 e.ok(f"{tab.name}/{col}: no clipping (no flat top at a rail)", channel=f"{tab.name}/{col}")
                 continue
-            i, n, val = max(keep, key=lambda r: r[1])
-            where = f"the {rng_g:.4g} g rail ({src})" if at_rail else "an inferred rail (a flat top at the extreme)"
+            i, n, val = longest = max(keep, key=lambda r: r[1])
+            on_rail = longest in at_rail
+            where = f"the {rng_g:.4g} g rail ({src})" if on_rail else "an inferred rail (a flat top at the extreme)"
             e.fail(f"{tab.name}/{col}: {len(keep)} clipped run(s) at {val:.6g} {tab.units[col]}, longest {n} "
                    f"consecutive equal samples, at {where}", value=float(abs(val)),
-                   limit=float(rail if at_rail else abs(val)), unit=tab.units[col], channel=f"{tab.name}/{col}",
+                   limit=float(rail if on_rail else abs(val)), unit=tab.units[col], channel=f"{tab.name}/{col}",
                    **_loc(t, tab, i))
 
 
