@@ -613,6 +613,8 @@ def _paper_summary(drops: list[Drop]) -> dict[str, float | None]:
 
 
 MASS_DEFAULT_SOURCE = "docs/model.md default: the SUWAVE's mass"
+#: bounds of C_B [1] and C_V [kg/m³] in the global fit (a value on one is flagged: fit/flags.py)
+GLOBAL_BOUNDS: dict[str, tuple[float, float]] = {"C_B": (0.0, 10.0), "C_V": (0.0, 1e4)}
 ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of the global fit [s]
 
 
@@ -620,8 +622,8 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
                 fit_C_B: bool = True, entry_offsets: bool = True) -> FitResult:
     """C_B, C_V shared by all drops; optionally one entry-time correction ``dt[i]`` per drop (the model
     starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry."""
-    specs = [ParamSpec("C_B", float(start.get("C_B", 0.6)), 0.0, 10.0, bool(fit_C_B), "1"),
-             ParamSpec("C_V", float(start.get("C_V", 50.0)), 0.0, 1e4, True, "kg/m^3")]
+    specs = [ParamSpec("C_B", float(start.get("C_B", 0.6)), *GLOBAL_BOUNDS["C_B"], bool(fit_C_B), "1"),
+             ParamSpec("C_V", float(start.get("C_V", 50.0)), *GLOBAL_BOUNDS["C_V"], True, "kg/m^3")]
     if entry_offsets:
         for i, d in enumerate(drops):
             # at most 10 ms, and no more than a tenth of the window (but two sample periods at least)
@@ -739,4 +741,4 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
                      f"{'/'.join(sorted({d.geometry for d in drops}))} nose: give the body's mass_kg in a sidecar "
                      "or --mass (C_B and C_V scale with it)")
     return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items),
-                           fit_flags(result, drops))
+                           fit_flags(result, drops, GLOBAL_BOUNDS))

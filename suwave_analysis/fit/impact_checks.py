@@ -96,11 +96,12 @@ DISAGREE_SIGMA = 5.0  #: global fit and paper procedure disagree beyond this man
 DISAGREE_REL = 0.2  #: ... and by more than this fraction of the paper value
 
 
-def fit_flags(result: FitResult | None, drops: Sequence[Any]) -> list[str]:
-    """What makes an impact fit's result not an estimate (see :mod:`.flags`): C_B or C_V on a bound, or a
-    drop whose window holds no deceleration."""
+def fit_flags(result: FitResult | None, drops: Sequence[Any],
+              bounds: Mapping[str, Sequence[float]] | None = None) -> list[str]:
+    """What makes an impact fit's result not an estimate (see :mod:`.flags`): C_B or C_V on a bound
+    (``bounds`` for the message), or a drop whose window holds no deceleration."""
     core = [n for n in (result.at_bound if result is not None else []) if not n.startswith("dt[")]
-    return bound_flags(result, core) + no_deceleration_flags(drops)
+    return bound_flags(result, core, bounds=bounds) + no_deceleration_flags(drops)
 
 
 def fit_warnings(result: FitResult | None, paper: Mapping[str, Any]) -> list[str]:
