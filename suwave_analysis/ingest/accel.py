@@ -272,6 +272,37 @@ def _arrow_body(path: Path, offset: int, ncol: int, delim: str) -> tuple[list[np
     return [a[:n] for a in out], lines == n
 
 
+def _full_scale(accel_range_g: float | None, meta_kv: dict[str, str],
+                roles: list[tuple[str, str, str, str | None]]) -> tuple[dict[str, float | None], dict[str, str]]:
+    """Declared full scales [SI] of the accelerometer and gyro, and where each comes from.
+
+    Order: the ``accel_range_g`` option (sidecar), a comment (``acc_range``, ``accel_range_g``,
+    ``accel_range``, ``gyro_range``), an enDAQ-style header ``X (100g)`` (in g, from a 100 g sensor).
+    """
+    full_scale: dict[str, float | None] = {"accel": None, "gyro": None}
+    source: dict[str, str] = {}
+    if accel_range_g is not None:
+        full_scale["accel"] = float(accel_range_g) * to_si(1.0, "g")[0]
+        source["accel"] = "option accel_range_g"
+    for key, role in (("acc_range", "accel"), ("accel_range_g", "accel"), ("accel_range", "accel"),
+                      ("gyro_range", "gyro")):
+        if key in meta_kv and full_scale[role] is None:
+            try:
+                val = parse_quantity(meta_kv[key], "g" if role == "accel" else "deg/s")
+            except UnitError:
+                continue
+            full_scale[role] = val if val > 0 else None
+            source[role] = f"comment {key}"
+    if full_scale["accel"] is None:
+        for role, _, _, raw in roles:
+            m = re.fullmatch(r"(\d+(?:\.\d+)?)\s*g", (split_name_unit(raw)[1] or "") if raw else "")
+            if role == "accel" and m:
+                full_scale["accel"] = float(m.group(1)) * to_si(1.0, "g")[0]
+                source["accel"] = f"column header {raw!r}"
+                break
+    return full_scale, source
+
+
 def _to_si_inplace(values: np.ndarray, unit: str) -> tuple[np.ndarray, str]:
     """Scale a float array we own to SI in place (no second copy of a million-row column)."""
     factor, si = to_si(1.0, unit)
@@ -386,28 +417,7 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
     columns: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     src_units: dict[str, str] = {}
-    full_scale: dict[str, float | None] = {"accel": None, "gyro": None}
-    scale_source: dict[str, str] = {}
-    if accel_range_g is not None:
-        full_scale["accel"] = float(accel_range_g) * to_si(1.0, "g")[0]
-        scale_source["accel"] = "option accel_range_g"
-    for key, role in (("acc_range", "accel"), ("accel_range_g", "accel"), ("accel_range", "accel"),
-                      ("gyro_range", "gyro")):
-        if key in meta_kv and full_scale[role] is None:
-            try:
-                raw = meta_kv[key]
-                val = parse_quantity(raw, "g" if role == "accel" else "deg/s")
-                full_scale[role] = val if val > 0 else None
-                scale_source[role] = f"comment {key}"
-            except UnitError:
-                pass
-    if full_scale["accel"] is None:  # enDAQ CSV export: "X (100g)" is in g from a 100 g sensor
-        for role, _, _, raw in roles:
-            m = re.fullmatch(r"(\d+(?:\.\d+)?)\s*g", (split_name_unit(raw)[1] or "") if raw else "")
-            if role == "accel" and m:
-                full_scale["accel"] = float(m.group(1)) * to_si(1.0, "g")[0]
-                scale_source["accel"] = f"column header {raw!r}"
-                break
+    full_scale, scale_source = _full_scale(accel_range_g, meta_kv, roles)
     order = sorted(range(len(roles)), key=lambda j: {"accel": 0, "gyro": 1}.get(roles[j][0], 2))
     for j in order:
         role, name, unit, raw = roles[j]

@@ -42,6 +42,24 @@ def _unit(unit: str) -> tuple[float, str]:
         return 1.0, unit
 
 
+def _declared(cid: int, ch: Any, sensor: str | None, accel_range_g: float | None) -> dict[str, Any]:
+    """What the file declares about a channel: its rate (channel definition) and, for an accelerometer, its
+    full scale (the ``accel_range_g`` option, else the ``100g`` in the channel name), with their sources."""
+    out: dict[str, Any] = {}
+    rate = getattr(ch, "sampleRate", None)
+    if rate:
+        out.update(declared_rate_hz=float(rate), declared_rate_source=f"enDAQ channel {cid} definition")
+    if sensor == "accel":
+        m = re.search(r"(\d+(?:\.\d+)?)\s*g\b", ch.name)
+        if accel_range_g is not None:
+            fs_g, how = float(accel_range_g), "option accel_range_g"
+        else:
+            fs_g, how = (float(m.group(1)), f"enDAQ channel name {ch.name!r}") if m else (None, None)
+        if fs_g is not None:
+            out.update(full_scale={"accel": fs_g * to_si(1.0, "g")[0]}, full_scale_source=how)
+    return out
+
+
 def read_ide(path: Path, *, accel_range_g: float | None = None, fmt: str = "endaq_ide") -> Recording:
     """Read an enDAQ .ide file (see the module docstring).
 
@@ -136,20 +154,8 @@ def read_ide(path: Path, *, accel_range_g: float | None = None, fmt: str = "enda
             meta: dict[str, Any] = {"channel_id": cid, "channel": ch.name, "source_units": src}
             if sensor:
                 meta["sensor"] = sensor
-            declared = getattr(ch, "sampleRate", None)  # the channel definition's rate, when the file has one
-            if declared:
-                meta["declared_rate_hz"] = float(declared)
-                meta["declared_rate_source"] = f"enDAQ channel {cid} definition"
-            fs = None
-            if sensor == "accel":
-                m = re.search(r"(\d+(?:\.\d+)?)\s*g\b", ch.name)
-                if accel_range_g is not None and tname == "accel":
-                    fs_g, how = float(accel_range_g), "option accel_range_g"
-                else:
-                    fs_g, how = (float(m.group(1)), f"enDAQ channel name {ch.name!r}") if m else (None, None)
-                if fs_g is not None:
-                    fs = fs_g * to_si(1.0, "g")[0]
-                    meta["full_scale"], meta["full_scale_source"] = {"accel": fs}, how
+            meta.update(_declared(cid, ch, sensor, accel_range_g if tname == "accel" else None))
+            fs = meta.get("full_scale", {}).get("accel")
             tables[tname] = Table(tname, t, cols, units, meta)
             defects += clock_defects(t, meta.get("declared_rate_hz"), tname)
             if sensor == "accel":

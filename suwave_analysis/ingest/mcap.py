@@ -288,6 +288,26 @@ def _scan(fh: Any, size: int) -> tuple[dict, dict, dict, dict[str, Any], list[De
     return schemas, channels, msgs, info, defects
 
 
+def _refuse_magic(path: Path, head: bytes, size: int) -> None:
+    """Raise the FormatError for a file that does not start with the MCAP magic, naming a newline conversion
+    in either direction when that is what damaged it."""
+    if head.startswith(MAGIC_LF):  # the CR of the magic's CR-LF is gone: every CR-LF became LF
+        with open(path, "rb") as fh:
+            fh.seek(max(size - len(MAGIC), 0))
+            tail = fh.read()
+        end = " and at its end" if tail.endswith(MAGIC_LF) else ""
+        raise FormatError(path, f"byte {len(MAGIC_LF) - 1}",
+                          found=f"the MCAP magic with its CR-LF turned into LF ({MAGIC_LF!r} at the start{end}): "
+                                "the file went through a text-mode newline conversion (CR-LF -> LF), which "
+                                "deleted bytes",
+                          expected=f"a binary MCAP file starting with {MAGIC!r} (copy the original again in "
+                                   "binary mode; in git, mark *.mcap as binary)")
+    if head.startswith(MAGIC[:-1]) and size <= _CRLF_SCAN_MAX:  # b"\x89MCAP0\r" + "\r" of a CR-LF copy
+        with open(path, "rb") as fh:
+            check_newline_conversion(path, fh.read(), "a binary MCAP file")
+    raise FormatError(path, "byte 0", found=f"{head!r}", expected=f"the MCAP magic {MAGIC!r}")
+
+
 def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
     """Read an MCAP file.
 
@@ -308,21 +328,7 @@ def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
         raise FormatError(path, problem=f"cannot read: {exc.strerror or exc}") from None
     check_not_empty(path, size, "an MCAP file")
     if head != MAGIC:
-        if head.startswith(MAGIC_LF):  # the CR of the magic's CR-LF is gone: every CR-LF became LF
-            with open(path, "rb") as fh:
-                fh.seek(max(size - len(MAGIC), 0))
-                tail = fh.read()
-            end = " and at its end" if tail.endswith(MAGIC_LF) else ""
-            raise FormatError(path, f"byte {len(MAGIC_LF) - 1}",
-                              found=f"the MCAP magic with its CR-LF turned into LF ({MAGIC_LF!r} at the start{end}): "
-                                    "the file went through a text-mode newline conversion (CR-LF -> LF), which "
-                                    "deleted bytes",
-                              expected=f"a binary MCAP file starting with {MAGIC!r} (copy the original again in "
-                                       "binary mode; in git, mark *.mcap as binary)")
-        if head.startswith(MAGIC[:-1]) and size <= _CRLF_SCAN_MAX:  # b"\x89MCAP0\r" + "\r" of a CR-LF copy
-            with open(path, "rb") as fh:
-                check_newline_conversion(path, fh.read(), "a binary MCAP file")
-        raise FormatError(path, "byte 0", found=f"{head!r}", expected=f"the MCAP magic {MAGIC!r}")
+        _refuse_magic(path, head, size)
     with open(path, "rb") as fh:  # streamed, not read whole: the messages are kept compactly instead
         schemas, channels, msgs, info, defects = _scan(fh, size)
     factories = _factories()
