@@ -8,6 +8,7 @@ from typing import Any
 import click
 
 from ..errors import FitError, ParameterError
+from ..kinds.registry import kind_names
 from ._common import json_option, write_json
 
 
@@ -95,7 +96,7 @@ def _print(report: Any) -> None:
 
 @click.command("compare")
 @click.argument("data", nargs=-1, required=True, type=click.Path(path_type=Path, exists=True))
-@click.option("--model", "model", type=click.Choice(["takeoff", "impact", "thrust"]), required=True,
+@click.option("--model", "model", type=click.Choice(kind_names()), required=True,
               help="The model to compare with.")
 @click.option("--effect", "effects", multiple=True, metavar="SPEC",
               help="Add an effect: a catalogue name or 'path/to/file.py:ClassName' (repeatable). The report "
@@ -124,7 +125,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     error.
     """
     from ..compare.report import compare
-    from ..fit.trials import nothing_fitted_reason
+    from ..kinds.trials import nothing_fitted_reason
     from ..ingest.campaign import parse_overrides
 
     check_plot_dir(plot_dir)

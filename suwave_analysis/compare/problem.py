@@ -28,41 +28,21 @@ import numpy as np
 import pandas as pd
 
 from ..errors import FitError, ParameterError
+from ..ingest.campaign import Trial
 from ..models.params import Parameter, Parameters
-from .locate import Phase
-from .measure import Measurement, build_measurements, model_kind
+from ..kinds.base import Measurement, Phase, build_measurements, model_kind
+from ..kinds.registry import make_model
 
-__all__ = ["ComparisonProblem", "resolve_model", "load_trials_for", "NUISANCE_SEP"]
+__all__ = ["ComparisonProblem", "load_trials_for", "NUISANCE_SEP"]
 
 NUISANCE_SEP = ":"  #: separates the trial name from the nuisance name in parameter names
-
-
-def resolve_model(model: Any) -> Any:
-    """A model object from a kind name (``"takeoff"``, ``"impact"``, ``"thrust"``) or a model object."""
-    if isinstance(model, str):
-        if model == "thrust":
-            from ..models.thrust import ThrustModel
-
-            return ThrustModel()
-        if model == "impact":
-            from ..models.impact import ImpactModel
-
-            return ImpactModel()
-        if model == "takeoff":
-            from ..models.takeoff import TakeoffModel
-
-            return TakeoffModel()
-        raise FitError(f"unknown model {model!r}; expected 'takeoff', 'impact' or 'thrust'")
-    if not hasattr(model, "params") or not hasattr(model, "simulate"):
-        raise FitError(f"{model!r} is not a model; expected an object with params() and simulate()")
-    return model
 
 
 def load_trials_for(data: Any, kind: str, overrides: Mapping[str, Any] | None = None, *,
                     on_error: str = "raise", skipped: list[tuple[str, str]] | None = None) -> Any:
     """The trials of ``kind`` in ``data``, a file whose kind is given nowhere being read as ``kind``.
 
-    The loading rules of ``suwave fit`` (:func:`suwave_analysis.fit.trials.as_trials`), shared by
+    The loading rules of ``suwave fit`` (:func:`suwave_analysis.kinds.trials.as_trials`), shared by
     ``compare`` and ``diagnose``: a file without ``kind`` in its sidecar or ``campaign.toml`` and outside a
     ``takeoff/``, ``impact/`` or ``thrust/`` directory is read as a ``kind`` trial (the command says which);
     files of another kind found in a directory are skipped; a file named explicitly that is of another
@@ -87,7 +67,7 @@ def load_trials_for(data: Any, kind: str, overrides: Mapping[str, Any] | None = 
     -------
     list of Trial, or (list of Trial, list of (str, SuwaveError))
     """
-    from ..fit.trials import as_trials
+    from ..kinds.trials import as_trials
 
     if on_error not in ("raise", "collect"):
         raise ValueError(f"on_error must be 'raise' or 'collect', got {on_error!r}")
@@ -133,11 +113,11 @@ class ComparisonProblem:
         Set by :meth:`fit`.
     """
 
-    def __init__(self, trials: Sequence[Any], model: Any, fit: Sequence[str] | None = None, *,
+    def __init__(self, trials: Sequence[Trial], model: Any, fit: Sequence[str] | None = None, *,
                  options: Mapping[str, Any] | None = None,
                  measurements: Sequence[Measurement] | None = None) -> None:
         self.options = dict(options or {})
-        self.model = resolve_model(model)
+        self.model = make_model(model)
         self.kind = model_kind(self.model)
         self.trials = list(trials)
         self.measurements = list(measurements) if measurements is not None else build_measurements(self.trials,
@@ -360,7 +340,7 @@ class ComparisonProblem:
         """``{trial: {name: record}}`` of every nuisance parameter.
 
         A record holds ``value``, ``unit``, ``source`` (where the START value came from: ``"sidecar"``,
-        ``"free-fall median"``, ...), ``free``, ``stderr`` (after :meth:`fit`), ``start``, ``bounds``
+        ``"free-fall mean"``, ...), ``free``, ``stderr`` (after :meth:`fit`), ``start``, ``bounds``
         ``[lower, upper]``, ``at_bound`` (``"lower"``/``"upper"`` when a fitted value sits on a bound,
         i.e. the data pull it beyond its range, else None) and ``label``, which says what ``value`` is:
         the source for a not yet fitted value, ``"<source> (held)"`` for a held one, ``"fitted from

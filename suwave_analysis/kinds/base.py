@@ -10,13 +10,14 @@ A :class:`Measurement` is one trial (or one drop table of a multi-drop file) see
 * ``signals(...)``: the model's states, inputs and derived signals at ``t_s`` (for residual regression);
 * ``events(...)`` and ``phases(...)``: event errors and the physical phases of docs/model.md.
 
-Subclasses per kind live in ``measure_thrust``, ``measure_impact`` and ``measure_takeoff``;
-:func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a
+Subclasses live in the kind modules (``kinds.thrust``, ...), whose ``KIND`` names them
+(:mod:`.registry`); :func:`build_measurements` picks them. Simulations are cached on identical parameter vectors, so a
 change of a nuisance parameter alone (a time offset, a bias) never re-simulates.
 """
 
 from __future__ import annotations
 
+import copy
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, Mapping, Sequence
@@ -24,11 +25,81 @@ from typing import Any, Callable, ClassVar, Mapping, Sequence
 import numpy as np
 
 from ..errors import FitError, SuwaveError
+from ..ingest.campaign import Trial
 from ..models.params import Parameter, Parameters
-from .locate import Phase
-from .metrics import noise_floor, noise_floor_dof
+from ..signals.noise import noise_floor, noise_floor_dof
+from .registry import kind_of
 
-__all__ = ["ChannelData", "Measurement", "build_measurements", "model_kind", "register_measurement"]
+__all__ = ["Phase", "event_error", "config_values", "LibraryTerm", "DirectLibrary", "finite_gradient", "ChannelData", "Measurement", "build_measurements", "model_kind", "rebind"]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A named time range [s, in the file's clock]."""
+
+    name: str
+    t_start_s: float
+    t_end_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"phase": self.name, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
+
+
+def event_error(name: str, measured: float | None, predicted: float | None, unit: str) -> dict[str, Any]:
+    """One event compared: ``{"event", "measured", "predicted", "error", "unit"}`` (error = predicted − measured).
+
+    Missing values (None or NaN) give ``error = None``.
+    """
+    def _f(v: float | None) -> float | None:
+        return None if v is None or not np.isfinite(v) else float(v)
+
+    m, p = _f(measured), _f(predicted)
+    return {"event": name, "measured": m, "predicted": p,
+            "error": None if m is None or p is None else p - m, "unit": unit}
+
+
+@dataclass(frozen=True)
+class LibraryTerm:
+    """A candidate term of direct discovery (``compare.discover``): what it depends on, in words, its unit."""
+
+    depends_on: str
+    words: str
+    unit: str
+
+
+@dataclass(frozen=True)
+class DirectLibrary:
+    """How a kind whose measured channel is a force is searched for a missing term (``compare.discover.direct``).
+
+    Attributes
+    ----------
+    terms : mapping of str to LibraryTerm
+        The library's candidate terms, by key.
+    columns : callable
+        ``columns(t_s, signals) -> {key: column}``: each term evaluated on the model's signals.
+    result_signals : callable
+        ``result_signals(simulation_result) -> signals`` for :attr:`columns`.
+    measured_signals : callable
+        ``measured_signals(get) -> signals``, ``get(name)`` a comparison's signal (zeros when absent); the
+        key ``"chan"`` is the predicted measured channel.
+    channel : str
+        The simulation result's attribute the terms are added to (``"thrust_N"``).
+    """
+
+    terms: Mapping[str, LibraryTerm]
+    columns: Callable[[np.ndarray, Mapping[str, np.ndarray]], dict[str, np.ndarray]]
+    result_signals: Callable[[Any], dict[str, np.ndarray]]
+    measured_signals: Callable[[Callable[[str], np.ndarray]], dict[str, np.ndarray]]
+    channel: str
+
+
+def finite_gradient(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``dy/dt`` over the finite samples of ``y`` (NaN elsewhere, all NaN with fewer than three)."""
+    out = np.full_like(np.asarray(y, float), np.nan)
+    ok = np.isfinite(y)
+    if ok.sum() >= 3:
+        out[ok] = np.gradient(np.asarray(y, float)[ok], np.asarray(t, float)[ok])
+    return out
 
 
 @dataclass(frozen=True)
@@ -82,16 +153,27 @@ class _Cache:
         return val
 
 
+def config_values(values: Mapping[str, float], get: Callable[[str], Any],
+                  config_params: Mapping[str, tuple[str, Callable[[float], float]]],
+                  skip: Callable[[str], bool] = lambda key: False) -> dict[str, float]:
+    """``values`` with every sidecar key of ``config_params`` that ``get`` finds converted to SI on top.
+
+    The one sidecar-to-SI mapping of a kind (``phi_deg`` -> ``phi`` in rad, ``mass_kg`` -> ``m``): the kind's
+    ``CONFIG_PARAMS``. Keys that are unset (None), name no parameter of ``values`` or that ``skip`` rejects
+    are left out.
+    """
+    out = dict(values)
+    for key, (pname, conv) in config_params.items():
+        val = get(key)
+        if val is None or pname not in out or skip(key):
+            continue
+        out[pname] = float(conv(float(val)))
+    return out
+
+
 def model_kind(model: Any) -> str:
-    """``"takeoff"``, ``"impact"`` or ``"thrust"`` for a model object (its ``kind``)."""
-    kind = getattr(model, "kind", None)
-    if kind in ("takeoff", "impact", "thrust"):
-        return str(kind)
-    name = type(model).__name__.lower()
-    for k in ("takeoff", "impact", "thrust"):
-        if k in name:
-            return k
-    raise FitError(f"cannot tell the kind of model {model!r}; expected a takeoff, impact or thrust model")
+    """The kind a model object declares (its ``kind`` class attribute, checked against the registry)."""
+    return kind_of(model).name
 
 
 class Measurement:
@@ -135,7 +217,7 @@ class Measurement:
     #: sidecar key -> (model parameter, conversion to SI)
     config_params: ClassVar[dict[str, tuple[str, Callable[[float], float]]]] = {}
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str | None = None,
+    def __init__(self, trial: Trial, model: Any, name: str, table: str | None = None,
                  options: Mapping[str, Any] | None = None) -> None:
         self.options = dict(options or {})
         self.trial = trial
@@ -156,13 +238,9 @@ class Measurement:
     # ------------------------------------------------------------------ values
     def _trial_values(self) -> dict[str, float]:
         """Model values for this trial: defaults < sidecar keys (when not defaults) < ``[vehicle]``."""
-        values = self.model_params.valuesdict()
         sources = getattr(self.trial, "sources", {}) or {}
-        for key, (pname, conv) in self.config_params.items():
-            val = self.trial.get(key)
-            if val is None or pname not in values or sources.get(key) == "default":
-                continue
-            values[pname] = float(conv(float(val)))
+        values = config_values(self.model_params.valuesdict(), self.trial.get, self.config_params,
+                               skip=lambda key: sources.get(key) == "default")
         for pname, val in dict(getattr(self.trial, "vehicle", {}) or {}).items():
             if pname in values:
                 values[pname] = float(val)
@@ -201,7 +279,7 @@ class Measurement:
         raise NotImplementedError  # pragma: no cover
 
     def events(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[dict[str, Any]]:
-        """Event errors (:func:`~suwave_analysis.compare.metrics.event_error` records)."""
+        """Event errors (:func:`~event_error` records)."""
         return []
 
     def phases(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[Phase]:
@@ -261,15 +339,28 @@ class Measurement:
         return int(sum(c.mask.sum() for c in self.channels.values()))
 
 
-_KINDS: dict[str, Callable[..., list[Measurement]]] = {}
+def rebind(measurements: Sequence[Any], model: Any) -> list[Any] | None:
+    """The measurements seen by another model (same kind), reusing their data and nuisance estimates.
+
+    Each is a shallow copy with the model's values for its trial and a fresh simulation cache; None when
+    one of them is not a :class:`Measurement` (it cannot be rebound).
+    """
+    out = []
+    for m in measurements:
+        new = copy.copy(m)
+        try:
+            new.model = model
+            new.model_params = model.params()
+            new.base_values = new._trial_values()
+            new._cache = _Cache()
+            new.nuisance = m.nuisance.copy()
+        except (AttributeError, TypeError):
+            return None
+        out.append(new)
+    return out
 
 
-def register_measurement(kind: str, builder: Callable[..., list[Measurement]]) -> None:
-    """Register ``builder(trial, model, options) -> [Measurement, ...]`` for a model kind."""
-    _KINDS[kind] = builder
-
-
-def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, Any] | None = None,
+def build_measurements(trials: Sequence[Trial], model: Any, options: Mapping[str, Any] | None = None,
                        failures: list[tuple[str, SuwaveError]] | None = None) -> list[Measurement]:
     """The measurements of ``trials`` seen by ``model`` (one per trial; one per drop table for impact).
 
@@ -277,10 +368,8 @@ def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, 
     ``decel_axis``, no marker of the set, ...) is appended to it as ``(file, error)`` and left out;
     without one, the first such error is raised.
     """
-    import importlib
-
-    kind = model_kind(model)
-    importlib.import_module(f"{__package__}.measure_{kind}")  # registers the builder
+    spec = kind_of(model)
+    kind = spec.name
     out: list[Measurement] = []
     for trial in trials:
         tk = getattr(trial, "kind", kind)
@@ -288,7 +377,7 @@ def build_measurements(trials: Sequence[Any], model: Any, options: Mapping[str, 
             if tk != kind:
                 raise FitError(f"{trial.path}: trial {trial.name!r} is a {tk} trial; expected a {kind} trial "
                                f"for a {kind} model", trial=trial.name)
-            out.extend(_KINDS[kind](trial, model, dict(options or {})))
+            out.extend(spec.measurements(trial, model, dict(options or {})))
         except SuwaveError as exc:
             if failures is None:
                 raise
