@@ -169,6 +169,16 @@ class ComparisonReport:
                 rows.append(row)
         return pd.DataFrame(rows).set_index(["trial", "channel"]) if rows else pd.DataFrame()
 
+    @property
+    def flags(self) -> list[str]:
+        """Fitted model parameters that ended on a bound: not estimates (see :mod:`..fit.flags`; exit 1)."""
+        from ..fit.flags import bound_flags
+
+        res = getattr(self.problem, "result_", None)
+        params = getattr(self.problem, "params", {})
+        bounds = {n: (params[n].lower, params[n].upper) for n in self.fit if n in params}
+        return bound_flags(res, self.fit, who="compare fit", bounds=bounds)
+
     def summary(self) -> dict[str, Any]:
         """Counts of trials, channels and significant findings, the worst finding and the weighted RMSE."""
         sig = self.findings()
@@ -205,7 +215,7 @@ class ComparisonReport:
                                "fit": list(self.fit), "parameters": self.parameters,
                                "fit_summary": self.fit_summary, "summary": self.summary(),
                                "trials": [t.to_dict() for t in self.trials],
-                               "failures": [dict(f) for f in self.failures]}
+                               "failures": [dict(f) for f in self.failures], "flags": self.flags}
         if include_before:
             out["before"] = None if self.before is None else self.before._short()
         return with_schema(out, *self.entries())
@@ -317,7 +327,8 @@ def _parameters(problem: ComparisonProblem, res: Any) -> dict[str, dict[str, Any
         lo, hi = res.ci95.get(name, (None, None)) if res is not None else (None, None)
         out[name] = {"value": res.values[name] if res is not None else p.value,
                      "stderr": res.stderr.get(name) if res is not None else None,
-                     "ci95": [lo, hi], "unit": p.unit, "default": problem.defaults[name]}
+                     "ci95": [lo, hi], "unit": p.unit, "default": problem.defaults[name],
+                     "at_bound": bool(res is not None and name in getattr(res, "at_bound", []))}
     return out
 
 

@@ -51,7 +51,7 @@ from ..models.params import Parameter
 from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, least_squares_fit
-from .impact_checks import first_event_end, fit_warnings
+from .impact_checks import first_event_end, fit_flags, fit_warnings
 from .impact_drops import MASS_DEFAULT_SOURCE, Drop, drop_from_arrays, paper_coefficients, prepare_drops
 
 __all__ = ["Drop", "ImpactFitReport", "fit_impact", "prepare_drops", "drop_from_arrays", "paper_coefficients",
@@ -72,6 +72,11 @@ class ImpactFitReport:
     paper : dict
         ``{"C_B", "C_V"}``: means of the per-drop paper values (C_V over drops where A precedes C).
     failures : list of (str, SuwaveError)
+    warnings : list of str
+        What the user should know (a defaulted mass, entry-time corrections on their bound, ...).
+    flags : list of str
+        Why the result is not an estimate (C_B/C_V on a bound, a window without deceleration): see
+        :mod:`.flags` (exit code 1 of ``suwave fit impact``).
     """
 
     drops: list[Drop]
@@ -82,6 +87,7 @@ class ImpactFitReport:
     warnings: list[str] = field(default_factory=list)
     skipped: list[tuple[str, str]] = field(default_factory=list)
     n_trials: int = 0
+    flags: list[str] = field(default_factory=list)
 
     def masses(self) -> list[tuple[float, str]]:
         """The distinct (mass [kg], source) pairs used by the drops."""
@@ -148,7 +154,7 @@ class ImpactFitReport:
                                "drops": [d.to_dict() | {"entry_offset_s": self.entry_offset_s(i)}
                                          for i, d in enumerate(self.drops)],
                                "failures": [failure_dict(f, e) for f, e in self.failures],
-                               "warnings": list(self.warnings),
+                               "warnings": list(self.warnings), "flags": list(self.flags),
                                "mass": [{"mass_kg": m, "source": src} for m, src in self.masses()]}
         if self.result is not None:
             out["fit"] = {"rmse_mps2": self.result.rmse, "n": self.result.n, "success": self.result.success,
@@ -185,6 +191,8 @@ class ImpactFitReport:
         lines.append(f"paper procedure: {', '.join(pp) if pp else 'no values (no point C / no peak before C)'}")
         for f, e in self.failures:
             lines.append(f"FAILED {f}: {e}")
+        for msg in self.flags:
+            lines.append(f"FLAGGED: {msg}")
         for msg in self.warnings:
             lines.append(f"WARNING: {msg}")
         return "\n".join(lines)
@@ -201,6 +209,10 @@ def _paper_summary(drops: list[Drop]) -> dict[str, float | None]:
             "n_C_B": len(cb), "n_C_V": len(cv), "C_B_stderr": se(cb), "C_V_stderr": se(cv)}
 
 
+#: bounds of C_B [1] and C_V [kg/m³] in the global fit (a value on one is flagged: fit/flags.py)
+#: the global fit's bounds of C_B and C_V: the model's (docs/model.md §3.3), named in the at-bound flag
+GLOBAL_BOUNDS: dict[str, tuple[float, float]] = {k: (p.lower, p.upper) for k, p in impact_params().items()
+                                                 if k in ("C_B", "C_V")}
 ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of the global fit [s]
 
 
@@ -327,4 +339,5 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
         warns.append(f"mass {drops[0].values['m']:g} kg is the SUWAVE's (docs/model.md default) for a "
                      f"{'/'.join(sorted({d.geometry for d in drops}))} nose: give the body's mass_kg in a sidecar "
                      "or --mass (C_B and C_V scale with it)")
-    return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items))
+    return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items),
+                           fit_flags(result, drops, GLOBAL_BOUNDS))

@@ -8,12 +8,17 @@ Layout::
     0.000,0.01,-0.02,0.00
     ...
 
+A LabVIEW-style export is read too: ``Key - value`` preamble lines (``Sampling Frequency - 5000``) are
+metadata like comments, and a row of units under the names (``s<TAB>g<TAB>g<TAB>g``) gives each column
+its unit; numbers such as ``2.44141E-3`` are ordinary floats. ``Sampling Frequency`` is the declared rate.
+
 * Time column: ``t``, ``time``, ``t_s``, ``Time (s)``, ``t_ms``, ``time [us]``, ``Time (µs)``, ... (no unit =
   seconds). With no time column, a ``count``/``sample``/``index`` column or the row number is divided by
   the rate: the ``sample_rate_hz`` read option (sidecar key), else a rate in the comments
-  (``sample_rate_hz``, ``sample_rate``, ``data_rate``, ``rate_hz``, ``fs``).
+  (``sample_rate_hz``, ``sample_rate``, ``data_rate``, ``rate_hz``, ``fs``, ``sampling_frequency``).
 * Axis columns: ``a_x``, ``ax``, ``acc_x``, ``AccX``, ``X`` ... -> ``"a_x","a_y","a_z"`` [m/s^2] (specific
-  force, as measured); ``g_x``, ``gx``, ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
+  force, as measured; an enDAQ-style ``X (100g)`` is in g and declares a 100 g range); ``g_x``, ``gx``,
+  ``gyro_x``, ``wx`` ... -> ``"g_x","g_y","g_z"`` [rad/s]. The
   unit decides when the name does not (``X (g)`` is an acceleration, ``X (deg/s)`` a rate). Columns with
   no unit take ``accel_unit``/``gyro_unit`` from the comments; a PicoQuake export is in g and deg/s.
   Other columns are kept (lower-cased names) in SI.
@@ -52,7 +57,10 @@ _ACCEL_PREFIX = {"", "a", "acc", "accel", "acceleration", "accelerometer", "f", 
 _GYRO_PREFIX = {"g", "gyr", "gyro", "gyroscope", "w", "omega", "rot", "rotation", "angvel", "ang_vel", "rate"}
 _TIME_NAMES = {"t", "time", "timestamp", "time_stamp", "elapsed", "elapsed_time", "seconds"}
 _COUNT_NAMES = {"count", "sample", "samples", "index", "idx", "n", "sample_index", "sample_number", "frame"}
-_RATE_KEYS = ("sample_rate_hz", "sample_rate", "data_rate", "rate_hz", "rate", "fs", "sampling_rate")
+_RATE_KEYS = ("sample_rate_hz", "sample_rate", "data_rate", "rate_hz", "rate", "fs", "sampling_rate",
+              "sampling_frequency", "sample_frequency", "sampling_freq")
+#: a LabVIEW-style preamble line ``Sampling Frequency - 5000`` (no delimiter in it): metadata, like a comment
+_DASH_META = re.compile(r"^(?P<key>[A-Za-z][^\t,;:=]*?)\s+-\s+(?P<value>\S[^\t]*)$")
 _HEAD_LIMIT = 1 << 18  # bytes searched for the header
 _CHUNK = 4 << 20  # bytes parsed per pyarrow call: bounds the working memory (bench_ingest_lab.py)
 _BLOCK_SIZE = 1 << 19  # pyarrow block within a chunk (one per thread)
@@ -155,14 +163,40 @@ def _scan_head(path: Path) -> tuple[list[str], list[str], int, int, str, str]:
         if stripped.startswith("#"):
             comments.append(stripped)
             continue
+        dash = _DASH_META.match(stripped)
+        if dash:  # LabVIEW-style "Key - value" preamble
+            comments.append(f"# {dash.group('key').strip()}: {dash.group('value').strip()}")
+            continue
         if not raw.endswith((b"\n", b"\r")) and end == len(head) and len(head) == _HEAD_LIMIT:
             break
         delim = detect_delimiter(text)
         cells = split_line(text, delim)
+        units_row = _units_row(head, end, delim, len(cells), path)
+        if units_row is not None:  # a row of units under the names (LabVIEW): "Time [s]", "Accel X [g]"...
+            units, end = units_row
+            cells = [f"{c} [{u}]" if c and u else c for c, u in zip(cells, units)]
+            line_no += 1
         enc = decode(head[:end], path)[1]
         return comments, cells, end, line_no, enc, delim
     raise FormatError(path, f"line {line_no + 1}", found="end of file" if len(head) < _HEAD_LIMIT else
                       f"no header in the first {_HEAD_LIMIT} bytes", expected="a header row of column names")
+
+
+def _units_row(head: bytes, pos: int, delim: str, ncol: int, path: Path) -> tuple[list[str], int] | None:
+    """The row after the header at byte ``pos`` when it holds only units (``s<TAB>g<TAB>g``): (units, end)."""
+    m = re.compile(rb"[^\r\n]*(?:\r\n|\r|\n)").match(head, pos)
+    if m is None:
+        return None
+    cells = split_line(decode(m.group(0).rstrip(b"\r\n"), path)[0], delim)
+    if len(cells) != ncol or not any(cells) or _is_numeric_row(cells):
+        return None
+    for c in cells:
+        if c and c not in _ACCEL_UNITS | _RATE_UNITS | _TIME_UNITS:
+            try:
+                normalise_unit(c)
+            except UnitError:
+                return None
+    return cells, m.end()
 
 
 def _is_numeric_row(cells: list[str]) -> bool:
@@ -236,6 +270,37 @@ def _arrow_body(path: Path, offset: int, ncol: int, delim: str) -> tuple[list[np
     if not out:
         return [np.empty(0) for _ in names], False
     return [a[:n] for a in out], lines == n
+
+
+def _full_scale(accel_range_g: float | None, meta_kv: dict[str, str],
+                roles: list[tuple[str, str, str, str | None]]) -> tuple[dict[str, float | None], dict[str, str]]:
+    """Declared full scales [SI] of the accelerometer and gyro, and where each comes from.
+
+    Order: the ``accel_range_g`` option (sidecar), a comment (``acc_range``, ``accel_range_g``,
+    ``accel_range``, ``gyro_range``), an enDAQ-style header ``X (100g)`` (in g, from a 100 g sensor).
+    """
+    full_scale: dict[str, float | None] = {"accel": None, "gyro": None}
+    source: dict[str, str] = {}
+    if accel_range_g is not None:
+        full_scale["accel"] = float(accel_range_g) * to_si(1.0, "g")[0]
+        source["accel"] = "option accel_range_g"
+    for key, role in (("acc_range", "accel"), ("accel_range_g", "accel"), ("accel_range", "accel"),
+                      ("gyro_range", "gyro")):
+        if key in meta_kv and full_scale[role] is None:
+            try:
+                val = parse_quantity(meta_kv[key], "g" if role == "accel" else "deg/s")
+            except UnitError:
+                continue
+            full_scale[role] = val if val > 0 else None
+            source[role] = f"comment {key}"
+    if full_scale["accel"] is None:
+        for role, _, _, raw in roles:
+            m = re.fullmatch(r"(\d+(?:\.\d+)?)\s*g", (split_name_unit(raw)[1] or "") if raw else "")
+            if role == "accel" and m:
+                full_scale["accel"] = float(m.group(1)) * to_si(1.0, "g")[0]
+                source["accel"] = f"column header {raw!r}"
+                break
+    return full_scale, source
 
 
 def _to_si_inplace(values: np.ndarray, unit: str) -> tuple[np.ndarray, str]:
@@ -352,18 +417,7 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
     columns: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     src_units: dict[str, str] = {}
-    full_scale = {"accel": None, "gyro": None}
-    if accel_range_g is not None:
-        full_scale["accel"] = float(accel_range_g) * to_si(1.0, "g")[0]
-    for key, role in (("acc_range", "accel"), ("accel_range_g", "accel"), ("accel_range", "accel"),
-                      ("gyro_range", "gyro")):
-        if key in meta_kv and full_scale[role] is None:
-            try:
-                raw = meta_kv[key]
-                val = parse_quantity(raw, "g" if role == "accel" else "deg/s")
-                full_scale[role] = val if val > 0 else None
-            except UnitError:
-                pass
+    full_scale, scale_source = _full_scale(accel_range_g, meta_kv, roles)
     order = sorted(range(len(roles)), key=lambda j: {"accel": 0, "gyro": 1}.get(roles[j][0], 2))
     for j in order:
         role, name, unit, raw = roles[j]
@@ -383,7 +437,8 @@ def _read_accel(path: Path, comments: list[str], header: list[str], offset: int,
                               "converted to m/s^2 from its own unit", channel="accel", location=f"line {header_line}"))
     meta: dict[str, Any] = {"sensor": "accel", "source_units": src_units, "time_source": time_source,
                             "declared_rate_hz": declared, "declared_rate_source": source,
-                            "full_scale": {k: v for k, v in full_scale.items() if v is not None}}
+                            "full_scale": {k: v for k, v in full_scale.items() if v is not None},
+                            "full_scale_source": scale_source.get("accel")}
     table = Table("accel", t, columns, units, meta)
     rec_meta: dict[str, Any] = {"comments": meta_kv, "header_line": header_line, "delimiter": delim,
                                 "encoding": encoding, "sample_rate_hz": declared}
@@ -410,6 +465,8 @@ class AccelCsvIngester:
                 continue
             if s.startswith("#"):
                 picoquake |= "picoquake" in s.lower()
+                continue
+            if _DASH_META.match(s):  # LabVIEW-style preamble
                 continue
             cells = split_line(s, detect_delimiter(s))
             low = " ".join(cells).lower()
