@@ -24,7 +24,7 @@ its unit; numbers such as ``2.44141E-3`` are ordinary floats. ``Sampling Frequen
   Other columns are kept (lower-cased names) in SI.
 * Time stamps must increase strictly: a repeated or decreasing time stamp is a FormatError naming the
   line (integrating a drop needs a clean clock). Rate mismatch, dropouts, jitter and clipping are
-  :class:`~suwave_analysis.data.Defect` s (thresholds in :mod:`._timing`).
+  :class:`~suwave_analysis.data.Defect` s (thresholds in :mod:`.timing`).
 
 The numeric body is parsed with ``pyarrow.csv`` straight from a read-only memory map; any file that
 it refuses is re-read by a line-by-line parser that names the line and column of the bad cell.
@@ -44,7 +44,7 @@ from ..errors import FormatError, InputError
 from ..units import UnitError, normalise_unit, parse_quantity, to_si
 from ._csv import (check_binary, decode, detect_delimiter, head_text, parse_metadata_comment,
                    parse_numeric_rows, read_text, split_line, split_name_unit)
-from ._timing import check_increasing, clipping_defect, clock_defects
+from .timing import check_increasing, clipping_defect, clock_defects
 from .registry import register
 
 __all__ = ["AccelCsvIngester", "read_accel_csv", "classify_columns"]

@@ -24,7 +24,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Iterable, Literal, Mapping, overload
 
-import numpy as np
 
 from ..data import Recording, shift_clock
 from ..errors import InputError, SchemaError, SuwaveError

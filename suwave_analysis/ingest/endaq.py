@@ -21,7 +21,7 @@ import numpy as np
 from ..data import Defect, Recording, Table, sha256_file
 from ..errors import FormatError
 from ..units import UnitError, normalise_unit, to_si
-from ._timing import clipping_defect, clock_defects
+from .timing import clipping_defect, clock_defects
 from .registry import register
 
 __all__ = ["EndaqIngester", "read_ide"]

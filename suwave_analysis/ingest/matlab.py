@@ -23,7 +23,7 @@ import numpy as np
 from ..data import Defect, Recording, Table, sha256_file
 from ..errors import FormatError, InputError
 from ..units import UnitError, to_si
-from ._timing import check_increasing, clipping_defect, clock_defects
+from .timing import check_increasing, clipping_defect, clock_defects
 from .registry import register
 
 __all__ = ["MatlabIngester", "read_mat"]

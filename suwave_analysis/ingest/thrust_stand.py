@@ -40,7 +40,7 @@ from ..data import Defect, Recording, Table, sha256_file
 from ..errors import FormatError
 from ..units import UnitError, normalise_unit, to_si
 from ._csv import detect_delimiter, head_text, read_text, split_line, split_name_unit, to_float
-from ._timing import clipping_defect
+from .timing import clipping_defect
 from .registry import register
 
 __all__ = ["ThrustStandIngester", "read_thrust_csv", "COLUMN_MAP"]

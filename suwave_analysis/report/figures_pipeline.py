@@ -9,8 +9,6 @@ there is nothing to draw.
 
 from __future__ import annotations
 
-import math
-from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd

@@ -90,7 +90,7 @@ def _summary(results: Mapping[str, Any]) -> str:
     flags = summ.get("flags") or []
     if flags:  # results that are not estimates, before anything else
         out.append('<h3 id="flags">Flags</h3><div class="box err">')
-        out.append(_table(["kind", "step", "trial", "flag"], ([f["kind"], f["step"], f["trial"], f["flag"]]
+        out.append(table(["kind", "step", "trial", "flag"], ([f["kind"], f["step"], f["trial"], f["flag"]]
                                                              for f in flags), [False] * 4))
         out.append("</div>")
 

@@ -27,7 +27,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import ModelError, ParameterError
+from ..errors import ModelError
 from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
 from . import sensors, writers, writers_mcap
 from .sensors import Noise

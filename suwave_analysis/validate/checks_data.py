@@ -7,7 +7,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..data import Table
-from ..ingest._timing import flat_top_runs, rail_stands_out, true_runs
+from ..ingest.timing import flat_top_runs, rail_stands_out, true_runs
 from ..units import G, to_si
 from .checks import Emit, register_check
 from .target import Target

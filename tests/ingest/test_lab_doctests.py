@@ -7,7 +7,7 @@ import importlib
 
 import pytest
 
-MODULES = ["_csv", "_timing", "sidecar", "campaign", "vicon", "accel", "thrust_stand", "matlab", "endaq"]
+MODULES = ["_csv", "timing", "sidecar", "campaign", "vicon", "accel", "thrust_stand", "matlab", "endaq"]
 
 
 @pytest.mark.parametrize("name", MODULES)
