@@ -19,9 +19,10 @@ import html
 import math
 from typing import Any, Iterable, Mapping, Sequence
 
+from ..kinds.registry import report_order
+
 __all__ = ["render_report"]
 
-_KINDS = ("thrust", "impact", "takeoff")
 _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:0 auto;max-width:1100px;
 padding:1em 2em;color:#222;line-height:1.4}
@@ -330,7 +331,7 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
     pipe = results.get("pipeline", {})
     run = results.get("run", {})
     title = pipe.get("title") or pipe.get("name") or "suwave report"
-    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *_KINDS, "validation", "failures",
+    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *report_order(), "validation", "failures",
                                                                 "provenance"))
     parts = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
@@ -344,7 +345,7 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
         f"<p class=\"small\">{e(pipe.get('description', ''))}</p>" if pipe.get("description") else "",
         f"<nav>{nav}</nav>",
         _summary(results),
-        *(_kind_section(k, results, figures) for k in _KINDS),
+        *(_kind_section(k, results, figures) for k in report_order()),
         _validation(results),
         _failures(results), _provenance(results),
         f"<script>{_TAIL_SCRIPT}</script></body></html>",
