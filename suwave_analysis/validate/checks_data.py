@@ -7,6 +7,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..data import Table
+from ..kinds.registry import kind_names
 from ..units import G
 from .checks import Emit, register_check
 from .target import Target
@@ -89,7 +90,7 @@ def _time(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         e.ok("time strictly increasing in every analysed table")
 
 
-@register_check("sampling_rate", 1, kinds=("takeoff", "impact", "thrust"), needs="a table with >= 3 samples")
+@register_check("sampling_rate", 1, kinds=kind_names(), needs="a table with >= 3 samples")
 def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The sampling rate is the nominal one (512 Hz for drops) and its jitter is small."""
     nominal = float(t.config.get("sample_rate_hz") or s.get("nominal_hz", 0.0))
@@ -112,7 +113,7 @@ def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
             value=jitter, limit=float(s["max_jitter"]), unit="1", channel=tab.name)
 
 
-@register_check("gaps", 1, kinds=("takeoff", "impact", "thrust"), needs="numeric channels")
+@register_check("gaps", 1, kinds=kind_names(), needs="numeric channels")
 def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """Missing samples (NaN runs) and dropouts (time steps far longer than the median)."""
     for tab in _primary_tables(t):

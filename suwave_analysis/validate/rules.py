@@ -16,10 +16,11 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SchemaError
+from ..kinds.registry import kind_names
 
 __all__ = ["KINDS", "Rules", "load_rules"]
 
-KINDS = ("takeoff", "impact", "thrust", "flight")
+KINDS = (*kind_names(), "flight")  #: the registered trial kinds, and flight logs (autopilot, ROS)
 
 
 def _defaults() -> dict[str, Any]:
