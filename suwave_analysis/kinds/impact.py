@@ -54,7 +54,7 @@ from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, f
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
-           "find_free_fall", "find_entry", "entry_speed", "integrate_depth", "CONFIG_PARAMS",
+           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "CONFIG_PARAMS",
            "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
@@ -223,6 +223,26 @@ def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) ->
     if not out.v0_mps > 0:
         raise FitError(f"{name}: impact velocity {out.v0_mps} m/s; expected > 0", trial=name)
     return out
+
+
+def drop_entry_speed(trial: Trial) -> EntrySpeed:
+    """The entry speed of the trial's (first) drop by steps 1-5: what ``fit impact`` and ``compare`` take.
+
+    FitError (step 5's message) when there is none; used by ``validate``'s sidecar check.
+    """
+    name = f"{trial.path}: trial {trial.name!r}"
+    if trial.get("impact_velocity_mps") is not None:
+        return entry_speed(trial.get, name, None)
+    tabs = accel_tables(trial)
+    t, f, mag = dive_axis(trial, tabs[0], name)
+    fin = np.isfinite(f) & np.isfinite(t)
+    duration = None
+    if fin.sum() >= 20:
+        t_peak = float(t[fin][int(np.argmax(f[fin]))])
+        ff = find_free_fall(t, f, mag, t_peak, reference_tables(trial, tabs) if len(tabs) == 1 else ())
+        t_e = find_entry(t, f, ff, t_peak) if ff is not None else None
+        duration = None if t_e is None else t_e - ff.t_start_s
+    return entry_speed(trial.get, name, duration)
 
 
 def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.ndarray, np.ndarray]:

@@ -7,7 +7,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..data import Table
+from ..errors import SuwaveError
+from ..kinds.impact import drop_entry_speed
 from ..kinds.registry import kind_names
+from ..kinds.thrust import COMMAND_COLUMNS
 from ..units import G
 from .checks import Emit, register_check
 from .target import Target
@@ -288,7 +291,7 @@ def _defects(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         e.ok("no other ingest defects")
 
 
-@register_check("sidecar", 1, kinds=("any",), needs="a sidecar or campaign file", needs_recording=False)
+@register_check("sidecar", 2, kinds=("any",), needs="a sidecar or campaign file", needs_recording=False)
 def _sidecar(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The sidecar and campaign files follow the schema and the kind's required keys are present."""
     if t.sidecar_error is not None:
@@ -297,32 +300,19 @@ def _sidecar(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         return
     if t.error is not None or t.kind is None:
         return
-    if t.kind == "impact":
-        if t.config.get("impact_velocity_mps") is None and t.config.get("drop_height_m") is None \
-                and not _has_free_fall(t):
-            e.fail("no impact velocity: the sidecar gives neither impact_velocity_mps nor drop_height_m, and "
-                   "the record has no free-fall segment of at least 0.2 s before entry")
+    if t.kind == "impact" and t.trial is not None:
+        try:  # the drop kind's one precedence (kinds.impact): what fit and compare would take
+            drop_entry_speed(t.trial)
+        except SuwaveError as exc:
+            e.fail(f"no impact velocity: {exc}")
             return
     if t.kind == "thrust" and t.config.get("t_command_s") is None:
         tab = next(iter(_primary_tables(t)), None)
-        if tab is None or not ({"esc", "command"} & set(tab.columns)):
-            e.fail("no throttle command: the sidecar gives no t_command_s and the file has no ESC-signal or "
-                   "command column")
+        if tab is None or not (set(COMMAND_COLUMNS) & set(tab.columns)):
+            e.fail("no throttle command: the sidecar gives no t_command_s and the file has no "
+                   f"{' or '.join(map(repr, COMMAND_COLUMNS))} column")
             return
     e.ok(f"{t.kind} trial settings complete")
-
-
-def _has_free_fall(t: Target, min_s: float = 0.2, level_g: float = 0.25) -> bool:
-    for tab in _primary_tables(t):
-        cols = _numeric(tab)
-        if not {"a_x", "a_y", "a_z"} <= set(cols) or len(tab) < 3:
-            continue
-        mag = np.sqrt(cols["a_x"] ** 2 + cols["a_y"] ** 2 + cols["a_z"] ** 2)
-        rate = tab.rate_hz or 0.0
-        runs = _runs(mag < level_g * G)
-        if rate and any(n / rate >= min_s for _, n in runs):
-            return True
-    return False
 
 
 @register_check("schema", 1, kinds=("impact", "thrust", "takeoff"), needs="the kind's table")

@@ -64,3 +64,28 @@ def test_the_commands_report_the_same_entry_speed(drops, tmp_path) -> None:
         assert v0["start"] == pytest.approx(d["impact_velocity_mps"], rel=1e-12)
         assert v0["source"].startswith("free fall") and d["velocity_source"] == "free_fall"
         assert cmp_[name]["nuisance"]["bias"]["start"] == pytest.approx(d["bias_mps2"], rel=1e-12)
+
+
+def test_validate_fit_and_compare_share_the_entry_speed_rule(tmp_path) -> None:
+    """A drop whose free fall is too short and whose sidecar gives no speed: validate, fit and compare all refuse it."""
+    from suwave_analysis.errors import FitError
+    from suwave_analysis.validate import validate
+
+    make_campaign(tmp_path, "impact", 1, seed=5, noise="low", velocities=[1.5], write_velocity=False)
+    (side,) = [p for p in tmp_path.rglob("*.toml") if p.name != "campaign.toml"]
+    text = side.read_text(encoding="utf-8")
+    side.write_text("\n".join(l for l in text.splitlines() if not l.startswith("drop_height_m")) + "\n",
+                    encoding="utf-8")
+    trials, failures = load_trials([tmp_path], on_error="collect")
+    assert not failures and len(trials) == 1
+    checks = {f.check: f for f in validate([tmp_path]).findings if f.check == "sidecar"}
+    assert checks["sidecar"].status == "fail" and "impact velocity missing" in checks["sidecar"].message
+    assert "impact velocity missing" in str(fit_impact(trials).failures[0][1])
+    with pytest.raises(FitError, match="impact velocity missing"):
+        ComparisonProblem(trials, "impact")
+    # with the rig's drop height all three accept it, by the same fallback
+    side.write_text(text, encoding="utf-8")
+    assert {f.status for f in validate([tmp_path]).findings if f.check == "sidecar"} == {"pass"}
+    trials, _ = load_trials([tmp_path], on_error="collect")
+    assert fit_impact(trials).drops[0].v_source == "drop_height"
+    assert ComparisonProblem(trials, "impact").measurements[0].speed.source == "drop_height"
