@@ -21,13 +21,13 @@ from __future__ import annotations
 import html
 from typing import Any, Mapping, Sequence
 
+from ..kinds.registry import report_order
 from . import tables as T
 from .html_parts import (CSS, CSP, HEAD_SCRIPT, SORT_SCRIPT, equation_html, fmt, param_table, raw, sortable,
                          table, unit_text)
 
 __all__ = ["render_report"]
 
-_KINDS = ("thrust", "impact", "takeoff")
 
 
 def e(value: Any) -> str:
@@ -356,9 +356,9 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
     pipe, run = results.get("pipeline", {}), results.get("run", {})
     figs = _Figures(figures)
     title = pipe.get("title") or pipe.get("name") or "suwave report"
-    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *_KINDS, "validation", "failures",
+    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *report_order(), "validation", "failures",
                                                                 "provenance"))
-    body = [_summary(results), *(_kind_section(k, results, figs) for k in _KINDS), _validation(results),
+    body = [_summary(results), *(_kind_section(k, results, figs) for k in report_order()), _validation(results),
             _failures(results), _provenance(results)]
     js = bokeh_js() if figs.specs else ""
     parts = [
