@@ -134,7 +134,7 @@ def _time(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         e.ok("time strictly increasing in every analysed table")
 
 
-@register_check("sampling_rate", 1, kinds=kind_names(), needs="a table with >= 3 samples")
+@register_check("sampling_rate", 2, kinds=kind_names(), needs="a table with >= 3 samples")
 def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The sampling rate is the nominal one and its jitter is small.
 

@@ -57,7 +57,7 @@ def fake_fit(trials, settings):
     inner = [{"file": f"{t.path}#2", "error": "step 2: record ends 0.1 s after the command"}] \
         if "partial" in t.name else []
     return Result(_typed({"failures": inner, "drops": [{"file": str(t.path), "peak_decel_mps2": float(a.max())}]},
-                         [_est("C_B", float(a.mean()), 0.01)], rmse=0.05))
+                         [_est("C_B", float(abs(a.mean())), 0.01)], rmse=0.05))  # a dive log is in FRD axes
 
 
 def fake_pooled(trials, settings):
