@@ -2,8 +2,9 @@
 
 It is scipy's ``RK45`` (same tableau, error norm, step-size control, quartic dense output and
 initial-step heuristic) written with numba so that a whole takeoff simulation runs in compiled
-code. The right-hand side is chosen by ``model`` (0 takeoff, 1 impact) among the kernels of
-:mod:`._kernels`; events are the model's switching surfaces (latch, over-rotation, sinking, v = 0).
+code. The right-hand side is chosen by ``model`` (0 takeoff, 1 impact, 2 righting) among the kernels of
+:mod:`._kernels` and :mod:`._righting_kernels`; events are the model's switching surfaces (latch,
+over-rotation, sinking, v = 0; righting: both latch faces, dive, qW = 90° and 10°).
 Compiled functions are cached on disk (``cache=True``): the first call in a fresh environment
 compiles for a few seconds, later processes load the cache.
 """
@@ -16,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from ._kernels import N_AUX, impact_rhs, impact_total, quiet, takeoff_mf_all, takeoff_rhs
+from ._righting_kernels import L_BS, N_RT_AUX, righting_rhs
 
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _A = np.array([
@@ -41,7 +43,9 @@ _P = np.array([
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
-N_EVENTS = 3
+N_EVENTS = 3   # takeoff and impact; the righting model has 5 (the size of ``direction`` decides)
+QW_RIGHT_V = math.pi / 2          # the wing passes vertical (docs/model.md §8.6)
+QW_RIGHT_U = math.radians(10.0)   # the wing comes down flat (docs/model.md §8.6)
 QW_OVER = math.radians(170.0)  # over-rotation before a latch (docs/model.md §2.9)
 Y_SUNK = -0.3                  # sunk (docs/model.md §2.9)
 
@@ -50,13 +54,25 @@ Y_SUNK = -0.3                  # sunk (docs/model.md §2.9)
 def _fun(model, mode, t, z, p, dz, M, f, aux, A, b, sol, work, efns, eP, n_eff):
     if model == 0:
         takeoff_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff)
+    elif model == 2:
+        righting_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff)
     else:
         impact_rhs(t, z, p, dz, work, f, M, efns, eP, n_eff)
 
 
 @njit(cache=True)
-def _events(model, mode, z, g):
-    if model == 0:
+def _events(model, mode, z, p, g):
+    if model == 2:               # righting (docs/model.md §8.5-8.6)
+        if mode == 0:
+            g[0] = z[3]              # lower face: qB decreasing through 0
+            g[1] = z[3] - 2.0 * math.pi  # upper face: qB increasing through 360°
+        else:
+            g[0] = 1.0
+            g[1] = -1.0
+        g[2] = z[1] + p[L_BS]        # dive: y < -L_BS
+        g[3] = z[2] - QW_RIGHT_V     # t_V (decreasing, not terminal)
+        g[4] = z[2] - QW_RIGHT_U     # t_U (decreasing, not terminal)
+    elif model == 0:
         if mode == 0:
             g[0] = z[3]              # qB: the latch (decreasing through 0)
             g[1] = z[2] - QW_OVER    # qW > 170° before a latch
@@ -110,7 +126,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
     n = z_start.size
     M = np.empty((5, 5))
     f = np.empty(5)
-    aux = np.empty(N_AUX)
+    aux = np.empty(N_RT_AUX)  # the longest derived-signal vector (righting extends takeoff's)
     A = np.empty((5, 5))
     b = np.empty(5)
     sol = np.empty(5)
@@ -121,9 +137,10 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
     y_new = np.empty(n)
     y_tmp = np.empty(n)
     err = np.empty(n)
-    g_old = np.empty(N_EVENTS)
-    g_new = np.empty(N_EVENTS)
-    g_tmp = np.empty(N_EVENTS)
+    n_events = direction.size
+    g_old = np.empty(n_events)
+    g_new = np.empty(n_events)
+    g_tmp = np.empty(n_events)
     t = t_start
     n_fev = 0
     n_steps = 0
@@ -131,7 +148,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
     # f0 and the initial step (scipy's select_initial_step)
     _fun(model, mode, t, y, p, K[0], M, f, aux, A, b, sol, work, efns, eP, n_eff)
     n_fev += 1
-    _events(model, mode, y, g_old)
+    _events(model, mode, y, p, g_old)
     interval = t_end - t
     if interval <= 0.0:
         return 0, t, y, i_eval, 0, n_fev, -1, track_max
@@ -215,10 +232,10 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
                     acc += K[s, i] * _P[s, j]
                 Q[i, j] = acc
         # ---------------------------------------------------------------- events in (t, t_new]
-        _events(model, mode, y_new, g_new)
+        _events(model, mode, y_new, p, g_new)
         t_hit = np.inf
         k_hit = -1
-        for k in range(N_EVENTS):
+        for k in range(n_events):
             up = g_old[k] <= 0.0 and g_new[k] >= 0.0
             down = g_old[k] >= 0.0 and g_new[k] <= 0.0
             fire = (direction[k] > 0 and up) or (direction[k] < 0 and down) or (direction[k] == 0 and (up or down))
@@ -235,7 +252,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
                 if not (a_t < c_t < b_t):
                     c_t = 0.5 * (a_t + b_t)
                 _dense(Q, t, h, y, c_t, y_tmp)
-                _events(model, mode, y_tmp, g_tmp)
+                _events(model, mode, y_tmp, p, g_tmp)
                 gc = g_tmp[k]
                 if gc == 0.0:
                     a_t = c_t
@@ -260,8 +277,8 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
                 if root < t_hit:
                     t_hit = root
                     k_hit = k
-            elif math.isnan(ev_t[k]):
-                ev_t[k] = root
+            elif math.isnan(ev_t[k]) and not (model == 2 and k == 4 and not root > ev_t[3]):
+                ev_t[k] = root  # (righting: t_U is the first qW = 10° crossing after t_V)
         t_stop = t_new if k_hit < 0 else t_hit
         # ---------------------------------------------------------------- outputs in (t, t_stop]
         while i_eval < n_out and t_eval[i_eval] <= t_stop:
@@ -285,7 +302,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
         for i in range(n):
             y[i] = y_new[i]
             K[0, i] = K[6, i]
-        for k in range(N_EVENTS):
+        for k in range(n_events):
             g_old[k] = g_new[k]
         t = t_new
         if track >= 0 and y[track] > track_max:

@@ -60,7 +60,9 @@ class Model:
             effect = effect()
         if not isinstance(effect, Effect):
             raise ModelError(f"cannot add {type(effect).__name__} to a {self.kind} model; expected an Effect")
-        if self.kind not in effect.kinds:
+        from .effects.base import applies
+
+        if not applies(effect, self.kind):
             raise ModelError(f"effect {effect.name!r} applies to {', '.join(effect.kinds) or 'no'} models, "
                              f"not to a {self.kind} model")
         if any(e.name == effect.name for e in self._effects):

@@ -46,12 +46,21 @@ from typing import Any, Callable, ClassVar, Mapping
 from ...errors import ModelError, ParameterError
 from ..params import Parameter, Parameters
 
-__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "ENTRY_POINT_GROUP"]
+__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "applies", "ENTRY_POINT_GROUP", "EXTENDS"]
 
 ENTRY_POINT_GROUP = "suwave_analysis.effects"
 
 #: model kind -> {effect name: class}
-_REGISTRY: dict[str, dict[str, type["Effect"]]] = {"takeoff": {}, "impact": {}, "thrust": {}}
+_REGISTRY: dict[str, dict[str, type["Effect"]]] = {"takeoff": {}, "impact": {}, "thrust": {}, "righting": {}}
+#: a model kind whose model extends another's: the righting model is the takeoff model plus wing forces
+#: (docs/model.md §8.1), so every takeoff effect applies to it as well
+EXTENDS: dict[str, str] = {"righting": "takeoff"}
+
+
+def applies(effect: Any, model_kind: str) -> bool:
+    """True when an effect (class or instance) applies to a model of ``model_kind``."""
+    kinds = getattr(effect, "kinds", ())
+    return model_kind in kinds or EXTENDS.get(model_kind) in kinds
 
 
 class Effect:
@@ -229,7 +238,8 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
 
     Parameters
     ----------
-    model_kind : {"takeoff", "impact", "thrust"}
+    model_kind : {"takeoff", "impact", "thrust", "righting"}
+        (``"righting"`` also lists every takeoff effect: the righting model extends the takeoff model)
     plugins : bool
         Also load the entry points of the group ``suwave_analysis.effects`` (those whose class
         applies to ``model_kind``).
@@ -240,6 +250,8 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
 
     _load_builtins()
     out = dict(_REGISTRY[model_kind])
+    if model_kind in EXTENDS:
+        out = {**_REGISTRY[EXTENDS[model_kind]], **out}
     if plugins:
         for ep in _entry_points():
             if ep.name in out:
@@ -248,7 +260,7 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
                 cls = ep.load()
             except Exception:
                 continue  # a broken plug-in must not hide the built-ins; load_effect reports it
-            if isinstance(cls, type) and issubclass(cls, Effect) and model_kind in cls.kinds:
+            if isinstance(cls, type) and issubclass(cls, Effect) and applies(cls, model_kind):
                 out[ep.name] = cls
     return out
 
