@@ -26,7 +26,7 @@ from .base import Model
 from .params import Parameter, Parameters
 from .takeoff import STATE_NAMES, TakeoffResult, TakeoffState, _immersion, takeoff_params
 
-__all__ = ["RightingModel", "RightingResult", "righting_params", "classify_righting", "STARTS",
+__all__ = ["RightingModel", "RightingResult", "RightingState", "righting_params", "classify_righting", "STARTS",
            "RIGHTED_BAND_DEG", "SETTLE_BAND_DEG"]
 
 RTOL, ATOL, MAX_STEP = 1e-8, 1e-10, 4e-3   # docs/model.md §8.7
@@ -78,6 +78,20 @@ def classify_righting(t: np.ndarray, qW: np.ndarray, t_start: float, t_end: floa
 def _wrap(a: np.ndarray) -> np.ndarray:
     """Angles [rad] wrapped into (−π, π]."""
     return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
+
+
+class RightingState(TakeoffState):
+    """What a righting effect's Python hooks see: :class:`TakeoffState` plus the §8.2 wing signals.
+
+    Extra attributes: ``F_Bw`` (slab buoyancy [N]), ``s_a``, ``s_b`` (wetted stations [m]), ``l_wet``
+    (wetted chord length [m]), ``F_strip`` (strip normal force along ŷW [N]).
+    """
+
+    def __init__(self, t: float, z: np.ndarray, aux: np.ndarray, values: Mapping[str, float], latched: bool):
+        super().__init__(t, z, aux, values, latched)
+        self.F_Bw = aux[R.A_FBW]
+        self.s_a, self.s_b, self.l_wet = aux[R.A_SA], aux[R.A_SB], aux[R.A_LWET]
+        self.F_strip = aux[R.A_FS]
 
 
 @dataclass(frozen=True)
@@ -175,7 +189,7 @@ class RightingModel(Model):
         for hook, P in jits:
             hook(t, z, aux, p, P, int(latched), f, M)
         if effs:
-            st = TakeoffState(t, z, aux, values, latched)
+            st = RightingState(t, z, aux, values, latched)
             for e, loc in effs:
                 for hook, target in ((e.mass, M), (e.forces, f), (e.bias, f)):
                     val = hook(st, loc)

@@ -24,6 +24,7 @@ BUILTIN_MODULES: list[str] = [
     "thrust_extra",
     "impact_extra",
     "takeoff_extra",
+    "wing_skin_friction",  # righting model (docs/model.md §7 item 15)
 ]
 
 _loaded = False
