@@ -1,4 +1,4 @@
-"""``suwave simulate takeoff|impact|thrust``: run one model, print the outcome, write JSON/plots/CSV."""
+"""``suwave simulate takeoff|righting|impact|thrust``: run one model, print the outcome, write JSON/plots/CSV."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def _fmt(v: Any) -> str:
 
 @click.group("simulate")
 def command() -> None:
-    """Simulate a model (takeoff, impact, thrust) with optional effects."""
+    """Simulate a model (takeoff, righting, impact, thrust) with optional effects."""
 
 
 @command.command("takeoff")
@@ -73,6 +73,61 @@ def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
         from ..report.figures_models import takeoff_figure
 
         _save(takeoff_figure(res), plot)
+
+
+def righting_summary(res: Any, trajectory: bool = False) -> dict[str, Any]:
+    """The ``simulate righting --json`` record of a RightingResult (docs/model.md §8.6 events)."""
+    out = res.summary()
+    keys = ("outcome", "t_vertical_s", "t_righted_s", "t_settled_s", "latch_face", "latch_time_s",
+            "initial_state")
+    rec = {k: out[k] for k in keys}
+    rec.update({k: v for k, v in out.items() if k not in keys})
+    if trajectory:
+        rec["trajectory"] = {"t_s": res.t_s.tolist(), "x_m": res.x.tolist(), "y_m": res.y.tolist(),
+                             "qW_deg": [math.degrees(v) for v in res.qW], "qB_deg": [math.degrees(v) for v in res.qB],
+                             "T_N": res.T.tolist()}
+    return rec
+
+
+@command.command("righting")
+@_set
+@_effect
+@click.option("--start", type=click.Choice(["hanging", "latched", "forward"]), default="hanging",
+              show_default=True, help="Capsized equilibrium to start from (docs/model.md §8.3).")
+@click.option("--t-end", type=QuantityType(), default=4.0, show_default=True, help="End time [s].")
+@_method
+@json_option
+@_plot
+@click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
+              help="Write states, derived signals and marker positions (every 1 ms) to CSV.")
+@click.option("--with-trajectory", is_flag=True,
+              help="Add the trajectory (t, x, y, qW, qB, T every 1 ms) to the JSON record.")
+def righting(sets, effects, start, t_end, method, json_path, plot, trajectory, with_trajectory) -> None:
+    """Righting of a capsized wing (docs/model.md §8): outcome, t_V, time to right t_U, latch face.
+
+    Starts from the capsized equilibrium ``--start`` (solved for the parameters), fires the §8.4
+    throttle pulse (step cut at t_c) and classifies the last second of the run: righted,
+    not_righted, tumble or dive.
+    """
+    check_output_samples("--t-end", t_end, 1e-3)
+    model = build_model("righting", effects)
+    res = model.simulate(parse_set(sets), t_end=t_end, start=start, method=method)
+    out = righting_summary(res, with_trajectory)
+    if json_path != "-":
+        face = f"{res.latch_face} face at {_fmt(out['latch_time_s'])} s" if res.latch_face else "no latch"
+        click.echo(f"outcome {res.outcome}: vertical at {_fmt(out['t_vertical_s'])} s, righted (qW = 10 deg) "
+                   f"at {_fmt(out['t_righted_s'])} s, settled from {_fmt(out['t_settled_s'])} s; {face} "
+                   f"(start {start}: y = {out['initial_state']['y_m']:.7f} m, qW = "
+                   f"{out['initial_state']['qW_deg']:.4f} deg, qB = {out['initial_state']['qB_deg']:.4f} deg)")
+    write_json(out, json_path)
+    if trajectory:
+        df = res.to_pandas().join(res.marker_positions())
+        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
+        df.to_csv(trajectory)
+    if plot:
+        from ..report.figures_righting import righting_figure
+
+        _save(righting_figure(res), plot)
 
 
 def impact_summary(res: Any) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""``suwave sweep takeoff|impact``: sweep a parameter (or the entry speed) and tabulate the outcome."""
+"""``suwave sweep takeoff|righting|impact``: sweep a parameter (or the entry speed) and tabulate the outcome."""
 
 from __future__ import annotations
 
@@ -19,6 +19,9 @@ from .simulate import _effect, _plot, _save, _set, build_model
 # would keep the shell busy for hours instead of refining anything a plot or a table can show.
 MAX_TAKEOFF_POINTS = 100_001
 MAX_IMPACT_POINTS = 10_001
+# A righting point is a whole 4 s run (~10 ms compiled) plus ~10 bisection runs per edge: 10001 points
+# take a few minutes.
+MAX_RIGHTING_POINTS = 10_001
 
 
 def _show(value: float, unit: str) -> str:
@@ -91,6 +94,71 @@ def takeoff(param, lo, hi, points, sets, effects, json_path, plot) -> None:
         from ..report.figures_models import takeoff_sweep_figure
 
         _save(takeoff_sweep_figure(res), plot)
+
+
+def _display(value: float | None, unit: str) -> float | None:
+    return None if value is None else (math.degrees(value) if unit == "rad" else value)
+
+
+@command.command("righting")
+@click.option("--param", default="qC", show_default=True,
+              help="Parameter to sweep: qC, t_c, T_ss or any docs/model.md symbol of the righting model.")
+@click.option("--from", "lo", type=QuantityType(), default="-20deg", show_default=True,
+              help="First value (SI, or with a unit).")
+@click.option("--to", "hi", type=QuantityType(), default="10deg", show_default=True, help="Last value.")
+@click.option("--points", type=click.IntRange(min=2, max=MAX_RIGHTING_POINTS), default=31, show_default=True,
+              help="Grid points.")
+@click.option("--tol", type=QuantityType(), default=None,
+              help="Bisection tolerance (SI or with a unit; default qC 0.0005deg, t_c 20us, T_ss 0.0002N, "
+                   "else 1e-6 of the span).")
+@_set
+@_effect
+@json_option
+@_plot
+def righting(param, lo, hi, points, tol, sets, effects, json_path, plot) -> None:
+    """Outcome per value and the acceptable (righted) range by bisection (docs/model.md §8.8, Fig. 9 analogue).
+
+    Each grid point is a full righting run (docs/model.md §8); every change between righted and another
+    outcome is bisected. --to must be greater than --from; angles may be given in deg.
+    """
+    from ..models.righting_sweep import righting_range
+
+    model = build_model("righting", effects)
+    spec = model.params()
+    if param in spec:
+        check_range("--from", lo, "--to", hi, spec[param].unit)
+    res = righting_range(model, param, lo, hi, points=points, params=parse_set(sets), tol=tol)
+    unit = res["unit"]
+    shown = "deg" if unit == "rad" else unit
+
+    def opt(v):
+        return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else v
+
+    rows = []
+    for r in res["table"].to_dict("records"):
+        rows.append({"value": _display(r[param], unit), "value_si": r[param], "outcome": r["outcome"],
+                     **{k: opt(r[k]) for k in ("t_vertical_s", "t_righted_s", "t_settled_s", "latch_face",
+                                               "latch_time_s", "latch_angle_deg", "qW_min_deg")}})
+    rng = res["acceptable_range"]
+    out = {"param": param, "unit": shown, "points": rows,
+           "boundaries": [_display(b, unit) for b in res["boundaries"]],
+           "acceptable_range": None if rng is None else [_display(v, unit) for v in rng],
+           "acceptable_range_unit": shown, "acceptable_range_si": rng, "si_unit": unit,
+           "effects": [e.name for e in model.effects]}
+    if json_path != "-":
+        click.echo(f"{param + ' [' + shown + ']':>14} {'outcome':>12} {'t_V [s]':>8} {'t_U [s]':>8} latch")
+        for r in rows:
+            latch = "-" if r["latch_face"] is None else f"{r['latch_face']} {r['latch_time_s']:.4f} s"
+            tv = "-" if r["t_vertical_s"] is None else f"{r['t_vertical_s']:.4f}"
+            tu = "-" if r["t_righted_s"] is None else f"{r['t_righted_s']:.4f}"
+            click.echo(f"{r['value']:14.6g} {r['outcome']:>12} {tv:>8} {tu:>8} {latch}")
+        text = "none" if rng is None else f"[{out['acceptable_range'][0]:.6g}, {out['acceptable_range'][1]:.6g}] {shown}"
+        click.echo(f"acceptable range (righted) of {param}: {text}")
+    write_json(out, json_path)
+    if plot:
+        from ..report.figures_righting import righting_sweep_figure
+
+        _save(righting_sweep_figure(res), plot)
 
 
 @command.command("impact")

@@ -1,9 +1,11 @@
-"""The embedded physical models of docs/model.md §1–4 and their effects (§5).
+"""The embedded physical models of docs/model.md §1–4 and §8 and their effects (§5).
 
 * :mod:`.params`   — :class:`Parameter` / :class:`Parameters` (value, unit, bounds, vary, doc, source)
 * :mod:`.base`     — :class:`Model` (parameters + effects composed with ``+``), :class:`SimulationResult`
 * :mod:`.thrust`   — thrust step (§1): :func:`thrust_step`, :class:`ThrustModel`
 * :mod:`.takeoff`  — planar two-body takeoff with water particle, latch and outcome (§2)
+* :mod:`.righting` — righting of a capsized wing (§8): :mod:`.righting_equilibria` (capsized states),
+  :mod:`.righting_run` (integrators), :mod:`.righting_sweep` (ranges), :mod:`.righting_energy` (audit)
 * :mod:`.impact`   — nose-first water impact, wedge or cone (§3)
 * :mod:`.structure` — wing root stress and safety factor (§4)
 * :mod:`.sweep`    — parameter sweeps and the acceptable range by bisection
@@ -23,13 +25,15 @@ from .params import Parameter, Parameters
 
 __all__ = ["Parameter", "Parameters", "Model", "SimulationResult", "ThrustModel", "thrust_step",
            "ImpactModel", "ImpactResult", "characteristic_points", "TakeoffModel", "TakeoffResult",
-           "root_stress", "catalogue", "load_effect", "Effect", "register_effect", "get_model"]
+           "RightingModel", "RightingResult", "capsized_state", "root_stress", "catalogue", "load_effect", "Effect",
+           "register_effect", "get_model"]
 
 _LAZY = {
     "Model": ".base", "SimulationResult": ".base",
     "ThrustModel": ".thrust", "thrust_step": ".thrust",
     "ImpactModel": ".impact", "ImpactResult": ".impact", "characteristic_points": ".impact",
     "TakeoffModel": ".takeoff", "TakeoffResult": ".takeoff",
+    "RightingModel": ".righting", "RightingResult": ".righting", "capsized_state": ".righting_equilibria",
     "root_stress": ".structure",
     "catalogue": ".effects", "load_effect": ".effects", "Effect": ".effects", "register_effect": ".effects",
 }
@@ -42,11 +46,12 @@ def __getattr__(name: str) -> Any:  # lazy: numba kernels compile/load only when
 
 
 def get_model(kind: str, effects: Any = (), **kwargs: Any):
-    """A model by kind (``"takeoff"``, ``"impact"``, ``"thrust"``) with effects (specs or classes)."""
+    """A model by kind (``"takeoff"``, ``"righting"``, ``"impact"``, ``"thrust"``) with effects (specs or classes)."""
     from ..errors import ModelError
     from .effects import load_effect
 
-    classes = {"takeoff": ".takeoff:TakeoffModel", "impact": ".impact:ImpactModel", "thrust": ".thrust:ThrustModel"}
+    classes = {"takeoff": ".takeoff:TakeoffModel", "impact": ".impact:ImpactModel", "thrust": ".thrust:ThrustModel",
+               "righting": ".righting:RightingModel"}
     if kind not in classes:
         raise ModelError(f"unknown model {kind!r}; expected one of {', '.join(classes)}")
     mod, cls = classes[kind].split(":")
