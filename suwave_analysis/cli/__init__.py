@@ -19,7 +19,7 @@ from ..errors import SuwaveError
 #: sub-command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "ingest": ("ingest", "Read recordings and campaigns; print channels, defects and sidecars."),
-    "simulate": ("simulate", "Simulate a model (takeoff, impact, thrust)."),
+    "simulate": ("simulate", "Simulate a model (takeoff, righting, impact, thrust)."),
     "sweep": ("sweep", "Sweep a parameter of a model and find the acceptable range."),
     "fit": ("fit", "Fit thrust responses or impact coefficients to trials."),
     "compare": ("compare", "Compare a model with measurements, per channel, phase and window."),
