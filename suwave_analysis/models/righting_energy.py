@@ -168,4 +168,4 @@ def energy_audit(model: Any, *, damped: bool, with_P: bool, z0: Any = None, t_sp
         err = max(err, abs(E - E0 - u[10] - u[11]))
     end = sol.y[:, -1]
     return {"span_s": float(sol.t[-1]), "E0_J": E0, "W_nc_J": float(end[10]), "W_P_J": float(end[11]),
-            "max_error_J": err, "latched": bool(sol.t_events[0].size or sol.t_events[1].size)}
+            "max_error_J": float(err), "latched": bool(sol.t_events[0].size or sol.t_events[1].size)}

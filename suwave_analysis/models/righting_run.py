@@ -27,8 +27,8 @@ _FACES = ("lower", "upper")
 
 def _out(Y, n_out, t_latch=math.nan, face=None, z_pre=None, z_post=None, t_V=math.nan, t_U=math.nan,
          reason="t_end", n_steps=0) -> dict[str, Any]:
-    return {"Y": Y, "n_out": n_out, "t_latch": t_latch, "face": face, "z_pre": z_pre, "z_post": z_post,
-            "t_V": t_V, "t_U": t_U, "reason": reason, "n_steps": n_steps}
+    return {"Y": Y, "n_out": n_out, "t_latch": float(t_latch), "face": face, "z_pre": z_pre, "z_post": z_post,
+            "t_V": float(t_V), "t_U": float(t_U), "reason": reason, "n_steps": int(n_steps)}
 
 
 def run_fast(model: Any, p: np.ndarray, values: Mapping[str, float], z0: np.ndarray, latched: bool,

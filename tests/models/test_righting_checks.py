@@ -203,3 +203,13 @@ def test_rhs_is_pure_and_matches_the_simulation(model):
     assert np.allclose(d[5:], 0.0, atol=1e-12)   # an equilibrium before the thrust
     d2 = model.rhs(0.2, eq.z0)
     assert d2[7] != 0.0 and np.array_equal(model.rhs(0.2, eq.z0), d2)
+
+
+@pytest.mark.parametrize("module", ["righting", "righting_equilibria", "righting_sweep", "righting_energy"])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    mod = importlib.import_module(f"suwave_analysis.models.{module}")
+    result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
