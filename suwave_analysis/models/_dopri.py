@@ -16,8 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import N_AUX, impact_rhs, impact_total, quiet, takeoff_mf_all, takeoff_rhs
-from ._righting_kernels import L_BS, N_RT_AUX, righting_rhs
+from ._kernels import L_BS, N_AUX, impact_rhs, impact_total, quiet, takeoff_mf_all, takeoff_rhs
+from ._righting_kernels import N_RT_AUX, righting_rhs
 
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 _A = np.array([

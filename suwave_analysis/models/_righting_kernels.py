@@ -17,8 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import AUX_NAMES, N_AUX, TK_NAMES, solve_small, takeoff_mf
-from ._kernels import (B_C, G, K_C, L_BM, L_BS, L_WS, QC, RHO, T0, T_SS, TAU)  # noqa: F401
+from ._kernels import AUX_NAMES, G, L_BM, L_WS, N_AUX, QC, RHO, T0, T_SS, TAU, TK_NAMES, solve_small, takeoff_mf
 
 RT_EXTRA = ("t_c", "e_W", "w_W")
 RT_NAMES = TK_NAMES + RT_EXTRA

@@ -37,8 +37,6 @@ SETTLE_BAND_DEG = 2.0                       # t_settled band
 RETURN_BAND_DEG = 90.0                      # |qW(t_end) - qW(t0)| < 90°: not_righted
 STARTS = ("hanging", "latched", "forward")
 DEG = math.pi / 180.0
-_DIRECTION = np.array([-1, 1, -1, -1, -1], dtype=np.int64)   # lower, upper, dive, t_V, t_U
-FACES = ("lower", "upper")
 
 
 def righting_params() -> Parameters:
@@ -277,8 +275,6 @@ class RightingModel(Model):
         return self._result(run, p, values, zi, latched, start, t_start, t_end, t_eval, method)
 
     def _result(self, run: dict, p, values, zi, latched, start, t_start, t_end, t_eval, method) -> RightingResult:
-        from . import _dopri  # noqa: F401  (compiled kernels loaded)
-
         n = run["n_out"]
         tt, Y = t_eval[:n], np.ascontiguousarray(run["Y"][:n])
         t_l = run["t_latch"]
