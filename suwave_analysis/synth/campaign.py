@@ -165,7 +165,9 @@ def resolve_effect(spec: Any, kind: str) -> Any:
         if not (isinstance(cls, type) and issubclass(cls, Effect)):
             raise ModelError(f"hidden effect {spec!r}: expected an Effect, its class or a catalogue name")
         eff = cls(**_short(cls, params))
-    if kind not in eff.kinds:
+    from ..models.effects.base import applies
+
+    if not applies(eff, kind):
         raise ModelError(f"hidden effect {eff.name!r} applies to {', '.join(eff.kinds)} models, not {kind}")
     return eff
 
