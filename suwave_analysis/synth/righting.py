@@ -5,7 +5,7 @@
 ...     man = make_righting_campaign(d, 1, seed=1)
 ...     t = man.trials[0]
 ...     t.path.name, t.truth["outcome"], t.truth["latch_face"]
-('righting_01.csv', 'righting', 'lower')
+('righting_01.csv', 'righted', 'lower')
 
 Each trial: the righting model (plus an optional hidden effect) from its capsized start, the §8.4 throttle
 pulse at a drawn command time, the docs/model.md §6 markers seen by the simulated cameras (noise, dropouts,
