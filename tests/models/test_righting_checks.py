@@ -143,8 +143,36 @@ def test_strip_force_opposes_normal_motion_and_converges(model, rng):
         F32, M32 = 0.5 * (sb - sa) * np.sum(w32 * f), -0.5 * (sb - sa) * np.sum(w32 * st * f)
         P = 0.5 * (sb - sa) * np.sum(w32 * f * vn)
         assert P <= 1e-12
-        assert Fn == pytest.approx(F32, rel=1e-4, abs=1e-9)
-        assert Mn == pytest.approx(M32, rel=1e-4, abs=1e-9)
+        assert Fn == pytest.approx(F32, rel=1e-6, abs=1e-12)
+        assert Mn == pytest.approx(M32, rel=1e-6, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_32_point_quadrature_changes_no_printed_digit(model, monkeypatch):
+    """§8.2: the nominal events with 32 Gauss–Legendre points (reference path, Python kernels) are the same."""
+    base = model.simulate(method="reference")
+    x32, w32 = np.polynomial.legendre.leggauss(32)
+    # the plain-Python kernel calls the plain-Python strip force, which reads the module's nodes at call time
+    monkeypatch.setattr(R, "strip_force", R.strip_force.py_func)
+    monkeypatch.setattr(R, "GL_X", x32)
+    monkeypatch.setattr(R, "GL_W", w32)
+    z = np.zeros(10)
+    z[1], z[2], z[5:8] = -0.01, 0.3, (1.0, 0.5, 2.0)
+    values = model.resolve()
+    p = model.vector(values)
+    aux = np.zeros(R.N_RT_AUX)
+    R.righting_mf.py_func(0.3, z, p, np.zeros((5, 5)), np.zeros(5), aux)
+    sa, sb = aux[R.A_SA], aux[R.A_SB]
+    st = 0.5 * (sa + sb) + 0.5 * (sb - sa) * x32
+    c, s = math.cos(z[2]), math.sin(z[2])
+    vn, vt = -z[5] * s + z[6] * c - st * z[7], z[5] * c + z[6] * s
+    F32 = -values["rho"] * values["w_W"] * 0.5 * (sb - sa) * np.sum(w32 * np.sqrt(vt ** 2 + vn ** 2) * vn)
+    assert aux[R.A_FS] == pytest.approx(F32, rel=1e-13)   # the patch reaches the kernel
+    r = model.simulate(method="reference")
+    assert r.outcome == base.outcome and r.latch_face == base.latch_face
+    for name in ("t_vertical_s", "t_righted_s", "latch_time_s"):
+        assert round(getattr(r, name), 4) == round(getattr(base, name), 4), name
+        assert abs(getattr(r, name) - getattr(base, name)) < 1e-5, name
 
 
 def test_pulse_thrust():
