@@ -24,7 +24,7 @@ from . import _kernels as K
 from . import _righting_kernels as R
 from .base import Model
 from .params import Parameter, Parameters
-from .takeoff import STATE_NAMES, TakeoffResult, TakeoffState, _immersion, takeoff_params
+from .takeoff import STATE_NAMES, TakeoffResult, TakeoffState, _immersion, apply_python_hooks, takeoff_params
 
 __all__ = ["RightingModel", "RightingResult", "RightingState", "righting_params", "classify_righting", "STARTS",
            "RIGHTED_BAND_DEG", "SETTLE_BAND_DEG"]
@@ -187,17 +187,7 @@ class RightingModel(Model):
         for hook, P in jits:
             hook(t, z, aux, p, P, int(latched), f, M)
         if effs:
-            st = RightingState(t, z, aux, values, latched)
-            for e, loc in effs:
-                for hook, target in ((e.mass, M), (e.forces, f), (e.bias, f)):
-                    val = hook(st, loc)
-                    if val is not None:
-                        val = np.asarray(val, dtype=float)
-                        n = val.shape[0]
-                        if target.ndim == 2:
-                            target[:n, :n] += val
-                        else:
-                            target[:n] += val
+            apply_python_hooks(RightingState(t, z, aux, values, latched), effs, M, f)
         return M, f, aux
 
     def dz(self, t: float, z: np.ndarray, p: np.ndarray, values: Mapping[str, float], latched: bool,

@@ -415,17 +415,7 @@ class TakeoffModel(Model):
         for hook, P in jits:
             hook(t, z, aux, p, P, int(latched), f, M)
         if effs:
-            st = TakeoffState(t, z, aux, values, latched)
-            for e, loc in effs:
-                for hook, target in ((e.mass, M), (e.forces, f), (e.bias, f)):
-                    val = hook(st, loc)
-                    if val is not None:
-                        val = np.asarray(val, dtype=float)
-                        n = val.shape[0]
-                        if target.ndim == 2:
-                            target[:n, :n] += val
-                        else:
-                            target[:n] += val
+            apply_python_hooks(TakeoffState(t, z, aux, values, latched), effs, M, f)
         return M, f, aux
 
     # ------------------------------------------------------------------ simulation
@@ -503,6 +493,20 @@ class TakeoffModel(Model):
         """(latch time [s], latch angle [deg], outcome), stopping at the latch."""
         r = self.simulate(params, stop_at_latch=True, t_eval=np.empty(0))
         return r.latch_time_s, r.latch_angle_deg, r.outcome
+
+
+def apply_python_hooks(state: Any, effs: list, M: np.ndarray, f: np.ndarray) -> None:
+    """Add the ``mass``, ``forces`` and ``bias`` hooks of Python effects ``[(effect, local values)]`` to M and f."""
+    for e, loc in effs:
+        for hook, target in ((e.mass, M), (e.forces, f), (e.bias, f)):
+            val = hook(state, loc)
+            if val is not None:
+                val = np.asarray(val, dtype=float)
+                n = val.shape[0]
+                if target.ndim == 2:
+                    target[:n, :n] += val
+                else:
+                    target[:n] += val
 
 
 def _immersion(y: float, thB: float, LBS: float) -> float:
