@@ -163,6 +163,14 @@ def test_held_thrust_dives_after_a_lower_latch(model):
     assert r.latch_face == "lower" and same(r.latch_time_s, "0.734") and same(r.latch_angle_deg, "-25.8")
 
 
+def test_too_much_thrust_dives_then_tumbles(model):
+    """§8.8: above the T_ss range the vehicle dives, and from 10.75 N it tumbles (over twice)."""
+    assert model.simulate({"T_ss": 10.0}).outcome == "dive"
+    r = model.simulate({"T_ss": 10.75})
+    assert r.outcome == "tumble" and r.stop_reason == "t_end"
+    assert abs(math.degrees(r.qW[-1]) + 180.0) < 5.0   # over twice: qW(t_end) ≈ −180°
+
+
 def test_perturbed_starts_still_right(model):
     eq = capsized_state("hanging")
     t_U = []
