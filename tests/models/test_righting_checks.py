@@ -241,3 +241,14 @@ def test_docstring_examples_run(module):
     mod = importlib.import_module(f"suwave_analysis.models.{module}")
     result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_wing_skin_friction_is_documented_and_diagnosable():
+    from suwave_analysis.compare.catalogue import candidates_for
+
+    d = catalogue("righting")["wing_skin_friction"].describe()
+    assert d["doc"] and d["equation"] and d["kinds"] == ["righting"] and d["compiled"]
+    assert all(p["unit"] and p["doc"] for p in d["params"].values())
+    c = candidates_for("righting", only=["wing_skin_friction"])[0]
+    assert c.free == ("wing_skin_friction.C_f",) and c.null == {"wing_skin_friction.C_f": 0.0}
+    assert c.category == "hydrodynamic"
