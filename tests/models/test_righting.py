@@ -163,6 +163,15 @@ def test_held_thrust_dives_after_a_lower_latch(model):
     assert r.latch_face == "lower" and same(r.latch_time_s, "0.734") and same(r.latch_angle_deg, "-25.8")
 
 
+def test_beyond_the_motor_angle_edges(model):
+    """§8.8's text: just above +5.32° the wing passes vertical briefly (qW_min 80.8° at 5.33°) and falls
+    back; at 7° the body latches on the upper face at qW = 118.7°."""
+    r = model.simulate({"qC": D(5.33)})
+    assert r.outcome == "not_righted" and math.isfinite(r.t_vertical_s) and same(r.qW_min_deg, "80.8")
+    r = model.simulate({"qC": D(7.0)})
+    assert r.outcome == "not_righted" and r.latch_face == "upper" and same(r.latch_angle_deg, "118.7")
+
+
 def test_too_much_thrust_dives_then_tumbles(model):
     """§8.8: above the T_ss range the vehicle dives, and from 10.75 N it tumbles (over twice)."""
     assert model.simulate({"T_ss": 10.0}).outcome == "dive"
