@@ -135,10 +135,14 @@ MOTOR_TABLE = [  # qC, outcome, t_V, t_U, (face, t, qW), qW_min (docs/model.md ย
 ]
 
 
+TIGHT = {"rtol": 1e-9, "atol": 1e-11, "max_step": 4e-4}   # ยง8.9: 10x tighter, the same digits
+
+
+@pytest.mark.parametrize("tol", [{}, TIGHT], ids=["default", "tight"])
 @pytest.mark.parametrize("row", MOTOR_TABLE, ids=[f"qC={r[0]}" for r in MOTOR_TABLE])
-def test_motor_angle_table(model, row):
+def test_motor_angle_table(model, row, tol):
     qC, outcome, tV, tU, latch, qmin = row
-    r = model.simulate({"qC": D(qC)})
+    r = model.simulate({"qC": D(qC)}, **tol)
     assert r.outcome == outcome
     for got, printed in ((r.t_vertical_s, tV), (r.t_righted_s, tU)):
         assert (not math.isfinite(got)) if printed is None else same(got, printed)
