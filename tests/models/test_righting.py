@@ -85,8 +85,15 @@ TRAJECTORY = [  # t, x, y, qW, qB, θB mod 360, T (docs/model.md §8.8)
 ]
 
 
+@pytest.fixture(scope="module")
+def nominal_tight(model):
+    return model.simulate(rtol=1e-9, atol=1e-11, max_step=4e-4)
+
+
+@pytest.mark.parametrize("tight", [False, True], ids=["default", "tight"])
 @pytest.mark.parametrize("row", TRAJECTORY, ids=[f"t={r[0]}" for r in TRAJECTORY])
-def test_nominal_trajectory_rows(nominal, row):
+def test_nominal_trajectory_rows(request, row, tight):
+    nominal = request.getfixturevalue("nominal_tight" if tight else "nominal")
     t, *printed = row
     i = int(np.argmin(np.abs(nominal.t_s - t)))
     assert abs(nominal.t_s[i] - t) < 1e-12
