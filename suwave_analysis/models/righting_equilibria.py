@@ -1,7 +1,7 @@
 """Capsized equilibria of the righting model and their linear stability (docs/model.md §8.3).
 
 Each state solves the static equations with T = 0, q̇ = 0, x = 0 and m_P = 0: f_y = f_qW = f_qB = 0
-(latched: f_y = f_qW = 0 with qB = 0), by ``fsolve`` (xtol 1e−14) from the §8.3 starting points. The
+(latched: f_y = f_qW = 0 with qB = 0; with the ``slosh`` effect also f_s = 0), by ``fsolve`` (xtol 1e−14) from the §8.3 starting points. The
 stability report is the eigen-decomposition of the central-difference Jacobian of the full right-hand
 side (steps 1e−7 in each coordinate and rate, the m_P rule included with L_I0 = L_I of the state).
 
@@ -77,9 +77,9 @@ class CapsizedState:
                 "stability": self.stability, "latched": self.latched}
 
 
-def _z(y: float, qW: float, qB: float) -> np.ndarray:
+def _z(y: float, qW: float, qB: float, s: float = 0.0) -> np.ndarray:
     z = np.zeros(10)
-    z[1], z[2], z[3] = y, qW, qB
+    z[1], z[2], z[3], z[4] = y, qW, qB, s
     return z
 
 
@@ -128,25 +128,30 @@ def _solve(kind: str, model: Any, values: Mapping[str, float], stability: bool) 
     p0 = model.vector(values, 0.0)  # L_I0 = 0: m_P = 0 at every state
     prep = model._prepare(values)
     rows = [1, 2] if latched else [1, 2, 3]
+    slosh = any(e.kernel == "slosh" for e in model.effects)  # the slosh coordinate s rests too (f_s = 0)
+    if slosh:
+        rows.append(4)
+
+    def state(u: np.ndarray) -> np.ndarray:
+        return _z(u[0], u[1], 0.0 if latched else u[2], u[-1] if slosh else 0.0)
 
     def residual(u: np.ndarray) -> np.ndarray:
-        z = _z(u[0], u[1], 0.0 if latched else u[2])
-        _, f, _ = model.mf(t_rest, z, p0, values, latched, prep)
+        _, f, _ = model.mf(t_rest, state(u), p0, values, latched, prep)
         return f[rows]
 
     g = GUESSES[kind]
-    u0 = np.array([g[0]] + [math.radians(a) for a in g[1:]])
+    u0 = np.array([g[0]] + [math.radians(a) for a in g[1:]] + ([0.0] if slosh else []))
     u, _, ier, msg = fsolve(residual, u0, xtol=1e-14, full_output=True)
     res = float(np.max(np.abs(residual(u))))
     if ier != 1 and res > 1e-9:
         raise ModelError(f"capsized state {kind!r}: fsolve did not converge from {g} ({msg.strip()}); "
                          f"residual {res:.3g}")
-    z0 = _z(u[0], u[1], 0.0 if latched else u[2])
+    z0 = state(u)
     L0 = _immersion(z0[1], z0[2] + z0[3], values["L_BS"])
     p = model.vector(values, L0)
     _, _, aux = model.mf(t_rest, z0, p, values, latched, prep)
     if stability:
-        lam = _eigen(model, t_rest, z0, p, values, latched, prep)
+        lam = _eigen(model, t_rest, z0, p, values, latched, prep, slosh)
         rate = float(np.max(lam.real))
         scale = float(np.max(np.abs(lam)))
         verdict = ("unstable" if rate > NEUTRAL_RATE * scale else
@@ -162,9 +167,9 @@ def _solve(kind: str, model: Any, values: Mapping[str, float], stability: bool) 
 
 
 def _eigen(model: Any, t: float, z0: np.ndarray, p: np.ndarray, values: Mapping[str, float], latched: bool,
-           prep: tuple) -> np.ndarray:
-    """Eigenvalues of the central-difference Jacobian over (x, y, qW[, qB]) and their rates."""
-    coords = [0, 1, 2] if latched else [0, 1, 2, 3]
+           prep: tuple, slosh: bool = False) -> np.ndarray:
+    """Eigenvalues of the central-difference Jacobian over (x, y, qW[, qB][, s]) and their rates."""
+    coords = ([0, 1, 2] if latched else [0, 1, 2, 3]) + ([4] if slosh else [])
     idx = coords + [5 + c for c in coords]
     n = len(idx)
     J = np.zeros((n, n))

@@ -209,6 +209,17 @@ def test_takeoff_effects_compose_and_catalogue():
         m + cat["wing_aero"]
 
 
+def test_slosh_start_rests_in_s():
+    """With the slosh effect the start equilibrium also solves the s-row: s = g sin θB / ω_s² at rest."""
+    m = RightingModel() + catalogue("righting")["slosh"]
+    s = capsized_state("hanging", m)
+    v = m.resolve()
+    w = 2 * math.pi * v["slosh.f_s"]
+    assert s.residual_N < 1e-12
+    assert s.z0[4] == pytest.approx(9.81 * math.sin(math.radians(s.thetaB_deg)) / w ** 2, rel=1e-9)
+    assert m.simulate().outcome == "righted"
+
+
 def test_wing_skin_friction_hook_equals_forces_and_slows_the_float():
     cls = catalogue("righting")["wing_skin_friction"]
     twin = type("WingSkinFrictionPython", (cls,), {"jit": None})
