@@ -209,6 +209,14 @@ def test_takeoff_effects_compose_and_catalogue():
         m + cat["wing_aero"]
 
 
+def test_every_catalogue_effect_runs_compiled_on_the_righting_model():
+    base = RightingModel().simulate()
+    for name, cls in sorted(catalogue("righting").items()):
+        r = (RightingModel() + cls).simulate()
+        assert r.method == "fast" and r.outcome in ("righted", "not_righted", "tumble", "dive"), name
+        assert np.max(np.abs(r.states[:, :4] - base.states[:, :4])) > 1e-4, name   # each one changes the motion
+
+
 def test_slosh_start_rests_in_s():
     """With the slosh effect the start equilibrium also solves the s-row: s = g sin θB / ω_s² at rest."""
     m = RightingModel() + catalogue("righting")["slosh"]
