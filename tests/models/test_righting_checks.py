@@ -58,6 +58,19 @@ def test_compiled_and_reference_integrators_agree(model):
     np.testing.assert_allclose(fast.states[:, :4], ref.states[:, :4], atol=2e-5)
 
 
+@pytest.mark.parametrize("case", [{"params": {"t_c": 100.0}}, {"start": "latched"}, {"params": {"qC": D(-13.0)}}],
+                         ids=["dive", "latched_start", "upper_face"])
+def test_integrators_agree_on_other_outcomes(model, case):
+    fast, ref = (model.simulate(case.get("params"), start=case.get("start", "hanging"), method=m)
+                 for m in ("fast", "reference"))
+    assert fast.outcome == ref.outcome and fast.latch_face == ref.latch_face and fast.stop_reason == ref.stop_reason
+    assert fast.t_s.size == ref.t_s.size
+    for name in ("t_vertical_s", "t_righted_s", "latch_time_s"):
+        a, b = getattr(fast, name), getattr(ref, name)
+        assert (math.isnan(a) and math.isnan(b)) or abs(a - b) < 1e-5, name   # 10 µs: far below 0.1 ms digits
+    np.testing.assert_allclose(fast.states[:, :4], ref.states[:, :4], atol=1e-4)
+
+
 def test_compiled_and_python_kernels_agree(model, rng):
     values = model.resolve()
     p = model.vector(values, 0.15)
