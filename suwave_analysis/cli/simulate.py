@@ -26,6 +26,21 @@ def build_model(kind: str, effects: tuple[str, ...], **kwargs: Any):
     return get_model(kind, effects, **kwargs)
 
 
+def righting_model(effects: tuple[str, ...]):
+    """The righting model (docs/model.md §8) with the effects given on the command line.
+
+    Built directly, not through the kind factory: righting is a model here, not yet a trial kind
+    (issue 17 item 3).
+    """
+    from ..models.effects import load_effect
+    from ..models.righting import RightingModel
+
+    model = RightingModel()
+    for spec in effects:
+        model = model + load_effect(spec, "righting")
+    return model
+
+
 def _save(fig: Any, path: str | None) -> None:
     if path:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -110,7 +125,7 @@ def righting(sets, effects, start, t_end, method, json_path, plot, trajectory, w
     not_righted, tumble or dive.
     """
     check_output_samples("--t-end", t_end, 1e-3)
-    model = build_model("righting", effects)
+    model = righting_model(effects)
     res = model.simulate(parse_set(sets), t_end=t_end, start=start, method=method)
     out = righting_summary(res, with_trajectory)
     if json_path != "-":

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ._common import QuantityType, json_option, parse_set, write_json
-from .simulate import _effect, _plot, _save, _set, build_model
+from .simulate import _effect, _plot, _save, _set, build_model, righting_model
 
 
 # Upper bounds of --points (measured with the base models on a shared 2-core machine). A takeoff point
@@ -123,7 +123,7 @@ def righting(param, lo, hi, points, tol, sets, effects, json_path, plot) -> None
     """
     from ..models.righting_sweep import righting_range
 
-    model = build_model("righting", effects)
+    model = righting_model(effects)
     spec = model.params()
     if param in spec:
         check_range("--from", lo, "--to", hi, spec[param].unit)

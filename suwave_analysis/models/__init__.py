@@ -46,12 +46,11 @@ def __getattr__(name: str) -> Any:  # lazy: numba kernels compile/load only when
 
 
 def get_model(kind: str, effects: Any = (), **kwargs: Any):
-    """A model by kind (``"takeoff"``, ``"righting"``, ``"impact"``, ``"thrust"``) with effects (specs or classes)."""
+    """A model by kind (``"takeoff"``, ``"impact"``, ``"thrust"``) with effects (specs or classes)."""
     from ..errors import ModelError
     from .effects import load_effect
 
-    classes = {"takeoff": ".takeoff:TakeoffModel", "impact": ".impact:ImpactModel", "thrust": ".thrust:ThrustModel",
-               "righting": ".righting:RightingModel"}
+    classes = {"takeoff": ".takeoff:TakeoffModel", "impact": ".impact:ImpactModel", "thrust": ".thrust:ThrustModel"}
     if kind not in classes:
         raise ModelError(f"unknown model {kind!r}; expected one of {', '.join(classes)}")
     mod, cls = classes[kind].split(":")
