@@ -152,7 +152,8 @@ def righting(param, lo, hi, points, tol, sets, effects, json_path, plot) -> None
             tv = "-" if r["t_vertical_s"] is None else f"{r['t_vertical_s']:.4f}"
             tu = "-" if r["t_righted_s"] is None else f"{r['t_righted_s']:.4f}"
             click.echo(f"{r['value']:14.6g} {r['outcome']:>12} {tv:>8} {tu:>8} {latch}")
-        text = "none" if rng is None else f"[{out['acceptable_range'][0]:.6g}, {out['acceptable_range'][1]:.6g}] {shown}"
+        lo_hi = out["acceptable_range"]
+        text = "none" if rng is None else f"[{lo_hi[0]:.6g}, {lo_hi[1]:.6g}] {shown}"
         click.echo(f"acceptable range (righted) of {param}: {text}")
     write_json(out, json_path)
     if plot:

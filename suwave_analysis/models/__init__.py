@@ -33,7 +33,7 @@ _LAZY = {
     "ThrustModel": ".thrust", "thrust_step": ".thrust",
     "ImpactModel": ".impact", "ImpactResult": ".impact", "characteristic_points": ".impact",
     "TakeoffModel": ".takeoff", "TakeoffResult": ".takeoff",
-    "RightingModel": ".righting", "RightingResult": ".righting", "capsized_state": ".righting_equilibria",
+    "RightingModel": ".righting", "RightingResult": ".righting", "capsized_state": ".righting",
     "root_stress": ".structure",
     "catalogue": ".effects", "load_effect": ".effects", "Effect": ".effects", "register_effect": ".effects",
 }

@@ -1,7 +1,7 @@
 """Righting of a capsized wing (docs/model.md §8): the §2 model plus wing hydrostatics and strips.
 
 The vehicle floats upside down, the body hanging from the nose hinge into the water
-(:func:`~.righting_equilibria.capsized_state`). The §8.4 throttle pulse lifts the nose, the wing turns
+(:func:`capsized_state`). The §8.4 throttle pulse lifts the nose, the wing turns
 over its trailing edge and falls onto its upright side; the body latches on either face of the wing
 (§8.5). The run ends at ``t_end`` = 4 s or at a dive (y < −L_BS), and the outcome is classified over
 the last second (§8.6): ``righted``, ``not_righted``, ``tumble`` or ``dive``.
@@ -24,9 +24,10 @@ from . import _kernels as K
 from . import _righting_kernels as R
 from .base import Model
 from .params import Parameter, Parameters
-from .takeoff import STATE_NAMES, TakeoffResult, TakeoffState, _immersion, apply_python_hooks, takeoff_params
+from .righting_equilibria import CapsizedState, solve_capsized
+from .takeoff import STATE_NAMES, TakeoffResult, TakeoffState, apply_python_hooks, immersed_length, takeoff_params
 
-__all__ = ["RightingModel", "RightingResult", "RightingState", "righting_params", "classify_righting", "STARTS",
+__all__ = ["RightingModel", "RightingResult", "RightingState", "capsized_state", "righting_params", "classify_righting", "STARTS",
            "RIGHTED_BAND_DEG", "SETTLE_BAND_DEG"]
 
 RTOL, ATOL, MAX_STEP = 1e-8, 1e-10, 4e-3   # docs/model.md §8.7
@@ -48,6 +49,25 @@ def righting_params() -> Parameters:
     out.add(Parameter("e_W", 0.01605, "m", 1e-5, 0.2, doc="wing slab thickness", source=A))
     out.add(Parameter("w_W", 0.35, "m", 0.0, 5.0, doc="wing slab mean span", source=A))
     return out
+
+
+def capsized_state(kind: str = "hanging", model: Any = None, params: Any = None, *,
+                   stability: bool = True) -> CapsizedState:
+    """A capsized equilibrium of docs/model.md §8.3 with its residual and linear stability report.
+
+    Parameters
+    ----------
+    kind : {"hanging", "latched", "forward"}
+    model : RightingModel, optional
+        With its effects (default: the base model).
+    params : mapping or Parameters, optional
+        Overrides (SI); the equilibrium is solved again for them.
+    stability : bool
+        Compute the linear stability report.
+
+    See :func:`~.righting_equilibria.solve_capsized`.
+    """
+    return solve_capsized(kind, RightingModel() if model is None else model, params, stability=stability)
 
 
 def classify_righting(t: np.ndarray, qW: np.ndarray, t_start: float, t_end: float, dived: bool) -> dict:
@@ -115,6 +135,7 @@ class RightingResult(TakeoffResult):
     start_latched: bool = False
 
     def signal(self, name: str) -> np.ndarray:
+        """A state (``STATE_NAMES``) or derived signal (``_righting_kernels.RT_AUX_NAMES``) by name."""
         if name in STATE_NAMES:
             return self.states[:, STATE_NAMES.index(name)]
         if name in R.RT_AUX_NAMES:
@@ -122,6 +143,7 @@ class RightingResult(TakeoffResult):
         raise ModelError(f"no righting signal {name!r}; expected one of {', '.join(STATE_NAMES + R.RT_AUX_NAMES)}")
 
     def columns(self) -> dict[str, np.ndarray]:
+        """``{column name with unit: array}`` of the states and every derived signal (for ``to_pandas``)."""
         units = {"x": "m", "y": "m", "qW": "rad", "qB": "rad", "s": "m", "xd": "mps", "yd": "mps",
                  "qWd": "radps", "qBd": "radps", "sd": "mps"}
         cols = {f"{n}_{units[n]}": self.states[:, i] for i, n in enumerate(STATE_NAMES)
@@ -134,6 +156,7 @@ class RightingResult(TakeoffResult):
         return {"y_m": float(self.z0[1]), "qW_deg": math.degrees(self.z0[2]), "qB_deg": math.degrees(self.z0[3])}
 
     def summary(self) -> dict[str, Any]:
+        """Outcome, event times, latch, extremes, start state, parameters and effects (JSON-ready; None when absent)."""
         def opt(v: float) -> float | None:
             return v if math.isfinite(v) else None
 
@@ -158,6 +181,7 @@ class RightingModel(Model):
     kind: ClassVar[str] = "righting"
 
     def base_params(self) -> Parameters:
+        """docs/model.md §1–2 and §8 parameters (:func:`righting_params`)."""
         return righting_params()
 
     def vector(self, values: Mapping[str, float], L_I0: float = 0.0) -> np.ndarray:
@@ -213,7 +237,7 @@ class RightingModel(Model):
         u = dict(u or {})
         z = np.asarray(x, dtype=float)
         values = self.resolve(params)
-        L0 = float(u.get("L_I0", _immersion(z[1], z[2] + z[3], values["L_BS"])))
+        L0 = float(u.get("L_I0", immersed_length(z[1], z[2] + z[3], values["L_BS"])))
         return self.dz(t, z, self.vector(values, L0), values, bool(u.get("latched", 0)))
 
     # ------------------------------------------------------------------ simulation
@@ -230,13 +254,14 @@ class RightingModel(Model):
         start : {"hanging", "latched", "forward"}
             The capsized equilibrium to start from (docs/model.md §8.3), solved for these parameters.
         z0 : array_like, optional
-            A custom start state (10 values, ``STATE_NAMES``) instead; ``latched`` says whether it is latched.
+            A custom start state (10 values, ``STATE_NAMES``) instead of ``start``.
+        latched : bool
+            Whether the custom ``z0`` is latched (qB ≡ 0); the ``start`` states set it themselves.
         method : {"auto", "fast", "reference"}
             Compiled Dormand–Prince (fast) or scipy ``solve_ivp`` RK45 with a Python right-hand side.
         rtol, atol, max_step : float
             Integrator settings (docs/model.md §8.7 defaults).
         """
-        from .righting_equilibria import capsized_state
         from .righting_run import run_fast, run_reference
 
         values = self.resolve(params)
@@ -247,14 +272,14 @@ class RightingModel(Model):
         if z0 is None:
             if start not in STARTS:
                 raise ModelError(f"start {start!r}: expected one of {', '.join(STARTS)}")
-            eq = capsized_state(start, self, values, stability=False)
+            eq = solve_capsized(start, self, values, stability=False)
             zi, latched = eq.z0.copy(), eq.latched
         else:
             zi = np.asarray(z0, dtype=float).copy()
             if zi.shape != (10,):
                 raise ModelError(f"z0: found {zi.size} values, expected 10 ({', '.join(STATE_NAMES)})")
             start = "custom"
-        p = self.vector(values, _immersion(zi[1], zi[2] + zi[3], values["L_BS"]))
+        p = self.vector(values, immersed_length(zi[1], zi[2] + zi[3], values["L_BS"]))
         t_eval = np.linspace(0.0, t_end, int(round(t_end / GRID_S)) + 1)
         t_start = min(values["t0"], t_end)
         if method == "fast":
@@ -288,5 +313,12 @@ class RightingModel(Model):
         return res
 
     def outcome(self, params: Any = None, **kwargs: Any) -> str:
-        """The §8.6 outcome of one run (sweeps use it)."""
+        """The §8.6 outcome of one run (sweeps use it).
+
+        Parameters
+        ----------
+        params : Parameters, mapping of overrides, or None
+        **kwargs
+            Passed to :meth:`simulate`.
+        """
         return self.simulate(params, **kwargs).outcome

@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import ModelError
 from . import _kernels as K
 from . import _righting_kernels as R
-from .takeoff import _immersion
+from .takeoff import immersed_length
 
 __all__ = ["mechanical_energy", "energy_audit", "audit_start"]
 
@@ -62,9 +62,9 @@ def mechanical_energy(model: Any, z: Any, p: np.ndarray, values: Mapping[str, fl
 
 def audit_start(model: Any, values: Mapping[str, float]) -> np.ndarray:
     """§8.9's start: the hanging state lifted 2 cm, with qW −10° and qB +15°, at rest."""
-    from .righting_equilibria import capsized_state
+    from .righting_equilibria import solve_capsized
 
-    z = capsized_state("hanging", model, dict(values), stability=False).z0.copy()
+    z = solve_capsized("hanging", model, dict(values), stability=False).z0.copy()
     z[1] += 0.02
     z[2] -= math.radians(10.0)
     z[3] += math.radians(15.0)
@@ -74,7 +74,7 @@ def audit_start(model: Any, values: Mapping[str, float]) -> np.ndarray:
 def _mP_rate(z: np.ndarray, L0: float, values: Mapping[str, float]) -> float:
     """ṁ_P [kg/s] from the §2.3 immersion (exact where L_I is differentiable)."""
     LBS, y, th = values["L_BS"], z[1], z[2] + z[3]
-    lifted = L0 - _immersion(y, th, LBS)
+    lifted = L0 - immersed_length(y, th, LBS)
     sB = math.sin(th)
     yb = y - LBS * sB
     if not 0.0 < lifted < LBS or (y < 0 and yb < 0) or (y >= 0 and yb >= 0):
@@ -131,7 +131,7 @@ def energy_audit(model: Any, *, damped: bool, with_P: bool, z0: Any = None, t_sp
     z0 = audit_start(model, values) if z0 is None else np.asarray(z0, dtype=float)
     if z0.shape != (10,):
         raise ModelError(f"energy_audit: z0 has {z0.size} values, expected 10")
-    L0 = _immersion(z0[1], z0[2] + z0[3], values["L_BS"]) if with_P else 0.0
+    L0 = immersed_length(z0[1], z0[2] + z0[3], values["L_BS"]) if with_P else 0.0
     p = model.vector(values, L0)
     prep = model._prepare(values)
 

@@ -1,11 +1,13 @@
 """Capsized equilibria of the righting model and their linear stability (docs/model.md §8.3).
 
 Each state solves the static equations with T = 0, q̇ = 0, x = 0 and m_P = 0: f_y = f_qW = f_qB = 0
-(latched: f_y = f_qW = 0 with qB = 0; with the ``slosh`` effect also f_s = 0), by ``fsolve`` (xtol 1e−14) from the §8.3 starting points. The
+(latched: f_y = f_qW = 0 with qB = 0; with the ``slosh`` effect also f_s = 0), by ``fsolve``
+(xtol 1e−14) from the §8.3 starting points. The
 stability report is the eigen-decomposition of the central-difference Jacobian of the full right-hand
 side (steps 1e−7 in each coordinate and rate, the m_P rule included with L_I0 = L_I of the state).
 
->>> s = capsized_state("hanging")
+>>> from suwave_analysis.models.righting import RightingModel
+>>> s = solve_capsized("hanging", RightingModel())
 >>> round(s.y_m, 7), round(s.qW_deg, 4), round(s.qB_deg, 4), round(s.growth_rate_per_s, 3)
 (0.0053524, 180.0118, 288.6762, 6.267)
 """
@@ -20,9 +22,9 @@ import numpy as np
 
 from ..errors import ModelError
 from . import _righting_kernels as R
-from .takeoff import _immersion
+from .takeoff import immersed_length
 
-__all__ = ["CapsizedState", "capsized_state", "GUESSES", "JACOBIAN_STEP", "NEUTRAL_RATE"]
+__all__ = ["CapsizedState", "solve_capsized", "GUESSES", "JACOBIAN_STEP", "NEUTRAL_RATE"]
 
 #: fsolve starting points (y [m], qW [deg], qB [deg]) of docs/model.md §8.3
 GUESSES: dict[str, tuple[float, ...]] = {"hanging": (0.005, 180.0, 290.0), "latched": (0.005, 180.0),
@@ -70,6 +72,7 @@ class CapsizedState:
     latched: bool
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (without the eigenvalues and the state vector)."""
         return {"kind": self.kind, "y_m": self.y_m, "qW_deg": self.qW_deg, "qB_deg": self.qB_deg,
                 "thetaB_deg": self.thetaB_deg, "L_I0_m": self.L_I0_m, "F_B_N": self.F_B_N,
                 "F_Bw_N": self.F_Bw_N, "y_S_m": self.y_S_m, "residual_N": self.residual_N,
@@ -87,15 +90,16 @@ _CACHE: dict[tuple, "CapsizedState"] = {}
 _CACHE_SIZE = 256
 
 
-def capsized_state(kind: str = "hanging", model: Any = None, params: Any = None, *,
-                   stability: bool = True) -> CapsizedState:
+def solve_capsized(kind: str, model: Any, params: Any = None, *, stability: bool = True) -> CapsizedState:
     """Solve one capsized equilibrium of docs/model.md §8.3 and report its linear stability.
+
+    (:func:`suwave_analysis.models.righting.capsized_state` is the same with the base model as default.)
 
     Parameters
     ----------
     kind : {"hanging", "latched", "forward"}
-    model : RightingModel, optional
-        With its effects (default: the base model).
+    model : RightingModel
+        With its effects.
     params : mapping or Parameters, optional
         Overrides (SI); the equilibrium is solved again for them (a full value mapping of ``model``,
         as :meth:`Model.resolve` returns it, is used as is).
@@ -104,11 +108,8 @@ def capsized_state(kind: str = "hanging", model: Any = None, params: Any = None,
 
     Solutions are remembered per (kind, model, values, stability): sweeps and repeated runs solve once.
     """
-    from .righting import RightingModel
-
     if kind not in GUESSES:
         raise ModelError(f"capsized state {kind!r}: expected one of {', '.join(GUESSES)}")
-    model = RightingModel() if model is None else model
     values = params if isinstance(params, dict) and set(model.params()) <= set(params) else model.resolve(params)
     key = (kind, repr(model), tuple(type(e) for e in model.effects), tuple(sorted(values.items())), stability)
     hit = _CACHE.get(key)
@@ -147,7 +148,7 @@ def _solve(kind: str, model: Any, values: Mapping[str, float], stability: bool) 
         raise ModelError(f"capsized state {kind!r}: fsolve did not converge from {g} ({msg.strip()}); "
                          f"residual {res:.3g}")
     z0 = state(u)
-    L0 = _immersion(z0[1], z0[2] + z0[3], values["L_BS"])
+    L0 = immersed_length(z0[1], z0[2] + z0[3], values["L_BS"])
     p = model.vector(values, L0)
     _, _, aux = model.mf(t_rest, z0, p, values, latched, prep)
     if stability:

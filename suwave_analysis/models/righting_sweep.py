@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ModelError, ParameterError
-from .sweep import _bisect, _overrides, _show
+from .sweep import bisect_edge, param_overrides, show_value
 
 __all__ = ["righting_sweep", "righting_range", "walk_range", "RANGE_TOL", "WALK_STEP", "OK"]
 
@@ -54,7 +54,7 @@ def righting_sweep(model: Any, name: str, values: Sequence[float], params: Any =
     ``<name>_deg`` for angles).
     """
     _check(model, name)
-    base = _overrides(params)
+    base = param_overrides(params)
     df = pd.DataFrame([_row(name, v, model.simulate({**base, name: float(v)}, **simulate)) for v in values])
     if model.params()[name].unit == "rad":
         df.insert(1, f"{name}_deg", np.degrees(df[name]))
@@ -99,8 +99,9 @@ def righting_range(model: Any, name: str, lo: float, hi: float, points: int = 31
         raise ModelError(f"sweep needs at least 2 points, found {points}")
     if not hi > lo:
         unit = model.params()[name].unit
-        raise ModelError(f"sweep of {name}: hi = {_show(hi, unit)} must be greater than lo = {_show(lo, unit)}")
-    base = _overrides(params)
+        raise ModelError(f"sweep of {name}: hi = {show_value(hi, unit)} must be greater than "
+                         f"lo = {show_value(lo, unit)}")
+    base = param_overrides(params)
     grid = np.linspace(lo, hi, points)
     table = righting_sweep(model, name, grid, base, **simulate)
     good = table["outcome"].isin(OK).to_numpy()
@@ -109,7 +110,7 @@ def righting_range(model: Any, name: str, lo: float, hi: float, points: int = 31
     def pred(v: float) -> bool:
         return model.simulate({**base, name: v}, **simulate).outcome in OK
 
-    bounds = [_bisect(pred, grid[i], grid[i + 1], step) for i in range(points - 1) if good[i] != good[i + 1]]
+    bounds = [bisect_edge(pred, grid[i], grid[i + 1], step) for i in range(points - 1) if good[i] != good[i + 1]]
     rng = None
     if good.any():
         rng = [float(grid[0]) if good[0] else bounds[0], float(grid[-1]) if good[-1] else bounds[-1]]
@@ -125,7 +126,7 @@ def walk_range(model: Any, name: str, step: float | None = None, tol: float | No
     """
     _check(model, name)
     spec = model.params()[name]
-    base = _overrides(params)
+    base = param_overrides(params)
     v0 = float(base.get(name, spec.value))
     step = WALK_STEP.get(name) if step is None else step
     if step is None or not step > 0:
@@ -137,7 +138,7 @@ def walk_range(model: Any, name: str, step: float | None = None, tol: float | No
         return model.simulate({**base, name: v}, **simulate).outcome
 
     if outcome(v0) not in OK:
-        raise ModelError(f"walk_range of {name}: the nominal {_show(v0, spec.unit)} is not righted")
+        raise ModelError(f"walk_range of {name}: the nominal {show_value(v0, spec.unit)} is not righted")
     eps = _tol(model, name, step, tol)
     edges, beyond = [], []
     for sign in (-1.0, 1.0):
@@ -151,7 +152,7 @@ def walk_range(model: Any, name: str, step: float | None = None, tol: float | No
         if ob in OK:  # righted up to the parameter's bound (or max_steps)
             edges.append(b)
         else:
-            edges.append(_bisect(lambda v: outcome(v) in OK, a, b, eps))
+            edges.append(bisect_edge(lambda v: outcome(v) in OK, a, b, eps))
         beyond.append(ob)
     out = {"param": name, "acceptable_range": [edges[0], edges[1]], "boundaries": list(edges),
            "below": beyond[0], "above": beyond[1], "n_runs": runs[0]}

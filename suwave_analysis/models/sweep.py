@@ -20,7 +20,8 @@ from ..errors import ModelError, ParameterError
 __all__ = ["takeoff_sweep", "acceptable_range", "impact_sweep"]
 
 
-def _overrides(params: Any) -> dict[str, float]:
+def param_overrides(params: Any) -> dict[str, float]:
+    """``{name: value}`` overrides from Parameters, a mapping or None (sweeps add the swept value to them)."""
     if params is None:
         return {}
     from .params import Parameters
@@ -47,7 +48,7 @@ def takeoff_sweep(model: Any, name: str, values: Sequence[float], params: Any = 
         Columns ``name`` (SI), ``latch_time_s``, ``latch_angle_deg``, ``outcome``; for angles also
         ``<name>_deg``.
     """
-    base = _overrides(params)
+    base = param_overrides(params)
     if name not in model.params():
         raise ParameterError(f"sweep: unknown parameter {name!r} for {model!r}", name=name)
     rows = []
@@ -60,14 +61,14 @@ def takeoff_sweep(model: Any, name: str, values: Sequence[float], params: Any = 
     return df
 
 
-def _show(value: float, unit: str) -> str:
+def show_value(value: float, unit: str) -> str:
     """An SI value for a message: angles in deg with rad in brackets."""
     if unit == "rad":
         return f"{math.degrees(value):.6g} deg ({value:.6g} rad)"
     return f"{value:.6g} {unit}".rstrip()
 
 
-def _bisect(pred: Callable[[float], bool], a: float, b: float, tol: float) -> float:
+def bisect_edge(pred: Callable[[float], bool], a: float, b: float, tol: float) -> float:
     """Boundary between a (pred(a)) and b (not pred(a)); pred changes once in [a, b]."""
     fa = pred(a)
     while abs(b - a) > tol:
@@ -103,8 +104,9 @@ def acceptable_range(model: Any, name: str, lo: float, hi: float, points: int = 
         raise ParameterError(f"sweep: unknown parameter {name!r} for {model!r}", name=name)
     if not hi > lo:
         unit = model.params()[name].unit
-        raise ModelError(f"sweep of {name}: hi = {_show(hi, unit)} must be greater than lo = {_show(lo, unit)}")
-    base = _overrides(params)
+        raise ModelError(f"sweep of {name}: hi = {show_value(hi, unit)} must be greater than "
+                         f"lo = {show_value(lo, unit)}")
+    base = param_overrides(params)
     grid = np.linspace(lo, hi, points)
     table = takeoff_sweep(model, name, grid, base)
     good = table["outcome"].isin(list(ok)).to_numpy()
@@ -115,7 +117,7 @@ def acceptable_range(model: Any, name: str, lo: float, hi: float, points: int = 
     bounds = []
     for i in range(points - 1):
         if good[i] != good[i + 1]:
-            bounds.append(_bisect(pred, grid[i], grid[i + 1], tol))
+            bounds.append(bisect_edge(pred, grid[i], grid[i + 1], tol))
     if good.any():  # with several acceptable regions the range spans them all; boundaries lists each edge
         first = bounds[0] if not good[0] else float(grid[0])
         last = bounds[-1] if not good[-1] else float(grid[-1])

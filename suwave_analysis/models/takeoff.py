@@ -509,6 +509,11 @@ def apply_python_hooks(state: Any, effs: list, M: np.ndarray, f: np.ndarray) -> 
                     target[:n] += val
 
 
+def immersed_length(y: float, thetaB: float, L_BS: float) -> float:
+    """Immersed body length L_I [m] of docs/model.md §2.3 for the pivot height y [m] and body pitch θB [rad]."""
+    return _immersion(y, thetaB, L_BS)
+
+
 def _immersion(y: float, thB: float, LBS: float) -> float:
     yb = y - LBS * math.sin(thB)
     if y < 0 and yb < 0:

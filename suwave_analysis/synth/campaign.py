@@ -318,12 +318,12 @@ def make_campaign(
     manifest = CampaignManifest(out, campaign_file, trials, hidden, int(seed), nz.to_dict(),
                                 _jsonable({k: v for k, v in variation.items() if k != "markers"}))
     if write_manifest:
-        (out / "manifest.json").write_text(json.dumps(_relative(manifest.to_dict(), out), indent=1,
+        (out / "manifest.json").write_text(json.dumps(relative_manifest(manifest.to_dict(), out), indent=1,
                                                       sort_keys=True) + "\n", encoding="utf-8")
     return manifest
 
 
-def _relative(d: dict[str, Any], root: Path) -> dict[str, Any]:
+def relative_manifest(d: dict[str, Any], root: Path) -> dict[str, Any]:
     """The manifest with paths relative to the campaign root (so it is reproducible byte for byte)."""
     d = dict(d)
     d["out_dir"] = "."
@@ -342,8 +342,9 @@ _KNOWN_VARIATION = {
 }
 
 
-def _sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping[str, Any],
-                    notes: str) -> dict[str, Any]:
+def sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping[str, Any],
+                   notes: str) -> dict[str, Any]:
+    """The sidecar keys every kind writes: ``kind``, ``notes``, ``[vehicle]`` and ``[hidden_effect]``."""
     doc: dict[str, Any] = {"kind": kind, "notes": variation.get("notes", notes)}
     vehicle = dict(variation.get("vehicle", {}))
     if vehicle and variation.get("declare_vehicle", True):
@@ -354,7 +355,7 @@ def _sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping
     return doc
 
 
-def _values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
+def trial_values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
     """Every parameter value of the model (effects' namespaced ones included) as simulated, before any
     effect's ``adjust`` hook: the truth in the model's own terms (``t0`` stays the base onset when
     ``dead_time`` adds its ``dt``)."""
@@ -371,7 +372,7 @@ def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     if fmt not in ("plain", "rcbenchmark"):
         raise ValueError(f"thrust_format {fmt!r}; expected 'plain', 'rcbenchmark' or 'mixed'")
     overrides = dict(var.get("vehicle", {}))
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
 
     def thrust_of_t(t: np.ndarray) -> np.ndarray:
         return np.asarray(model.simulate(overrides, t).thrust_N, dtype=float)
@@ -393,7 +394,7 @@ def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
             path, cols["t_s"], cols["esc_us"], cols["thrust_N"], thrust_unit=var.get("thrust_unit", "gf"),
             torque_Nm=cols["torque_Nm"], voltage_V=cols["voltage_V"], current_A=cols["current_A"],
             rpm_electrical=cols["rpm_electrical"], accel_g=cols["accel_g"], vibration_g=cols["vibration_g"])
-    doc = _sidecar_common("thrust", hidden, var, f"synthetic stand log {i + 1} of {n} ({fmt})")
+    doc = sidecar_common("thrust", hidden, var, f"synthetic stand log {i + 1} of {n} ({fmt})")
     if var.get("write_t_command", False):
         doc["t_command_s"] = t_cmd
     side = writers.write_sidecar(path, doc)
@@ -421,7 +422,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     overrides = dict(var.get("vehicle", {}))
     if "mass_kg" in var:
         overrides["m"] = float(var["mass_kg"])
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
     first = model.simulate(overrides, v0)
     t_C = float(first.t_C_s)
     # past C the model goes on (the wing rises, |v| v drag): follow it until the specific force is back at
@@ -450,7 +451,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
                             metadata={"device": "synthetic 3-axis MEMS logger",
                                       "accel_range_g": "none" if rng_g is None else f"{rng_g:g}"})
     v_meas = v0 + (float(rng.normal(0.0, noise.speed_mps)) if noise.speed_mps else 0.0)
-    doc = _sidecar_common("impact", hidden, var, f"synthetic drop {i + 1} of {n} at {v0:.2f} m/s")
+    doc = sidecar_common("impact", hidden, var, f"synthetic drop {i + 1} of {n} at {v0:.2f} m/s")
     if var.get("write_velocity", True):
         doc["impact_velocity_mps"] = round(v_meas, 3)
     doc["drop_height_m"] = round(events["drop_height_m"], 4)
@@ -501,7 +502,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     water = float(var.get("water_level_mm", 0.0)) * 1e-3
     overrides = dict(var.get("vehicle", {}))
     overrides["qC"] = math.radians(qc_deg)
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
     sub = 2 if fmt == "mcap" else 1  # the IMU samples at twice the capture rate
     t_file, t_model = sensors.capture_frames(rate * sub, t_cmd, t_end)
     grid = np.unique(t_model)
@@ -513,7 +514,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     pos_u = _marker_positions(res, markers, t_sim)
     pos = {f"{subject}:{m}": p[idx][::sub] for m, p in pos_u.items()}
     seen = sensors.capture_markers(pos, rate_hz=rate, water_level_m=water, noise=noise, rng=rng)
-    doc = _sidecar_common("takeoff", hidden, var, f"synthetic takeoff {i + 1} of {n}, qC = {qc_deg:.3f} deg")
+    doc = sidecar_common("takeoff", hidden, var, f"synthetic takeoff {i + 1} of {n}, qC = {qc_deg:.3f} deg")
     doc["motor_angle_deg"] = qc_deg
     if var.get("write_t_command", True):
         doc["t_command_s"] = t_cmd
@@ -531,8 +532,9 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     side = writers.write_sidecar(path, doc)
     gaps = {k: int(np.count_nonzero(np.isnan(v[:, 0]))) for k, v in seen.items()}
     truth = {"t_command_s": t_cmd, "t_command_file_s": doc.get("t_command_s", t_cmd), "motor_angle_deg": qc_deg, "rate_hz": rate, "water_level_mm": water * 1e3,
-             "outcome": getattr(res, "outcome", None), "latch_time_s": _float(getattr(res, "latch_time_s", None)),
-             "latch_angle_deg": _float(getattr(res, "latch_angle_deg", None)), "n_frames": int(t_file[::sub].size),
+             "outcome": getattr(res, "outcome", None),
+             "latch_time_s": optional_float(getattr(res, "latch_time_s", None)),
+             "latch_angle_deg": optional_float(getattr(res, "latch_angle_deg", None)), "n_frames": int(t_file[::sub].size),
              "gap_frames": gaps, "format": "vicon_nexus" if fmt == "vicon" else "mcap"}
     return TrialTruth(path, side, "takeoff", seed, values, truth)
 
@@ -581,7 +583,8 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
     return topics
 
 
-def _float(x: Any) -> float | None:
+def optional_float(x: Any) -> float | None:
+    """``float(x)``, or None for None or a value that is not a number."""
     try:
         return None if x is None else float(x)
     except (TypeError, ValueError):

@@ -30,8 +30,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import sensors, writers
-from .campaign import (DEFAULT_MARKERS, CampaignManifest, TrialTruth, _float, _relative, _sidecar_common,
-                       _values, effect_truth, resolve_effect)
+from .campaign import (DEFAULT_MARKERS, CampaignManifest, TrialTruth, effect_truth, optional_float, relative_manifest,
+                       resolve_effect, sidecar_common, trial_values)
 from .sensors import Noise
 
 __all__ = ["make_righting_campaign", "RIGHTING_VARIATION"]
@@ -55,6 +55,7 @@ def make_righting_campaign(out_dir: str | PathLike[str], n_trials: int, hidden_e
 
     Parameters
     ----------
+    out_dir : str or PathLike  campaign root
     n_trials : int  number of trials (>= 0)
     hidden_effect : optional  an effect for the righting model (any takeoff or righting effect; see
         :func:`~suwave_analysis.synth.campaign.resolve_effect`), written only to ``[hidden_effect]`` and the manifest
@@ -92,7 +93,7 @@ def make_righting_campaign(out_dir: str | PathLike[str], n_trials: int, hidden_e
     manifest = CampaignManifest(out, campaign_file, trials, hidden, int(seed), nz.to_dict(),
                                 {k: v for k, v in variation.items() if k != "markers"})
     if write_manifest:
-        (out / "manifest.json").write_text(json.dumps(_relative(manifest.to_dict(), out), indent=1,
+        (out / "manifest.json").write_text(json.dumps(relative_manifest(manifest.to_dict(), out), indent=1,
                                                       sort_keys=True) + "\n", encoding="utf-8")
     return manifest
 
@@ -112,7 +113,7 @@ def _trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: n
     if "throttle_cut_s" in var:
         vehicle["t_c"] = float(var["throttle_cut_s"])
     overrides = {**vehicle, "qC": math.radians(qc_deg)}
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
     start = var.get("start", "hanging")
     res = model.simulate(overrides, t_end=t_end, start=start)
     t_file, t_model = sensors.capture_frames(rate, t_cmd, t_end)
@@ -124,7 +125,7 @@ def _trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: n
         rate_hz=rate, water_level_m=water, noise=noise, rng=rng)
     if vehicle and var.get("declare_vehicle", True):
         var = {**var, "vehicle": vehicle}
-    doc = _sidecar_common(KIND, hidden, var, f"synthetic righting {i + 1} of {n}, qC = {qc_deg:.3f} deg")
+    doc = sidecar_common(KIND, hidden, var, f"synthetic righting {i + 1} of {n}, qC = {qc_deg:.3f} deg")
     doc["motor_angle_deg"] = qc_deg
     if var.get("write_t_command", True):
         doc["t_command_s"] = t_cmd
@@ -141,7 +142,7 @@ def _trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: n
              "start": start, "initial_state": res.initial_state(), "outcome": res.outcome,
              "t_vertical_s": clock(res.t_vertical_s), "t_righted_s": clock(res.t_righted_s),
              "latch_face": res.latch_face, "latch_time_s": clock(res.latch_time_s),
-             "latch_angle_deg": _float(res.latch_angle_deg) if res.latched else None,
+             "latch_angle_deg": optional_float(res.latch_angle_deg) if res.latched else None,
              "n_frames": int(t_file.size), "gap_frames": {k: int(np.count_nonzero(np.isnan(v[:, 0])))
                                                           for k, v in seen.items()},
              "format": "vicon_nexus"}

@@ -7,7 +7,7 @@ import pytest
 
 from suwave_analysis.errors import ModelError
 from suwave_analysis.models.righting import RightingModel
-from suwave_analysis.models.righting_equilibria import capsized_state
+from suwave_analysis.models.righting import capsized_state
 from suwave_analysis.models.righting_sweep import righting_range, walk_range
 
 D = math.radians

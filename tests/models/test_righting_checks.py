@@ -9,7 +9,7 @@ from suwave_analysis.models import _righting_kernels as R
 from suwave_analysis.models.effects import catalogue
 from suwave_analysis.models.righting import RightingModel, classify_righting
 from suwave_analysis.models.righting_energy import energy_audit
-from suwave_analysis.models.righting_equilibria import capsized_state
+from suwave_analysis.models.righting import capsized_state
 
 D = math.radians
 
@@ -207,7 +207,8 @@ def test_classify_each_outcome():
     assert classify_righting(t, flat, 0.05, 4.0, True)["outcome"] == "dive"
     # the wing wraps: 359° is upright; t_settled is the last time off the final angle by > 2°
     out = classify_righting(t, flat + D(360.0), 0.05, 4.0, False)
-    assert out["outcome"] == "righted" and out["t_settled_s"] == pytest.approx(0.983, abs=1e-3)  # 180(1 - t) = 1 + 2 deg
+    # 180(1 - t) = 1 + 2 deg at t = 0.983 s
+    assert out["outcome"] == "righted" and out["t_settled_s"] == pytest.approx(0.983, abs=1e-3)
 
 
 # ----------------------------------------------------------------------------------------------- effects
