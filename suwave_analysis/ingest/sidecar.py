@@ -23,7 +23,7 @@ from ..errors import InputError, SchemaError
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
-KINDS = ("takeoff", "impact", "thrust")
+KINDS = ("takeoff", "impact", "thrust", "righting")
 
 #: docs/model.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
 DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
@@ -102,6 +102,7 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "format": (_string, "ingester name, to force a format instead of detecting it"),
     "motor_angle_deg": (_number, "motor angle qC [deg] (default -5.12)"),
     "t_command_s": (_number, "time of the full-throttle step in the file's clock [s]"),
+    "throttle_cut_s": (_positive, "righting: throttle cut t_c of the pulse, from the command [s] (default 0.30)"),
     "water_level_mm": (_number, "height of the water surface in the capture volume [mm] (default 0)"),
     "subject": (_string, "Vicon subject of the vehicle's markers (default 'SUWAVE')"),
     "wing_topic": (_string, "MCAP PoseStamped topic of the wing"),

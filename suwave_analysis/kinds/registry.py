@@ -7,7 +7,7 @@ Adding a kind (a righting trial, a flight segment) is adding one module here plu
 (docs/kinds.md, "Adding a kind").
 
 >>> kind_names()
-('impact', 'takeoff', 'thrust')
+('impact', 'righting', 'takeoff', 'thrust')
 >>> get_kind("impact").model.kind
 'impact'
 """

@@ -80,7 +80,7 @@ def test_errors_name_what_is_wrong(make_thrust_trial, rng) -> None:
     trial = make_thrust_trial("e", rng)
     with pytest.raises(ParameterError, match="not a parameter"):
         ComparisonProblem([trial], "thrust", fit=["nope"])
-    with pytest.raises(UnknownKindError, match="unknown kind 'bogus'; expected one of 'impact', 'takeoff', 'thrust'"):
+    with pytest.raises(UnknownKindError, match="unknown kind 'bogus'; expected one of 'impact', 'righting', 'takeoff', 'thrust'"):
         ComparisonProblem([trial], "bogus")
     with pytest.raises(FitError, match="thrust trial"):
         ComparisonProblem([trial], "impact") if False else ComparisonProblem(

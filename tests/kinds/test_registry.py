@@ -1,4 +1,4 @@
-"""The kind registry: one factory, one error, declared kinds, and a fourth kind added as one module."""
+"""The kind registry: one factory, one error, declared kinds, and a fifth kind added as one module."""
 
 from __future__ import annotations
 
@@ -21,8 +21,8 @@ from compare_fakes import make_trial  # noqa: E402
 from suwave_analysis.data import Table  # noqa: E402
 
 
-def test_the_three_kinds_declare_their_model() -> None:
-    assert kind_names() == ("impact", "takeoff", "thrust")
+def test_the_four_kinds_declare_their_model() -> None:
+    assert kind_names() == ("impact", "righting", "takeoff", "thrust")
     for name in kind_names():
         spec = get_kind(name)
         assert spec.name == name and spec.model.kind == name
@@ -35,7 +35,7 @@ def test_the_three_kinds_declare_their_model() -> None:
 @pytest.mark.parametrize("call", [lambda: get_kind("bogus"), lambda: make_model("bogus"),
                                   lambda: make_model(object()), lambda: build_measurements([], "bogus")])
 def test_one_error_for_an_unknown_kind(call) -> None:
-    with pytest.raises(UnknownKindError, match="expected one of 'impact', 'takeoff', 'thrust'") as err:
+    with pytest.raises(UnknownKindError, match="expected one of 'impact', 'righting', 'takeoff', 'thrust'") as err:
         call()
     assert isinstance(err.value, ValueError)
 
@@ -52,8 +52,8 @@ def test_the_kind_is_declared_never_guessed_from_a_class_name() -> None:
         model_kind(ThrustLookalike())
 
 
-RIGHTING = '''
-"""A righting trial (test kind): the roll angle decays to 0 with time constant T."""
+ROLLOVER = '''
+"""A rollover trial (test kind): the roll angle decays to 0 with time constant T."""
 from typing import Any, ClassVar, Mapping
 import math
 import numpy as np
@@ -63,8 +63,8 @@ from suwave_analysis.kinds.base import Measurement
 from suwave_analysis.kinds.registry import TrialKind
 
 
-class RightingModel(Model):
-    kind: ClassVar[str] = "righting"
+class RolloverModel(Model):
+    kind: ClassVar[str] = "rollover"
 
     def base_params(self) -> Parameters:
         return Parameters([Parameter("T", 0.5, "s", 0.01, 10.0, doc="righting time constant"),
@@ -75,8 +75,8 @@ class RightingModel(Model):
         return np.asarray(v["theta0"]) * np.exp(-np.asarray(t, float) / v["T"])
 
 
-class RightingMeasurement(Measurement):
-    kind = "righting"
+class RolloverMeasurement(Measurement):
+    kind = "rollover"
     config_params = {"roll0_deg": ("theta0", math.radians)}
 
     def __init__(self, trial, model, name, options=None):
@@ -97,35 +97,35 @@ class RightingMeasurement(Measurement):
 
 
 def _build(trial, model, options):
-    return [RightingMeasurement(trial, model, trial.name, options)]
+    return [RolloverMeasurement(trial, model, trial.name, options)]
 
 
-KIND = TrialKind("righting", RightingModel, _build, RightingMeasurement.config_params, fitted=("T",),
-                 results=("T_s",), doc="a capsized vehicle righting itself")
+KIND = TrialKind("rollover", RolloverModel, _build, RolloverMeasurement.config_params, fitted=("T",),
+                 results=("T_s",), doc="a toy roll-decay trial")
 '''
 
 
-def test_a_fourth_kind_is_one_module(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_fifth_kind_is_one_module(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A module dropped into the kinds package (here: a directory added to its path) is a kind everywhere."""
-    (tmp_path / "righting.py").write_text(textwrap.dedent(RIGHTING), encoding="utf-8")
+    (tmp_path / "rollover.py").write_text(textwrap.dedent(ROLLOVER), encoding="utf-8")
     monkeypatch.setattr(kinds_pkg, "__path__", [*kinds_pkg.__path__, str(tmp_path)])
     registry.kind_names.cache_clear()
-    monkeypatch.delitem(sys.modules, "suwave_analysis.kinds.righting", raising=False)
+    monkeypatch.delitem(sys.modules, "suwave_analysis.kinds.rollover", raising=False)
     try:
-        assert kind_names() == ("impact", "righting", "takeoff", "thrust")
+        assert kind_names() == ("impact", "righting", "rollover", "takeoff", "thrust")
         from suwave_analysis.compare.problem import ComparisonProblem
 
         rng = np.random.default_rng(12)
         t = np.linspace(0.0, 3.0, 301)
         roll = np.radians(40.0) * np.exp(-t / 0.8) + 0.002 * rng.standard_normal(t.size)
-        trial = make_trial("capsize_01", "righting", {"imu": Table("imu", t, {"roll": roll}, {"roll": "rad"})},
+        trial = make_trial("capsize_01", "rollover", {"imu": Table("imu", t, {"roll": roll}, {"roll": "rad"})},
                            {"roll0_deg": 40.0})
-        problem = ComparisonProblem([trial], "righting", fit=list(get_kind("righting").fitted))
+        problem = ComparisonProblem([trial], "rollover", fit=list(get_kind("rollover").fitted))
         res = problem.fit()
         assert res.values["T"] == pytest.approx(0.8, rel=0.01)
         assert problem.measurements[0].base_values["theta0"] == pytest.approx(np.radians(40.0))
     finally:
-        sys.modules.pop("suwave_analysis.kinds.righting", None)
+        sys.modules.pop("suwave_analysis.kinds.rollover", None)
         registry.kind_names.cache_clear()
 
 
