@@ -14,9 +14,8 @@ Nexus CSV with a sidecar (``kind = "righting"``, ``motor_angle_deg``, ``t_comman
 ``[hidden_effect]``) and a ``campaign.toml``. The truth (start state, outcome, t_V, t_U, latch face and
 time in the file's clock) goes to the manifest only.
 
-A campaign of this kind is written ahead of its analysis: the trial kind ``righting`` (compare, locate,
-diagnose, report) is issue 17 item 3, which depends on the ``kinds/`` restructure; until then the campaign
-loader does not accept ``kind = "righting"``.
+The campaign loader reads these trials as the ``righting`` kind (:mod:`suwave_analysis.kinds.righting`), which
+``compare`` and ``diagnose`` take.
 """
 
 from __future__ import annotations
