@@ -277,7 +277,7 @@ def test_docstring_examples_run(module):
 
 
 def test_wing_skin_friction_is_documented_and_diagnosable():
-    from suwave_analysis.compare.catalogue import candidates_for
+    from suwave_analysis.compare.diagnose.catalogue import candidates_for
 
     d = catalogue("righting")["wing_skin_friction"].describe()
     assert d["doc"] and d["equation"] and d["kinds"] == ["righting"] and d["compiled"]
