@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import sensors
-from .campaign import kind_model, model_values, effect_truth, resolve_effect
+from .campaign import kind_model, trial_values, effect_truth, resolve_effect
 from .flight_writers import DataflashStream, write_dataflash, write_tlog, write_ulog, ulog_stream
 from .sensors import Noise
 
@@ -92,7 +92,7 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
     nz = Noise.preset(noise)
     eff = resolve_effect(hidden_effect, "impact") if hidden_effect is not None else None
     model = kind_model("impact", eff)
-    values = model_values(model, {})
+    values = trial_values(model, {})
     g = values.get("g", 9.81)
     rate = float(rate_hz or DEFAULT_RATES_HZ[fmt])
     vs = np.asarray(velocities, float) if velocities is not None else np.clip(
@@ -203,7 +203,7 @@ def make_thrust_log(path: str | PathLike[str], n_steps: int = 4, *, seed: int = 
     nz = Noise.preset(noise)
     eff = resolve_effect(hidden_effect, "thrust") if hidden_effect is not None else None
     model = kind_model("thrust", eff)
-    values = model_values(model, {})
+    values = trial_values(model, {})
     period, on = 4.0, 2.0
     t_steps = 1.5 + period * np.arange(n_steps) + rng.uniform(0, 1.0 / servo_rate_hz, n_steps)
     dur = float(t_steps[-1] + period)
