@@ -18,6 +18,7 @@ users get pandas DataFrames back through :meth:`Recording.frame`.
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -26,12 +27,13 @@ from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
 import numpy as np
 
-from .errors import ChannelNotFoundError, SuwaveError
+from .errors import ChannelNotFoundError, ParameterError, SuwaveError
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["Defect", "Table", "Channel", "ChannelInfo", "Recording", "sha256_file"]
+__all__ = ["Defect", "Table", "Channel", "ChannelInfo", "Recording", "sha256_file", "median_step", "sampling_rate",
+           "shift_clock"]
 
 
 def sha256_file(path: str | PathLike[str], chunk: int = 1 << 20) -> str:
@@ -67,7 +69,10 @@ class Defect:
     location : str, optional
         Place in the file: ``"line 120"``, ``"byte 40960"``.
     count : int
-        How many samples/records/frames it covers.
+        How many samples/records/frames (for ``bad_data``: bytes) it covers.
+    merged : int
+        How many defects this record stands for: 1, or more for the summary of the defects of one kind
+        that were not listed one by one (so that counts of corrupt frames stay right).
     """
 
     kind: str
@@ -77,10 +82,11 @@ class Defect:
     t_end_s: float | None = None
     location: str | None = None
     count: int = 1
+    merged: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in ("kind", "message", "channel", "t_start_s", "t_end_s",
-                                               "location", "count")}
+                                               "location", "count", "merged")}
 
 
 @dataclass(frozen=True)
@@ -115,12 +121,37 @@ class Channel:
     unit: str
 
 
-def _rate(t: np.ndarray) -> float | None:
-    if t.size < 2:
-        return None
-    dt = np.diff(t)
+def median_step(t_s: np.ndarray) -> float:
+    """The median time step [s] of ``t_s`` over its increasing finite steps (NaN when there is none).
+
+    The one rule of the package for a record's sample period: repeated and backward time stamps (a
+    logger's glitches) do not count.
+
+    >>> median_step(np.array([0.0, 0.01, 0.01, 0.02, 0.03]))
+    0.01
+    """
+    dt = np.diff(np.asarray(t_s, dtype=float))
     dt = dt[np.isfinite(dt) & (dt > 0)]
-    return float(1.0 / np.median(dt)) if dt.size else None
+    return float(np.median(dt)) if dt.size else math.nan
+
+
+def sampling_rate(t_s: np.ndarray, *, required: bool = False) -> float:
+    """Sampling rate [Hz] ``1 / median_step(t_s)``.
+
+    Fewer than two increasing time stamps give NaN, or raise
+    :class:`~suwave_analysis.errors.ParameterError` when ``required``.
+    """
+    step = median_step(t_s)
+    if not step > 0:
+        if required:
+            raise ParameterError("cannot find a sampling rate: fewer than two increasing time stamps")
+        return math.nan
+    return 1.0 / step
+
+
+def _rate(t: np.ndarray) -> float | None:
+    rate = sampling_rate(t)
+    return rate if math.isfinite(rate) else None
 
 
 @dataclass(frozen=True)
@@ -325,3 +356,16 @@ def _jsonable(obj: Any) -> Any:
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
+
+
+def shift_clock(rec: Recording, offset_s: float) -> Recording:
+    """The recording with ``offset_s`` added to every table's ``t_s`` (and defect times): its clock aligned
+    on another source's (``clock_offset_s`` of a sidecar)."""
+    from dataclasses import replace
+
+    tables = {n: Table(n, np.asarray(t.t_s) + offset_s, dict(t.columns), dict(t.units), dict(t.meta))
+              for n, t in rec.tables.items()}
+    defects = tuple(replace(d, t_start_s=None if d.t_start_s is None else d.t_start_s + offset_s,
+                            t_end_s=None if d.t_end_s is None else d.t_end_s + offset_s) if isinstance(d, Defect) else d
+                    for d in rec.defects)
+    return replace(rec, tables=tables, defects=defects, meta={**rec.meta, "clock_offset_s": offset_s})

@@ -22,21 +22,25 @@ from ._common import json_option, write_json
               help="Results catalogue to append to (default: the pipeline's, else <out>/../catalogue.parquet; "
                    "'none' to skip).")
 @click.option("--progress/--no-progress", default=None, help="Progress bar on stderr (default: on a terminal).")
+@click.option("--static", "static", type=click.Choice(["png", "svg"]), default=None, is_flag=False,
+              flag_value="png", help="Also write every figure as a static PNG (default) or SVG file under "
+                                     "<out>/figures/, in the paper's style (default: the pipeline's report.static).")
 @json_option
 def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: str | None, force: bool,
-            catalogue: str | None, progress: bool | None, json_path: str | None) -> None:
+            catalogue: str | None, progress: bool | None, static: str | None, json_path: str | None) -> None:
     """Run PIPELINE (a pipelines/*.toml file): fits, comparisons and diagnoses per trial kind.
 
     Writes index.html (self-contained report), results.json and params.csv, and appends the fitted
     parameters to the results catalogue. Exit code 0 when everything ran, 1 when some trial or step
-    failed (they are listed in the report), 2 when the pipeline itself is invalid.
+    failed or a result is flagged (a parameter on its bound, a window without its feature; all listed in the
+    report), 2 when the pipeline itself is invalid.
     """
     if workers is not None and scheduler:
         raise click.UsageError("give --workers or --scheduler, not both")
     from ..pipeline import run_pipeline
 
     res = run_pipeline(pipeline, out=out, workers=workers, scheduler=scheduler, force=force,
-                       progress=progress, catalogue=catalogue)
+                       progress=progress, catalogue=catalogue, static=static)
     summ = res.results["summary"]
     c = summ["counts"]
     click.echo(f"{res.results['pipeline']['name']}: {c['trials']} trials, {c['steps']} step results "
@@ -44,6 +48,8 @@ def command(pipeline: Path, out: Path | None, workers: int | None, scheduler: st
                f"in {res.results['run']['elapsed_s']:.1f} s", err=True)
     for line in summ["headline"]:
         click.echo(f"  {line}", err=True)
+    for f in res.flags:
+        click.echo(f"  flagged: {f['trial']} ({f['kind']} {f['step']}): {f['flag']}", err=True)
     for f in res.failures:
         what = " ".join(str(x) for x in (f["kind"], f["step"]) if x)
         click.echo(f"  failed: {f['trial']} ({what}): {(f['error'] or {}).get('message')}", err=True)

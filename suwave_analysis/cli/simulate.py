@@ -1,4 +1,4 @@
-"""``suwave simulate takeoff|impact|thrust``: run one model, print the outcome, write JSON/plots/CSV."""
+"""``suwave simulate takeoff|righting|impact|thrust``: run one model, print the outcome, write JSON/plots/CSV."""
 
 from __future__ import annotations
 
@@ -9,21 +9,26 @@ from typing import Any
 import click
 
 from ..kinds.registry import make_model
-from ._common import QuantityType, check_output_samples, json_option, parse_set, plot_option, write_json
+from ._common import (QuantityType, check_output_samples, effect_option, figure_option, json_option, parse_set,
+                      save_figure, set_option, write_json)
 
-_set = click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
-                    help="Override a parameter (SI, or with a unit: qC=-5.12deg, L_WS=340mm). Repeatable.")
-_effect = click.option("--effect", "effects", multiple=True, metavar="SPEC",
-                       help="Add an effect: a catalogue name (wing_aero) or path/to/file.py:ClassName. Repeatable.")
-_plot = plot_option(help="Save a figure of the result (.png, .pdf, .svg, ...).")
 _method = click.option("--method", type=click.Choice(["auto", "fast", "reference"]), default="auto",
                        show_default=True, help="Compiled integrator or scipy solve_ivp reference.")
 
 
-def _save(fig: Any, path: str | None) -> None:
-    if path:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=120)
+def righting_model(effects: tuple[str, ...]):
+    """The righting model (docs/model.md §8) with the effects given on the command line.
+
+    Built directly, not through the kind factory: righting is a model here, not yet a trial kind
+    (issue 17 item 3).
+    """
+    from ..models.effects import load_effect
+    from ..models.righting import RightingModel
+
+    model = RightingModel()
+    for spec in effects:
+        model = model + load_effect(spec, "righting")
+    return model
 
 
 def _fmt(v: Any) -> str:
@@ -32,16 +37,16 @@ def _fmt(v: Any) -> str:
 
 @click.group("simulate")
 def command() -> None:
-    """Simulate a model (takeoff, impact, thrust) with optional effects."""
+    """Simulate a model (takeoff, righting, impact, thrust) with optional effects."""
 
 
 @command.command("takeoff")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType("s"), default=1.2, show_default=True, help="End time [s].")
 @_method
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write states, derived signals and marker positions (every 1 ms) to CSV.")
 def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
@@ -66,7 +71,62 @@ def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
     if plot:
         from ..report.figures_models import takeoff_figure
 
-        _save(takeoff_figure(res), plot)
+        save_figure(takeoff_figure(res), plot)
+
+
+def righting_summary(res: Any, trajectory: bool = False) -> dict[str, Any]:
+    """The ``simulate righting --json`` record of a RightingResult (docs/model.md §8.6 events)."""
+    out = res.summary()
+    keys = ("outcome", "t_vertical_s", "t_righted_s", "t_settled_s", "latch_face", "latch_time_s",
+            "initial_state")
+    rec = {k: out[k] for k in keys}
+    rec.update({k: v for k, v in out.items() if k not in keys})
+    if trajectory:
+        rec["trajectory"] = {"t_s": res.t_s.tolist(), "x_m": res.x.tolist(), "y_m": res.y.tolist(),
+                             "qW_deg": [math.degrees(v) for v in res.qW], "qB_deg": [math.degrees(v) for v in res.qB],
+                             "T_N": res.T.tolist()}
+    return rec
+
+
+@command.command("righting")
+@set_option
+@effect_option
+@click.option("--start", type=click.Choice(["hanging", "latched", "forward"]), default="hanging",
+              show_default=True, help="Capsized equilibrium to start from (docs/model.md §8.3).")
+@click.option("--t-end", type=QuantityType(), default=4.0, show_default=True, help="End time [s].")
+@_method
+@json_option
+@figure_option
+@click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
+              help="Write states, derived signals and marker positions (every 1 ms) to CSV.")
+@click.option("--with-trajectory", is_flag=True,
+              help="Add the trajectory (t, x, y, qW, qB, T every 1 ms) to the JSON record.")
+def righting(sets, effects, start, t_end, method, json_path, plot, trajectory, with_trajectory) -> None:
+    """Righting of a capsized wing (docs/model.md §8): outcome, t_V, time to right t_U, latch face.
+
+    Starts from the capsized equilibrium ``--start`` (solved for the parameters), fires the §8.4
+    throttle pulse (step cut at t_c) and classifies the last second of the run: righted,
+    not_righted, tumble or dive.
+    """
+    check_output_samples("--t-end", t_end, 1e-3)
+    model = righting_model(effects)
+    res = model.simulate(parse_set(sets), t_end=t_end, start=start, method=method)
+    out = righting_summary(res, with_trajectory)
+    if json_path != "-":
+        face = f"{res.latch_face} face at {_fmt(out['latch_time_s'])} s" if res.latch_face else "no latch"
+        click.echo(f"outcome {res.outcome}: vertical at {_fmt(out['t_vertical_s'])} s, righted (qW = 10 deg) "
+                   f"at {_fmt(out['t_righted_s'])} s, settled from {_fmt(out['t_settled_s'])} s; {face} "
+                   f"(start {start}: y = {out['initial_state']['y_m']:.7f} m, qW = "
+                   f"{out['initial_state']['qW_deg']:.4f} deg, qB = {out['initial_state']['qB_deg']:.4f} deg)")
+    write_json(out, json_path)
+    if trajectory:
+        df = res.to_pandas().join(res.marker_positions())
+        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
+        df.to_csv(trajectory)
+    if plot:
+        from ..report.figures_righting import righting_figure
+
+        save_figure(righting_figure(res), plot)
 
 
 def impact_summary(res: Any) -> dict[str, Any]:
@@ -86,12 +146,12 @@ def impact_summary(res: Any) -> dict[str, Any]:
 @click.option("--velocity", type=QuantityType("m/s"), default=10.0, show_default=True, help="Entry speed [m/s].")
 @click.option("--geometry", type=click.Choice(["wedge", "cone"]), default="wedge", show_default=True,
               help="Nose geometry.")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType("s"), default=None, help="End time [s] (default: stop at v = 0).")
 @_method
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write depth, velocity, deceleration and specific force (0.1 ms grid) to CSV.")
 def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, trajectory) -> None:
@@ -113,15 +173,15 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
     if plot:
         from ..report.figures_models import impact_figure
 
-        _save(impact_figure(res), plot)
+        save_figure(impact_figure(res), plot)
 
 
 @command.command("thrust")
-@_set
-@_effect
+@set_option
+@effect_option
 @click.option("--t-end", type=QuantityType("s"), default=1.0, show_default=True, help="End time [s].")
 @json_option
-@_plot
+@figure_option
 @click.option("--trajectory", metavar="CSV", default=None, type=click.Path(dir_okay=False),
               help="Write the thrust every 1 ms to CSV.")
 def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
@@ -147,4 +207,4 @@ def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
     if plot:
         from ..report.figures_models import thrust_figure
 
-        _save(thrust_figure(res), plot)
+        save_figure(thrust_figure(res), plot)

@@ -14,27 +14,18 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Mapping
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
+from ..markers import DEFAULT_MARKERS  # docs/model.md §6, re-exported for sidecar readers
+from .tomlfile import read_toml
 from ..units import read_quantity
 
 __all__ = ["SCHEMA", "KINDS", "DEFAULTS", "DEFAULT_MARKERS", "validate", "load_toml", "describe"]
 
-KINDS = ("takeoff", "impact", "thrust")
-
-#: docs/model.md §6 default marker set: name -> body, u_mm, v_mm, z_mm (body-frame positions, mm)
-DEFAULT_MARKERS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
-    "W1": MappingProxyType({"body": "W", "u_mm": -30.0, "v_mm": 12.0, "z_mm": 0.0}),
-    "W2": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": 220.0}),
-    "W3": MappingProxyType({"body": "W", "u_mm": -280.0, "v_mm": 12.0, "z_mm": -220.0}),
-    "B1": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": 30.0, "z_mm": 0.0}),
-    "B2": MappingProxyType({"body": "B", "u_mm": 15.0, "v_mm": -30.0, "z_mm": 0.0}),
-    "B3": MappingProxyType({"body": "B", "u_mm": -120.0, "v_mm": 30.0, "z_mm": 15.0}),
-})
+KINDS = ("takeoff", "impact", "thrust", "righting")
 
 #: docs/model.md defaults for keys that have one (everything else is absent unless given)
 DEFAULTS: Mapping[str, Any] = MappingProxyType({
@@ -103,6 +94,7 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "format": (_string, "ingester name, to force a format instead of detecting it"),
     "motor_angle_deg": (_number, "motor angle qC [deg] (default -5.12)"),
     "t_command_s": (_number, "time of the full-throttle step in the file's clock [s]"),
+    "throttle_cut_s": (_positive, "righting: throttle cut t_c of the pulse, from the command [s] (default 0.30)"),
     "water_level_mm": (_number, "height of the water surface in the capture volume [mm] (default 0)"),
     "subject": (_string, "Vicon subject of the vehicle's markers (default 'SUWAVE')"),
     "wing_topic": (_string, "MCAP PoseStamped topic of the wing"),
@@ -119,12 +111,16 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "sample_rate_hz": (_positive, "sample rate for files with no time column [Hz]"),
     "accel_range_g": (_positive, "accelerometer full scale [g] (clipping check)"),
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
+    "clock_offset_s": (_number, "added to every time stamp of the file: its clock on the session's reference "
+                                "clock [s] (from suwave_analysis.signals.clock)"),
+    "segment": (_string, "flight logs: the segments to analyse, e.g. 'impact2', 'impact1-4,thrust', 'all'"),
 }
 TABLE_KEYS = {
     "vehicle": "model-parameter overrides by docs/model.md symbol: SI numbers or strings with a unit, checked "
                "against the parameter's dimension (T_ss = 8.3, L_WS = \"340 mm\")",
     "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm",
     "hidden_effect": "truth written by the synthetic generator (never read by the analysis)",
+    "channels": "flight logs: analysed channel sources, e.g. accel_x = 'IMU[0].AccX', accel_axes = 'x,-y,-z'",
 }
 #: extra keys a campaign.toml may carry
 CAMPAIGN_KEYS = {"name": (_string, "campaign name"), "description": (_string, "campaign description")}
@@ -175,6 +171,10 @@ def validate(doc: Mapping[str, Any], path: str | Path, *, campaign: bool = False
             out[key] = _vehicle(value, path)
         elif key == "markers":
             out[key] = _markers(value, path)
+        elif key == "channels":
+            from .channels import validate_channels
+
+            out[key] = validate_channels(value, str(path))
         elif key == "hidden_effect":
             if not isinstance(value, Mapping):
                 raise SchemaError(path, "key 'hidden_effect'", found=_found(value), expected="a table")
@@ -237,18 +237,7 @@ def load_toml(path: str | Path, *, campaign: bool = False) -> dict[str, Any]:
         The TOML does not parse (line and column given) or breaks the schema.
     """
     path = Path(path)
-    try:
-        with open(path, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise InputError(path, problem=f"cannot open: {exc.strerror or exc}") from None
-    try:
-        doc = tomllib.loads(raw.decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        raise SchemaError(path, f"byte {exc.start}", found="bytes that are not UTF-8",
-                          expected="a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(path, None, problem=f"invalid TOML ({exc})", expected="TOML key = value lines") from None
+    doc = read_toml(path, "sidecar")
     return validate(doc, path, campaign=campaign)
 
 

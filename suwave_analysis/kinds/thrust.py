@@ -37,12 +37,13 @@ from typing import Any, Mapping
 import numpy as np
 from scipy import signal as sps
 
+from ..data import sampling_rate
 from ..errors import FitError
 from ..ingest.campaign import Trial
 from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
-from ..signals.offset import grid_offset, uniform_rate
+from ..signals.offset import grid_offset
 from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, finite_gradient
 from .registry import TrialKind
 
@@ -141,7 +142,7 @@ def command_times(trial: Trial, tab: Any, rows: np.ndarray) -> CommandTimes:
 
 def tare_window(t: np.ndarray) -> float:
     """The tare window before the command [s] (step 3): :data:`TARE_S`, or 5 sample periods on a slow stand."""
-    fs = uniform_rate(t)
+    fs = sampling_rate(t)
     return max(TARE_S, TARE_MIN_SAMPLES / fs) if np.isfinite(fs) and fs > 0 else TARE_S
 
 
@@ -204,7 +205,7 @@ class ThrustMeasurement(Measurement):
         span = max(0.5, 0.2 * float(np.nanmax(np.abs(y_all)) if np.isfinite(y_all).any() else 1.0))
         self._add_nuisance("tare", tare, tare - span, tare + span, "N", "load-cell offset (tare)",
                            "pre-command mean" if pre.any() else "zero (no pre-command samples)")
-        fs_all = uniform_rate(t_all)
+        fs_all = sampling_rate(t_all)
         if source == "sidecar":
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, False
         elif known:  # from a sampled command column: the step lies between the samples around the midpoint
@@ -233,7 +234,7 @@ class ThrustMeasurement(Measurement):
                 sigma = band_noise_floor(y_all, fs_all, band)
         self._add_channel("thrust", y_all[sel], "N", source=y_all, sigma=sigma)
         self._fill_sigmas(0.02)
-        fs = uniform_rate(self.t_s)
+        fs = sampling_rate(self.t_s)
         self.window_s = max(0.1, 10.0 / fs) if np.isfinite(fs) else 0.1
 
     def _estimate_command(self) -> float:
@@ -246,7 +247,7 @@ class ThrustMeasurement(Measurement):
         t, y = t[ok], y[ok]
         y0 = float(np.median(y[: max(3, y.size // 20)]))
         vals = self.base_values
-        fs = uniform_rate(t)
+        fs = sampling_rate(t)
 
         def misfit(tc: float) -> float:
             sel = (t >= tc - TARE_S) & (t <= tc + self._duration)
@@ -281,7 +282,7 @@ class ThrustMeasurement(Measurement):
     def _filtered_measured(self) -> np.ndarray:
         """The measured thrust filtered as docs/model.md §1.2 (6th-order Butterworth at 8 Hz, forward-backward)."""
         y = self.channels["thrust"].y
-        fs = uniform_rate(self.t_s)
+        fs = sampling_rate(self.t_s)
         ok = np.isfinite(y)
         if not np.isfinite(fs) or fs <= 2 * 8.0 * 1.2 or ok.sum() < 40 or not ok.all():
             return y

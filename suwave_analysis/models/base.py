@@ -44,6 +44,7 @@ class Model:
         return self._effects
 
     def base_params(self) -> Parameters:  # pragma: no cover - abstract
+        """The base model's parameters (docs/model.md), before effects; defined by each model."""
         raise NotImplementedError
 
     def params(self) -> Parameters:
@@ -60,7 +61,9 @@ class Model:
             effect = effect()
         if not isinstance(effect, Effect):
             raise ModelError(f"cannot add {type(effect).__name__} to a {self.kind} model; expected an Effect")
-        if self.kind not in effect.kinds:
+        from .effects.base import applies
+
+        if not applies(effect, self.kind):
             raise ModelError(f"effect {effect.name!r} applies to {', '.join(effect.kinds) or 'no'} models, "
                              f"not to a {self.kind} model")
         if any(e.name == effect.name for e in self._effects):
@@ -127,6 +130,7 @@ class Model:
         return method
 
     def effect_names(self) -> list[str]:
+        """Names of the effects added to this model, in order."""
         return [e.name for e in self._effects]
 
     def __repr__(self) -> str:
@@ -190,7 +194,9 @@ class SimulationResult:
         return df
 
     def summary(self) -> dict[str, Any]:  # pragma: no cover - overridden
+        """The scalar outcomes of the run (SI), as the CLI prints them; defined by each result."""
         return {}
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: the :meth:`summary`."""
         return self.summary()

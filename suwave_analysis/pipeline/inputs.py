@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from fnmatch import fnmatch
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
-from ..ingest.campaign import iter_data_files
+from ..errors import SuwaveError
+from ..ingest.campaign import is_flight_log, iter_data_files, segment_trials, split_selector
 
 __all__ = ["discover", "sidecars_of", "campaign_of", "relname"]
 
@@ -71,3 +72,19 @@ def campaign_of(path: Path, root: Path) -> Path:
             break
         d = d.parent
     return root
+
+
+def segment_units(path: Path, overrides: Mapping[str, Any]) -> list[tuple[Path, str | None]]:
+    """``[(path, None)]`` for a lab file; for a flight log ``[(LOG#<kind><n>, "<kind><n>"), ...]``, one per
+    segment its selector (``inputs.paths = ["flight.bin#impact1-4"]``, or a ``segment`` key) chooses.
+
+    A log without segments stays one unit (its load fails with the reason).
+    """
+    base, sel = split_selector(path)
+    if sel is None and not is_flight_log(base):
+        return [(path, None)]
+    try:
+        trials = segment_trials(base, dict(overrides) or None, sel)
+    except SuwaveError:
+        return [(path, None)]
+    return [(Path(f"{base}#{t.segment.label}"), t.segment.label) for t in trials]

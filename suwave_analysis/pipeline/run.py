@@ -39,7 +39,8 @@ from ..report.html import render_report
 from ..report.summary import param_rows, summarize
 from .cache import Cache, atomic_write, dumps, hash_key
 from .fingerprint import code_fingerprint
-from .inputs import campaign_of, discover, relname, sidecars_of
+from .inputs import campaign_of, discover, relname, segment_units, sidecars_of
+from ..ingest.campaign import split_selector
 from .tasks import load_task, step_task, trial_task, validate_task
 from .schema import PipelineSpec, StepConfig, load_pipeline
 from .steps import Step, registered_steps
@@ -62,12 +63,18 @@ class RunResult:
 
     @property
     def failures(self) -> list[dict[str, Any]]:
+        """The failed trials and steps of the run (``results.json``'s ``failures``)."""
         return self.results["failures"]
 
     @property
+    def flags(self) -> list[dict[str, Any]]:
+        """Step results that are not estimates (``summary["flags"]``: a parameter on its bound, ...)."""
+        return list(self.results.get("summary", {}).get("flags") or [])
+
+    @property
     def exit_code(self) -> int:
-        """0: everything ran; 1: the run completed but some trial or step failed."""
-        return 1 if self.failures else 0
+        """0: everything ran; 1: the run completed but some trial or step failed, or a result is flagged."""
+        return 1 if self.failures or self.flags else 0
 
 
 @contextmanager
@@ -133,17 +140,23 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
     units = []  # one per data file
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
-        sha = sha256_file(path)
-        sides = [(s, sha256_file(s)) for s in sidecars_of(path, root)]
-        campaign = campaign_of(path, root)
-        units.append({"path": path, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides})
-        provenance_inputs.append({"path": str(path), "sha256": sha, "role": "data"})
+        base = split_selector(path)[0]
+        sha = sha256_file(base)
+        sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
+        campaign = campaign_of(base, root)
+        for p, seg in segment_units(path, overrides):  # a flight log: one unit per segment
+            units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
+                          "segment": seg})
+        provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
         provenance_inputs.extend({"path": str(s), "sha256": h, "role": "sidecar"} for s, h in sides)
     stems: dict[str, int] = {}
-    for u in units:  # trial names as load_trials gives them: the stem, or the path when stems repeat
-        stems[u["path"].stem] = stems.get(u["path"].stem, 0) + 1
+    for b in {split_selector(u["path"])[0] for u in units}:  # trial names as load_trials gives them: the stem,
+        stems[b.stem] = stems.get(b.stem, 0) + 1  # or the path when stems repeat (a log's segments share one)
     for u in units:
-        u["name"] = u["path"].stem if stems[u["path"].stem] == 1 else relname(u["path"], u["root"])
+        b = split_selector(u["path"])[0]
+        u["name"] = b.stem if stems[b.stem] == 1 else relname(b, u["root"])
+        if u["segment"] is not None:
+            u["name"] = f"{u['name']}#{u['segment']}"
         u["key"] = hash_key("trial", u["sha256"], [h for _, h in u["sidecars"]], overrides, u["name"],
                             code)
     if not units:
@@ -159,7 +172,7 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
 def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | os.PathLike[str] | None = None,
                  workers: int | None = None, scheduler: str | None = None, client: Any = None,
                  force: bool = False, progress: bool | None = None,
-                 catalogue: str | os.PathLike[str] | None = None) -> RunResult:
+                 catalogue: str | os.PathLike[str] | None = None, static: bool | str | None = None) -> RunResult:
     """Run a pipeline and write its report.
 
     Parameters
@@ -180,6 +193,8 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         Show a progress bar on stderr (default: when stderr is a terminal).
     catalogue : path, optional
         Results catalogue (Parquet dataset); default the pipeline's, else ``<out>/../catalogue.parquet``.
+    static : bool or {"png", "svg"}, optional
+        Also write every figure under ``<out>/figures/`` (True: PNG); default the pipeline's ``report.static``.
     """
     steps_reg = registered_steps()
     spec = pipeline if isinstance(pipeline, PipelineSpec) else load_pipeline(pipeline, steps_reg)
@@ -194,7 +209,6 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
     code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
-
     units, provenance_inputs = _units(spec, overrides, code)
 
     outcomes: list[dict[str, Any]] = []
@@ -270,12 +284,11 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
 
     elapsed, finished = time.perf_counter() - t_start, datetime.now(timezone.utc)
     trials = _trial_table(units, metas, outcomes)
-    order = {k: i for i, k in enumerate((*report_order(), "all"))}
-    outcomes.sort(key=lambda o: (order.get(o["kind"], len(order)), o["scope"] != "pooled", o["step"], o["trials"]))
+    _sort_outcomes(outcomes)
     failures = _failures(trials, outcomes)
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started)
+    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi)
 
 
 def _store(outcome: dict[str, Any], cache: Cache, outcomes: list[dict[str, Any]]) -> int:
@@ -373,9 +386,15 @@ def _pooled_jobs(units: list[dict[str, Any]], metas: Mapping[int, Mapping[str, A
     return jobs, hits
 
 
+def _sort_outcomes(outcomes: list[dict[str, Any]]) -> None:
+    """Report order: kinds in their declared order, pooled before per-trial, then step and trial names."""
+    order = {k: i for i, k in enumerate((*report_order(), "all"))}
+    outcomes.sort(key=lambda o: (order.get(o["kind"], len(order)), o["scope"] != "pooled", o["step"], o["trials"]))
+
+
 def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict[str, Any],
                    outcomes: list[dict[str, Any]], steps_reg: Mapping[Any, Step], catalogue: Any, run_id: str,
-                   started: datetime) -> "RunResult":
+                   started: datetime, static: bool | str | None, dpi: int) -> "RunResult":
     """``results.json``, ``params.csv``, the catalogue rows, then ``index.html`` (last, atomically)."""
     rows = []
     for o in outcomes:
@@ -392,7 +411,13 @@ def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict
         catalogue_mod.append(cat_path, params, run_id=run_id, pipeline=spec.name, date=started,
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
-               for o in outcomes for f in o.get("figures", []) if f.get("png")]
+               for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    seen: dict[str, int] = {}
+    for f in figures:  # one id per figure (two campaigns, two steps): file names and page anchors stay unique
+        n = seen[f["id"]] = seen.get(f["id"], 0) + 1
+        if n > 1:
+            f["id"] = f"{f['id']}-{n}"
+    _write_figures(out_dir, figures, spec.report.get("static") if static is None else static, dpi)
     atomic_write(index, render_report(results, figures))
     return RunResult(out_dir, results, index, results_json, params_csv, cat_path, params)
 
@@ -444,6 +469,18 @@ def _failures(trials: list[dict[str, Any]], outcomes: list[dict[str, Any]]) -> l
     return failures
 
 
+def _write_figures(out_dir: Path, figures: list[dict[str, Any]], static: bool | str | None, dpi: int) -> None:
+    """The data behind every figure (full resolution) as ``figure_data.parquet``; static files on request."""
+    from ..report.specs import figure_data_frame
+
+    frame = figure_data_frame(figures)
+    tmp = out_dir / "figure_data.parquet.tmp"
+    frame.to_parquet(tmp, index=False)
+    os.replace(tmp, out_dir / "figure_data.parquet")
+    if static:
+        from ..report.static import write_static
+
+        write_static(figures, out_dir / "figures", "svg" if static == "svg" else "png", dpi=max(dpi, 150))
 
 
 

@@ -27,13 +27,13 @@ import glob
 import hashlib
 import json
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Mapping
 
-from ..errors import InputError, SchemaError
+from ..errors import SchemaError
+from ..ingest.tomlfile import read_toml
 from ..kinds.registry import kind_names, report_order
 
 __all__ = ["KINDS", "StepConfig", "PipelineSpec", "load_pipeline", "parse_pipeline"]
@@ -77,7 +77,8 @@ _PIPELINE_KEYS = {"name": (str, "a string"), "title": (str, "a string"), "descri
 _INPUT_KEYS = {"paths": _STR_LIST, "exclude": _STR_LIST, "overrides": (dict, "a table of sidecar keys")}
 _VALIDATE_KEYS = {"enabled": (bool, "true or false"), "rules": (str, "a rules file path"),
                   "baseline": (str, "a baseline file path")}
-_REPORT_KEYS = {"figures": (bool, "true or false"), "dpi": (int, "an integer")}
+_REPORT_KEYS = {"figures": (bool, "true or false"), "dpi": (int, "an integer"),
+                "static": ((bool, str), 'false, true, "png" or "svg"')}
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -91,6 +92,7 @@ class StepConfig:
 
     @property
     def key(self) -> tuple[str, str]:
+        """``(kind, name)``, the step's key in the step registry."""
         return (self.kind, self.name)
 
 
@@ -142,9 +144,11 @@ class PipelineSpec:
     sha256: str = ""
 
     def steps_for(self, kind: str) -> list[StepConfig]:
+        """The configured steps of one trial kind, in file order."""
         return [s for s in self.steps if s.kind == kind]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form of the pipeline (paths as strings), as recorded in results.json."""
         return {
             "path": str(self.path), "name": self.name, "title": self.title, "description": self.description,
             "inputs": [str(p) for p in self.inputs], "input_patterns": list(self.input_patterns),
@@ -196,6 +200,10 @@ def _resolve_inputs(path: Path, patterns: list[str]) -> tuple[Path, ...]:
         else:
             p = Path(pat)
             p = (p if p.is_absolute() else base / p).resolve()
+            log, _, sel = str(p).rpartition("#")
+            if not p.exists() and sel and Path(log).is_file():  # a flight log with a segment selector
+                out.append(p)
+                continue
             if not p.exists():
                 raise SchemaError(path, loc, found=f"{pat!r} ({p} does not exist)",
                                   expected="an existing file or directory, relative to the pipeline file")
@@ -278,8 +286,10 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
                 if p is not None and not p.exists():
                     raise SchemaError(path, f"validate.{k}", found=f"{v[k]!r} ({p} does not exist)",
                                       expected="an existing file, relative to the pipeline file")
-    report = {"figures": True, "dpi": 90}
+    report = {"figures": True, "dpi": 90, "static": False}
     report.update(_check_table(path, "report", data.get("report", {}), _REPORT_KEYS))
+    if report["static"] not in (True, False, "png", "svg"):
+        raise SchemaError(path, "report.static", found=repr(report["static"]), expected='false, true, "png" or "svg"')
 
     catalogue: Path | None | bool = None
     if "catalogue" in head:
@@ -299,19 +309,5 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
 def load_pipeline(path: str | Path, available: Mapping[tuple[str, str], Any] | None = None) -> PipelineSpec:
     """Read and validate ``path`` (a ``pipelines/*.toml`` file); see :func:`parse_pipeline`."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(path, problem=f"cannot read the pipeline file: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise SchemaError(path, f"byte {exc.start}", found="bytes that are not UTF-8",
-                          expected="a UTF-8 TOML file") from None
-    except tomllib.TOMLDecodeError as exc:
-        m = re.search(r"\(at line (\d+), column (\d+)\)", str(exc))
-        where = f"line {m.group(1)}, column {m.group(2)}" if m else (
-            "end of document" if "end of document" in str(exc) else None)
-        reason = re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)", "", str(exc))
-        raise SchemaError(path, where, found=f"invalid TOML ({reason})", expected="a TOML document") from None
+    data = read_toml(path, "pipeline file")
     return parse_pipeline(data, path, available)

@@ -6,8 +6,6 @@ Tasks never raise: a failure becomes an outcome with its error (type, message, t
 
 from __future__ import annotations
 
-import base64
-import io
 import time
 import traceback
 from pathlib import Path
@@ -65,12 +63,6 @@ def trial_task(load: Mapping[str, Any], plan: Sequence[Mapping[str, Any]], figur
     return {"meta": meta, "outcomes": outcomes}
 
 
-def _figure_png(fig: Any, dpi: int) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
 def step_task(step: Step, scope: str, loads: Sequence[Mapping[str, Any]], picks: Sequence[tuple[int, int]],
               settings: Mapping[str, Any], info: Mapping[str, Any], figures: bool, dpi: int,
               ) -> dict[str, Any]:
@@ -94,10 +86,7 @@ def step_task(step: Step, scope: str, loads: Sequence[Mapping[str, Any]], picks:
                 more = f" (and {len(inner) - 1} more)" if len(inner) > 1 else ""
                 raise PipelineError(f"{inner[0]['error']}{more}", inner=inner)
         if figures and step.figures is not None and settings.get("figures", True):
-            import matplotlib
-            matplotlib.use("Agg", force=False)
-            for title, fig in step.figures(result, trials, scope, settings):
-                out["figures"].append({"title": title, "png": None if fig is None else _figure_png(fig, dpi)})
+            out["figures"] = list(step.figures(result, trials, scope, settings))  # specs: plain dicts
     except Exception as exc:  # noqa: BLE001
         out.update(status="failed", error=_error_dict(exc))
     out["elapsed_s"], out["cpu_s"] = time.perf_counter() - t0, time.process_time() - c0

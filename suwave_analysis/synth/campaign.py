@@ -27,9 +27,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import ModelError, ParameterError
+from ..errors import ModelError
 from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
-from . import sensors, writers
+from . import sensors, writers, writers_mcap
 from .sensors import Noise
 
 __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", "effect_truth",
@@ -72,6 +72,7 @@ class TrialTruth:
     truth: dict[str, Any]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: file, sidecar, kind, seed, parameters and true values."""
         return {"path": str(self.path), "sidecar": str(self.sidecar), "kind": self.kind, "seed": self.seed,
                 "params": dict(self.params), "truth": _jsonable(self.truth)}
 
@@ -113,9 +114,11 @@ class CampaignManifest:
         return out
 
     def of_kind(self, kind: str) -> list[TrialTruth]:
+        """The trials of one kind."""
         return [t for t in self.trials if t.kind == kind]
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form, as written to ``manifest.json``."""
         return {"out_dir": str(self.out_dir), "campaign_file": str(self.campaign_file), "seed": self.seed,
                 "noise": _jsonable(self.noise), "variation": _jsonable(self.variation),
                 "hidden_effect": _jsonable(self.hidden_effect), "trials": [t.to_dict() for t in self.trials]}
@@ -165,7 +168,9 @@ def resolve_effect(spec: Any, kind: str) -> Any:
         if not (isinstance(cls, type) and issubclass(cls, Effect)):
             raise ModelError(f"hidden effect {spec!r}: expected an Effect, its class or a catalogue name")
         eff = cls(**_short(cls, params))
-    if kind not in eff.kinds:
+    from ..models.effects.base import applies
+
+    if not applies(eff, kind):
         raise ModelError(f"hidden effect {eff.name!r} applies to {', '.join(eff.kinds)} models, not {kind}")
     return eff
 
@@ -186,7 +191,7 @@ def effect_truth(effect: Any, kind: str) -> dict[str, Any]:
             "params": {k: float(v) for k, v in effect.params().valuesdict().items()}}
 
 
-def _model(kind: str, effect: Any) -> Any:
+def kind_model(kind: str, effect: Any) -> Any:
     if kind == "thrust":
         from ..models.thrust import ThrustModel as M
     elif kind == "impact":
@@ -299,7 +304,7 @@ def make_campaign(
         eff = resolve_effect(spec, k) if spec is not None else None
         if eff is not None:
             hidden[k] = effect_truth(eff, k)
-        model = _model(k, eff)
+        model = kind_model(k, eff)
         gen = {"takeoff": _takeoff_trial, "impact": _impact_trial, "thrust": _thrust_trial}[k]
         for i in range(int(n)):
             s = _trial_seed(seed, k, i)
@@ -316,12 +321,12 @@ def make_campaign(
     manifest = CampaignManifest(out, campaign_file, trials, hidden, int(seed), nz.to_dict(),
                                 _jsonable({k: v for k, v in variation.items() if k != "markers"}))
     if write_manifest:
-        (out / "manifest.json").write_text(json.dumps(_relative(manifest.to_dict(), out), indent=1,
+        (out / "manifest.json").write_text(json.dumps(relative_manifest(manifest.to_dict(), out), indent=1,
                                                       sort_keys=True) + "\n", encoding="utf-8")
     return manifest
 
 
-def _relative(d: dict[str, Any], root: Path) -> dict[str, Any]:
+def relative_manifest(d: dict[str, Any], root: Path) -> dict[str, Any]:
     """The manifest with paths relative to the campaign root (so it is reproducible byte for byte)."""
     d = dict(d)
     d["out_dir"] = "."
@@ -340,8 +345,9 @@ _KNOWN_VARIATION = {
 }
 
 
-def _sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping[str, Any],
-                    notes: str) -> dict[str, Any]:
+def sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping[str, Any],
+                   notes: str) -> dict[str, Any]:
+    """The sidecar keys every kind writes: ``kind``, ``notes``, ``[vehicle]`` and ``[hidden_effect]``."""
     doc: dict[str, Any] = {"kind": kind, "notes": variation.get("notes", notes)}
     vehicle = dict(variation.get("vehicle", {}))
     if vehicle and variation.get("declare_vehicle", True):
@@ -352,7 +358,7 @@ def _sidecar_common(kind: str, hidden: dict[str, Any] | None, variation: Mapping
     return doc
 
 
-def _values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
+def trial_values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]:
     """Every parameter value of the model (effects' namespaced ones included) as simulated, before any
     effect's ``adjust`` hook: the truth in the model's own terms (``t0`` stays the base onset when
     ``dead_time`` adds its ``dt``)."""
@@ -369,7 +375,7 @@ def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     if fmt not in ("plain", "rcbenchmark"):
         raise ValueError(f"thrust_format {fmt!r}; expected 'plain', 'rcbenchmark' or 'mixed'")
     overrides = dict(var.get("vehicle", {}))
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
 
     def thrust_of_t(t: np.ndarray) -> np.ndarray:
         return np.asarray(model.simulate(overrides, t).thrust_N, dtype=float)
@@ -391,7 +397,7 @@ def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
             path, cols["t_s"], cols["esc_us"], cols["thrust_N"], thrust_unit=var.get("thrust_unit", "gf"),
             torque_Nm=cols["torque_Nm"], voltage_V=cols["voltage_V"], current_A=cols["current_A"],
             rpm_electrical=cols["rpm_electrical"], accel_g=cols["accel_g"], vibration_g=cols["vibration_g"])
-    doc = _sidecar_common("thrust", hidden, var, f"synthetic stand log {i + 1} of {n} ({fmt})")
+    doc = sidecar_common("thrust", hidden, var, f"synthetic stand log {i + 1} of {n} ({fmt})")
     if var.get("write_t_command", False):
         doc["t_command_s"] = t_cmd
     side = writers.write_sidecar(path, doc)
@@ -419,7 +425,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
     overrides = dict(var.get("vehicle", {}))
     if "mass_kg" in var:
         overrides["m"] = float(var["mass_kg"])
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
     first = model.simulate(overrides, v0)
     t_C = float(first.t_C_s)
     # past C the model goes on (the wing rises, |v| v drag): follow it until the specific force is back at
@@ -448,7 +454,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
                             metadata={"device": "synthetic 3-axis MEMS logger",
                                       "accel_range_g": "none" if rng_g is None else f"{rng_g:g}"})
     v_meas = v0 + (float(rng.normal(0.0, noise.speed_mps)) if noise.speed_mps else 0.0)
-    doc = _sidecar_common("impact", hidden, var, f"synthetic drop {i + 1} of {n} at {v0:.2f} m/s")
+    doc = sidecar_common("impact", hidden, var, f"synthetic drop {i + 1} of {n} at {v0:.2f} m/s")
     if var.get("write_velocity", True):
         doc["impact_velocity_mps"] = round(v_meas, 3)
     doc["drop_height_m"] = round(events["drop_height_m"], 4)
@@ -499,7 +505,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     water = float(var.get("water_level_mm", 0.0)) * 1e-3
     overrides = dict(var.get("vehicle", {}))
     overrides["qC"] = math.radians(qc_deg)
-    values = _values(model, overrides)
+    values = trial_values(model, overrides)
     sub = 2 if fmt == "mcap" else 1  # the IMU samples at twice the capture rate
     t_file, t_model = sensors.capture_frames(rate * sub, t_cmd, t_end)
     grid = np.unique(t_model)
@@ -511,7 +517,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     pos_u = _marker_positions(res, markers, t_sim)
     pos = {f"{subject}:{m}": p[idx][::sub] for m, p in pos_u.items()}
     seen = sensors.capture_markers(pos, rate_hz=rate, water_level_m=water, noise=noise, rng=rng)
-    doc = _sidecar_common("takeoff", hidden, var, f"synthetic takeoff {i + 1} of {n}, qC = {qc_deg:.3f} deg")
+    doc = sidecar_common("takeoff", hidden, var, f"synthetic takeoff {i + 1} of {n}, qC = {qc_deg:.3f} deg")
     doc["motor_angle_deg"] = qc_deg
     if var.get("write_t_command", True):
         doc["t_command_s"] = t_cmd
@@ -529,8 +535,9 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     side = writers.write_sidecar(path, doc)
     gaps = {k: int(np.count_nonzero(np.isnan(v[:, 0]))) for k, v in seen.items()}
     truth = {"t_command_s": t_cmd, "t_command_file_s": doc.get("t_command_s", t_cmd), "motor_angle_deg": qc_deg, "rate_hz": rate, "water_level_mm": water * 1e3,
-             "outcome": getattr(res, "outcome", None), "latch_time_s": _float(getattr(res, "latch_time_s", None)),
-             "latch_angle_deg": _float(getattr(res, "latch_angle_deg", None)), "n_frames": int(t_file[::sub].size),
+             "outcome": getattr(res, "outcome", None),
+             "latch_time_s": optional_float(getattr(res, "latch_time_s", None)),
+             "latch_angle_deg": optional_float(getattr(res, "latch_angle_deg", None)), "n_frames": int(t_file[::sub].size),
              "gap_frames": gaps, "format": "vicon_nexus" if fmt == "vicon" else "mcap"}
     return TrialTruth(path, side, "takeoff", seed, values, truth)
 
@@ -574,12 +581,13 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
     if noise.accel_g:
         f_b = f_b + rng.normal(0.0, noise.accel_g * 9.80665, f_b.shape)
         gyro = gyro + rng.normal(0.0, 0.005, gyro.shape)
-    writers.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
+    writers_mcap.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
                             start_ns=MCAP_START_NS)
     return topics
 
 
-def _float(x: Any) -> float | None:
+def optional_float(x: Any) -> float | None:
+    """``float(x)``, or None for None or a value that is not a number."""
     try:
         return None if x is None else float(x)
     except (TypeError, ValueError):

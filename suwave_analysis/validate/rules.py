@@ -9,22 +9,23 @@ expected, and the CLI exits with code 2.
 from __future__ import annotations
 
 import copy
-import tomllib
 from importlib import resources
 from os import PathLike
 from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SchemaError
+from ..ingest.tomlfile import parse_toml, read_toml
+from ..kinds.registry import kind_names
 
 __all__ = ["KINDS", "Rules", "load_rules"]
 
-KINDS = ("takeoff", "impact", "thrust", "flight")
+KINDS = (*kind_names(), "flight")  #: the registered trial kinds, and flight logs (autopilot, ROS)
 
 
 def _defaults() -> dict[str, Any]:
     text = resources.files(__package__).joinpath("default_rules.toml").read_text(encoding="utf-8")
-    return tomllib.loads(text)
+    return parse_toml(text, "default_rules.toml")
 
 
 def _type_name(v: Any) -> str:
@@ -67,6 +68,7 @@ class Rules:
         self.source = source
 
     def checks(self) -> list[str]:
+        """Names of the configured checks (the rules' top-level tables that are not kinds)."""
         return [k for k in self._data if k not in KINDS]
 
     def get(self, kind: str | None, check: str) -> dict[str, Any]:
@@ -77,9 +79,11 @@ class Rules:
         return out
 
     def enabled(self, kind: str | None, check: str) -> bool:
+        """Whether ``check`` runs for ``kind`` (its ``enabled`` setting, default true)."""
         return bool(self.get(kind, check).get("enabled", True))
 
     def to_dict(self) -> dict[str, Any]:
+        """A deep copy of the merged rules."""
         return copy.deepcopy(self._data)
 
 
@@ -95,16 +99,7 @@ def load_rules(path: str | PathLike[str] | None = None) -> Rules:
     if path is None:
         return Rules(data)
     p = Path(path)
-    try:
-        user = tomllib.loads(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise SchemaError(p, problem=f"cannot read rules file: {exc.strerror or exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SchemaError(p, f"line {getattr(exc, 'lineno', '?')}", problem=f"not valid TOML ({exc.msg})"
-                          if hasattr(exc, "msg") else f"not valid TOML ({exc})") from None
-    except UnicodeDecodeError as exc:
-        raise SchemaError(p, f"byte {exc.start}", found="bytes that are not UTF-8", expected="a UTF-8 TOML file") \
-            from None
+    user = read_toml(p, "rules file")
     checks = [k for k in data if k not in KINDS]
     for top, table in user.items():
         if top in KINDS:

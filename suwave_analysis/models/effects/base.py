@@ -46,12 +46,22 @@ from typing import Any, Callable, ClassVar, Mapping
 from ...errors import ModelError, ParameterError
 from ..params import Parameter, Parameters
 
-__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "ENTRY_POINT_GROUP"]
+__all__ = ["Effect", "register_effect", "catalogue", "load_effect", "load_builtins", "applies", "ENTRY_POINT_GROUP",
+           "BUILTIN_MODULES", "EXTENDS"]
 
 ENTRY_POINT_GROUP = "suwave_analysis.effects"
 
 #: model kind -> {effect name: class}
-_REGISTRY: dict[str, dict[str, type["Effect"]]] = {"takeoff": {}, "impact": {}, "thrust": {}}
+_REGISTRY: dict[str, dict[str, type["Effect"]]] = {"takeoff": {}, "impact": {}, "thrust": {}, "righting": {}}
+#: a model kind whose model extends another's: the righting model is the takeoff model plus wing forces
+#: (docs/model.md §8.1), so every takeoff effect applies to it as well
+EXTENDS: dict[str, str] = {"righting": "takeoff"}
+
+
+def applies(effect: Any, model_kind: str) -> bool:
+    """True when an effect (class or instance) applies to a model of ``model_kind``."""
+    kinds = getattr(effect, "kinds", ())
+    return model_kind in kinds or EXTENDS.get(model_kind) in kinds
 
 
 class Effect:
@@ -224,22 +234,50 @@ def _entry_points() -> list[Any]:
         return []
 
 
+#: modules under ``models/effects/`` imported by :func:`catalogue` (one line per module)
+BUILTIN_MODULES: list[str] = [
+    "wing_aero",
+    "water_inertia",
+    "slosh",
+    "added_mass",
+    "dead_time",
+    # catalogue growth (diagnose area): one module per model kind and family
+    "thrust_extra",
+    "impact_extra",
+    "takeoff_extra",
+    "wing_skin_friction",  # righting model (docs/model.md §7 item 15)
+]
+
+_loaded = False
+
+
+def load_builtins() -> None:
+    """Import the built-in effect modules of :data:`BUILTIN_MODULES` once (each registers its classes)."""
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    for name in BUILTIN_MODULES:
+        importlib.import_module(f"{__package__}.{name}")
+
+
 def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect]]:
     """The effects available for a model kind: built-in ones, then entry-point plug-ins.
 
     Parameters
     ----------
-    model_kind : {"takeoff", "impact", "thrust"}
+    model_kind : {"takeoff", "impact", "thrust", "righting"}
+        (``"righting"`` also lists every takeoff effect: the righting model extends the takeoff model)
     plugins : bool
         Also load the entry points of the group ``suwave_analysis.effects`` (those whose class
         applies to ``model_kind``).
     """
     if model_kind not in _REGISTRY:
         raise ModelError(f"unknown model kind {model_kind!r}; expected one of {', '.join(_REGISTRY)}")
-    from . import _load_builtins
-
-    _load_builtins()
+    load_builtins()
     out = dict(_REGISTRY[model_kind])
+    if model_kind in EXTENDS:
+        out = {**_REGISTRY[EXTENDS[model_kind]], **out}
     if plugins:
         for ep in _entry_points():
             if ep.name in out:
@@ -248,7 +286,7 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
                 cls = ep.load()
             except Exception:
                 continue  # a broken plug-in must not hide the built-ins; load_effect reports it
-            if isinstance(cls, type) and issubclass(cls, Effect) and model_kind in cls.kinds:
+            if isinstance(cls, type) and issubclass(cls, Effect) and applies(cls, model_kind):
                 out[ep.name] = cls
     return out
 
@@ -306,9 +344,7 @@ def load_effect(spec: str, model_kind: str | None = None) -> type[Effect]:
     left, sep, right = spec.rpartition(":")
     if sep and (left.endswith(".py") or "/" in left or "\\" in left):
         return _from_file(Path(left), right, spec)
-    from . import _load_builtins
-
-    _load_builtins()
+    load_builtins()
     kinds = ([model_kind] if model_kind else []) + [k for k in _REGISTRY if k != model_kind]
     for k in kinds:
         if spec in _REGISTRY[k]:
