@@ -25,7 +25,8 @@ def _g(x: Any, digits: int = 4) -> str:
 def _print(d: dict[str, Any]) -> None:
     b = d["baseline"]
     unit = d.get("unit", "")
-    click.echo(f"model: {d['model']}   trials: {len(d['trials'])}   noise floor {_g(d['noise_rms'])} {unit}")
+    click.echo(f"model: {d['model']}   trials: {len(d['trials'])}   noise floor {_g(d['noise_rms'])} {unit}"
+               + "".join(f", {_g(s)} {u}" for u, s in (d.get("noise_floors") or {}).items() if u != unit))
     click.echo(f"baseline: rmse {_g(b['rmse'])} {unit} ({_g(b['rms_over_noise'], 3)} x noise), "
                f"BIC {_g(b['bic'], 6)}, n {b['n']}, n_eff {_g(b['n_eff'], 4)}")
     click.echo("candidates (best first):")
@@ -49,7 +50,11 @@ def _print(d: dict[str, Any]) -> None:
     for s in d["ladder"]:
         click.echo(f"   {s['model']:<50} rmse {_g(s['rmse']):>9}  BIC {_g(s['bic'], 6):>9}")
     v = d["verdict"]
-    click.echo(f"verdict: {v['missing_effect'] or 'none'} (confidence {_g(v['confidence'], 2)})")
+    click.echo(f"verdict: {v['missing_effect'] or 'none'} (confidence {_g(v['confidence'], 2)})   status: "
+               f"{v.get('status') or '-'}, {_g(v.get('remaining_over_noise'), 3)} x noise remains")
+    for w in v.get("where") or []:
+        click.echo(f"  remains in trial {w['trial']}, {w['phase']} {_g(w['t_start_s'])}-{_g(w['t_end_s'])} s, "
+                   f"channel {w['channel']}: {_g(w['ratio'], 3)} x its noise floor")
     click.echo(f"  {v['explanation']}")
 
 

@@ -44,6 +44,7 @@ from .discover import DiscoveryResult
 from .hypothesis import (HypothesisFit, Thresholds, _problem_params, effective_sample_size,  # noqa: F401
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
+from .verdict import Status, honest_status
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
            "fit_hypothesis", "run_diagnosis", "diagnose"]
@@ -119,6 +120,8 @@ class DiagnosisReport:
     failures: list[dict[str, str]] = field(default_factory=list)
     tied_with: list[str] = field(default_factory=list)
     discovery_error: str | None = None
+    status: Status | None = None
+    noise_floors: dict[str, float] = field(default_factory=dict)
 
     @property
     def missing_effect(self) -> str | None:
@@ -131,6 +134,9 @@ class DiagnosisReport:
             "trials": list(self.trials),
             "unit": self.unit,
             "noise_rms": self.noise_rms,
+            "noise_floors": dict(self.noise_floors),
+            "status": self.status.status if self.status else None,
+            "remaining_over_noise": self.status.remaining_over_noise if self.status else None,
             "baseline": {"rmse": b.rmse, "rms_over_noise": b.rms, "bic": b.bic(), "aicc": b.aicc(),
                          "n": b.n, "n_eff": b.n_eff,
                          "params": {k: {"value": b.values[k], "stderr": b.stderr.get(k, float("nan"))}
@@ -139,7 +145,8 @@ class DiagnosisReport:
             "discovered": self.discovery.to_list() if self.discovery else [],
             "discovery_error": self.discovery_error,
             "verdict": {"missing_effect": self.verdict_effect, "explanation": self.explanation,
-                        "confidence": self.confidence, "tied_with": list(self.tied_with)},
+                        "confidence": self.confidence, "tied_with": list(self.tied_with),
+                        **(self.status.to_dict() if self.status else {})},
             "ladder": self.ladder.to_list(),
             "findings": list(self.findings),
             "failures": list(self.failures),
@@ -502,10 +509,15 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     else:
         disc = None
     found = findings(base, base_problem) if findings is not None else []
+    status = honest_status(base=base, base_problem=base_problem, ladder=ladder, significant=sig, results=results,
+                           discovery=disc, build=build, findings=findings, th=th)
+    if status.status in ("partly_explained", "unexplained"):
+        words += f" {status.summary[0].upper()}{status.summary[1:]}"
     return DiagnosisReport(model=model, trials=list(trials), noise_rms=noise, baseline=base, candidates=results,
                            verdict_effect=verdict, explanation=words, confidence=conf, ladder=ladder,
                            discovery=disc, findings=found, seconds=time.perf_counter() - t_start, unit=unit,
-                           tied_with=tied, discovery_error=discovery_error)
+                           tied_with=tied, discovery_error=discovery_error, status=status,
+                           noise_floors=dict(getattr(base_problem, "noise_floors", {}) or {}))
 
 
 def diagnose(trials: Sequence[Any], model: str = "takeoff", *, effects: Sequence[Any] = (),

@@ -37,11 +37,20 @@ class ProblemView:
         self.params = problem.params
         self.segments = [slice(a, b) for (_, _, a, b) in problem.layout]
         sig = np.empty(problem.n_residuals)
+        units = np.empty(problem.n_residuals, dtype=object)
         by_trial = {m.name: m for m in problem.measurements}
         for trial, ch, a, b in problem.layout:
             sig[a:b] = by_trial[trial].channels[ch].sigma
-        self.residual_sigma = sig
-        self.noise_rms = float(np.sqrt(np.mean(sig ** 2))) if sig.size else 1.0
+            units[a:b] = by_trial[trial].channels[ch].unit
+        #: the noise floor per channel unit (a takeoff from pose topics has positions [m] and pitch angles
+        #: [rad]: one rms over both would mix units), rms of the per-sample sigma
+        self.noise_floors = {str(u): float(np.sqrt(np.mean(sig[units == u] ** 2))) for u in dict.fromkeys(units)}
+        first = problem.measurements[0].channels if problem.measurements else {}
+        self.unit = str(next(iter(first.values())).unit) if first else ""
+        #: the noise floor of the reported unit (the first channel's): what ``rmse`` values are in
+        self.noise_rms = self.noise_floors.get(self.unit, 1.0) if sig.size else 1.0
+        #: per-row sigma of the reported unit's rows (NaN on the others): SI rmse values are over those rows
+        self.residual_sigma = np.where(units == self.unit, sig, np.nan)
         self._rows: dict[str, list[tuple[int, int]]] = {}
         for trial, _, a, b in problem.layout:
             self._rows.setdefault(trial, []).append((a, b))

@@ -79,6 +79,8 @@ class Thresholds:
     tie_bic: float = 6.0              #: candidates closer than this are reported as not separable
     tie_fraction: float = 0.02        #: ... or closer than this fraction of the best delta BIC
     ladder_delta_bic: float = -10.0   #: a ladder step must pay at least this
+    partly_ratio: float = 1.3         #: "partly explained" when the best model leaves more than this
+    unexplained_ratio: float = 1.5    #: "unexplained residual" when nothing pays and the baseline is above this
 
 
 # ------------------------------------------------------------------------------------ fitting
@@ -212,10 +214,11 @@ def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | Non
     n = int(np.isfinite(raw).sum())
     sigma = getattr(problem, "residual_sigma", None)
     if sigma is not None and np.shape(sigma) == raw.shape and n:
-        ok_r = np.isfinite(raw)
-        rmse_si = float(np.sqrt(np.mean((raw[ok_r] * np.asarray(sigma)[ok_r]) ** 2)))
-        rms_w = float(np.sqrt(np.mean(raw[ok_r] ** 2)))
-        scale = rmse_si / rms_w if rms_w > 0 else scale
+        ok_r = np.isfinite(raw) & np.isfinite(np.asarray(sigma, float))  # rows in the reported unit
+        if ok_r.any():
+            rmse_si = float(np.sqrt(np.mean((raw[ok_r] * np.asarray(sigma)[ok_r]) ** 2)))
+            rms_w = float(np.sqrt(np.mean(raw[ok_r] ** 2)))
+            scale = rmse_si / rms_w if rms_w > 0 else scale
     rss = float(np.sum(r ** 2))
     n_eff = effective_sample_size(np.where(np.isfinite(raw), raw, np.nan), segments)
     stderr: dict[str, float] = {}
