@@ -284,6 +284,13 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
     X = X[:, usable] / scale[usable]
     names = [k for k, u in zip(names, usable) if u]
     scale = scale[usable]
+    # columns the data cannot tell apart (v and |v| while v > 0): the first (simplest) one stays
+    gram = np.abs(X.T @ X) / X.shape[0]
+    dup = np.zeros(len(names), bool)
+    for j in range(len(names)):
+        dup[j] = bool(np.any(gram[j, :j][~dup[:j]] > 1.0 - 1e-6)) if j else False
+    X, scale = X[:, ~dup], scale[~dup]
+    names = [k for k, d in zip(names, dup) if not d]
     y_rms = float(np.sqrt(np.mean(y ** 2)))
     res = DiscoveryResult(rmse_before=y_rms, library=list(names))
     if y_rms == 0.0 or not names:
@@ -424,54 +431,74 @@ def spectral_peaks(t_s: np.ndarray, y: np.ndarray, *, n_peaks: int = 2, f_min_hz
     return out
 
 
-def _deriv(t: np.ndarray, y: np.ndarray) -> np.ndarray:
-    out = np.full_like(y, np.nan)
+def _lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
+    from ..models.effects._filters import lowpass1
+
+    out = np.zeros_like(y)
     ok = np.isfinite(y)
-    if ok.sum() >= 3:
-        out[ok] = np.gradient(y[ok], t[ok])
+    if ok.sum() >= 2:
+        out[ok] = lowpass1(t[ok], y[ok], tau)
     return out
 
 
-@dataclass(frozen=True)
-class _Spec:
-    depends_on: str
-    words: str
+#: the direct-library variables per kind: (name, signed) of the monomials (docs/diagnose.md)
+DIRECT_VARIABLES = {"impact": (("x", False), ("v", True)), "thrust": (("T", False),)}
+_FORCE_WORDS = {"impact": "a force while wet proportional to", "thrust": "a thrust change proportional to"}
 
 
-# physical reading of a residual proportional to a function of a signal, per model kind
-_WORDS: dict[str, dict[str, _Spec]] = {
-    "impact": {
-        "const": _Spec("bias", "a constant offset of the accelerometer (bias)"),
-        "t": _Spec("time", "a drift of the accelerometer growing with time"),
-        "x": _Spec("x", "a force proportional to the depth x (buoyancy-like)"),
-        "x2": _Spec("x", "a force proportional to the square of the depth (displaced volume)"),
-        "v": _Spec("v", "a force proportional to the entry velocity (linear damping)"),
-        "absv_v": _Spec("v", "a drag force proportional to |v| v"),
-        "x_v": _Spec("x*v", "a drag proportional to the wetted length (~x) times velocity (laminar friction)"),
-        "x2_v": _Spec("x^2*v", "a drag proportional to the wetted area (~x^2) times velocity (viscous)"),
-        "x_absv_v": _Spec("x*v^2", "a force proportional to the frontal area (~x) times velocity squared"),
-        "x2_absv_v": _Spec("x^2*v^2", "a force proportional to the wetted area (~x^2) times velocity squared"),
-        "a_pred": _Spec("a_dec", "a force proportional to the deceleration (added mass / gain error)"),
-        "x_a_pred": _Spec("x*a_dec", "an added mass growing with depth (x times deceleration)"),
-        "d_pred": _Spec("lag", "a lag of the measured signal (sensor low-pass): coefficient = -delay"),
-    },
-    "thrust": {
-        "const": _Spec("tare", "a constant offset of the load cell (tare)"),
-        "T": _Spec("T", "a thrust gain error (force proportional to the thrust)"),
-        "t_T": _Spec("time*T", "a thrust that decays with time at full throttle (battery sag)"),
-        "T2": _Spec("T^2", "a force proportional to the square of the thrust"),
-        "dT": _Spec("lag", "a lag on the thrust command: coefficient = -delay [s]"),
-        "d2T": _Spec("d2T/dt2", "a second-order (inertial) response of the thrust"),
-        "t": _Spec("time", "a drift of the load cell growing with time"),
-    },
-}
+def direct_keys(kind: str) -> dict[str, Term]:
+    """Every key of the direct library of ``kind`` with its meaning, generated from the declared basis
+    (``compare.discover_basis``): monomials, lags, drifts (modes are added per residual, see
+    ``compare.discover_direct``)."""
+    from . import discover_basis as B
 
-_RESONANCE = _Spec("resonance", "a resonance at {f:.1f} Hz (structure or mount)")
+    if kind not in DIRECT_VARIABLES:
+        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")
+    chan = "a_dec" if kind == "impact" else "T"
+    unit = "m/s^2" if kind == "impact" else "N"
+    out: dict[str, Term] = {"const": Term("1", "bias" if kind == "impact" else "tare",
+                                          "a constant offset of the sensor (bias, tare)", unit)}
+    for mono in B.monomials(DIRECT_VARIABLES[kind], B.DEGREE[kind]):
+        name = B.monomial_name(mono)
+        out["m:" + name] = Term(name, "*".join(f.var for f in mono), f"{_FORCE_WORDS[kind]} {name}")
+    for d in B.DRIFTS:
+        tn = "t" if d == 1 else f"t^{d}"
+        out[f"t{d}"] = Term(tn, "time", f"a drift of the sensor growing as {tn}", f"{unit}/s^{d}")
+        if kind == "thrust":
+            out[f"t{d}*T"] = Term(f"{tn}*T", "time*T", f"a thrust that changes with time as {tn} (sag, build-up)",
+                                  f"1/s^{d}")
+    for tau in B.LAG_TAUS_S:
+        out[B.lag_key(tau)] = Term(f"L({tau * 1e3:g} ms) {chan} - {chan}", "lag",
+                                   f"a first-order lag of {tau * 1e3:g} ms on the "
+                                   + ("measured deceleration (sensor low-pass)" if kind == "impact"
+                                      else "thrust (a further rotor pole or a load-cell low-pass)"), "1")
+    return out
+
+
+def _direct_column(kind: str, key: str, t: np.ndarray, sig: Mapping[str, np.ndarray]) -> np.ndarray:
+    from . import discover_basis as B
+
+    chan = np.asarray(sig.get("pred", sig.get("a_dec", sig.get("T"))), float)
+    if kind == "impact":
+        wet = np.asarray(sig["x"], float) > 0
+    else:
+        wet = np.ones_like(t, bool)
+    if key == "const":
+        return np.ones_like(t)
+    if key.startswith("m:"):
+        mono = next(m for m in B.monomials(DIRECT_VARIABLES[kind], B.DEGREE[kind]) if B.monomial_name(m) == key[2:])
+        return np.where(wet, B.evaluate(mono, sig), 0.0)
+    if key.startswith("lag"):
+        return _lowpass(t, chan, B.lag_tau(key)) - chan
+    d, _, times = key[1:].partition("*")
+    base = np.clip(t, 0.0, None) ** int(d) if kind == "thrust" else t ** int(d)
+    return base * chan if times else base
 
 
 def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray], *,
-                   residual: np.ndarray | None = None, n_peaks: int = 2) -> tuple[dict[str, np.ndarray], dict[str, Term]]:
-    """Library columns for direct discovery on a force-like measured channel.
+                   residual: np.ndarray | None = None, n_peaks: int = 2,
+                   keys: Sequence[str] | None = None) -> tuple[dict[str, np.ndarray], dict[str, Term]]:
+    """Library columns for direct discovery on a force-like measured channel (the declared basis).
 
     Parameters
     ----------
@@ -482,47 +509,23 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
         Model signals at ``t_s``. Impact: ``x`` [m], ``v`` [m/s], ``pred`` (predicted measured
         channel, m/s^2), optional ``a_dec``. Thrust: ``T`` [N] (predicted thrust), optional ``pred``.
     residual : ndarray, optional
-        When given, sinusoid pairs at its spectral peaks are added (resonances).
+        When given, sinusoid pairs at its spectral peaks are added (steady disturbances).
+    keys : sequence of str, optional
+        Only these columns (a refit needs one).
 
     Returns
     -------
     columns, terms : dict, dict
     """
     t = np.asarray(t_s, float)
-    cols: dict[str, np.ndarray] = {}
-    if kind == "impact":
-        x = np.asarray(signals["x"], float)
-        v = np.asarray(signals["v"], float)
-        pred = np.asarray(signals.get("pred", signals.get("a_dec", np.zeros_like(t))), float)
-        a = np.asarray(signals.get("a_dec", pred), float)
-        wet = x > 0
-        cols = {
-            "const": np.ones_like(t), "t": t,
-            "x": np.where(wet, x, 0.0), "x2": np.where(wet, x ** 2, 0.0),
-            "v": np.where(wet, v, 0.0), "absv_v": np.where(wet, np.abs(v) * v, 0.0),
-            "x_v": np.where(wet, x * v, 0.0), "x2_v": np.where(wet, x ** 2 * v, 0.0),
-            "x_absv_v": np.where(wet, x * np.abs(v) * v, 0.0),
-            "x2_absv_v": np.where(wet, x ** 2 * np.abs(v) * v, 0.0),
-            "a_pred": np.where(wet, a, 0.0), "x_a_pred": np.where(wet, x * a, 0.0),
-            "d_pred": _deriv(t, pred),
-        }
-        units = {"const": "m/s^2", "t": "m/s^3", "x": "1/s^2", "x2": "1/(m s^2)", "v": "1/s",
-                 "absv_v": "1/m", "x_v": "1/(m s)", "x2_v": "1/(m^2 s)", "x_absv_v": "1/m^2", "x2_absv_v": "1/m^3", "a_pred": "1",
-                 "x_a_pred": "1/m", "d_pred": "s"}
-    elif kind == "thrust":
-        T = np.asarray(signals["T"], float)
-        on = T > 0
-        t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
-        cols = {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2,
-                "dT": _deriv(t, T), "d2T": _deriv(t, _deriv(t, T)), "t": t}
-        units = {"const": "N", "T": "1", "t_T": "1/s", "T2": "1/N", "dT": "s", "d2T": "s^2", "t": "N/s"}
-    else:
-        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")
-    terms = {k: Term(k, _WORDS[kind][k].depends_on, _WORDS[kind][k].words, units[k]) for k in cols}
+    meaning = direct_keys(kind)
+    wanted = list(meaning) if keys is None else [k for k in keys if k in meaning]
+    cols = {k: _direct_column(kind, k, t, signals) for k in wanted}
+    terms = {k: meaning[k] for k in wanted}
     if residual is not None:
         for f in spectral_peaks(t, residual, n_peaks=n_peaks):
             g = f"res{f:.1f}"
-            words = _RESONANCE.words.format(f=f)
+            words = f"a steady periodic disturbance at {f:.1f} Hz (hum, vibration)"
             cols[f"sin_{g}"] = np.sin(2 * np.pi * f * t)
             cols[f"cos_{g}"] = np.cos(2 * np.pi * f * t)
             terms[f"sin_{g}"] = Term(f"sin(2 pi {f:.1f} Hz t)", f"resonance {f:.1f} Hz", words, "", g)

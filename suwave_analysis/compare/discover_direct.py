@@ -27,6 +27,7 @@ from ..models import _kernels as K
 from ..models.effects._filters import resonator2
 from ..models.effects.base import Effect
 from ..models.params import Parameter
+from . import discover_basis as B
 from .discover import DiscoveryResult, Term, discover_terms, signal_library, spectral_peaks
 
 __all__ = ["DirectTerm", "SensorMode", "WetForceTerm", "direct_discovery", "CHANNEL"]
@@ -34,7 +35,7 @@ __all__ = ["DirectTerm", "SensorMode", "WetForceTerm", "direct_discovery", "CHAN
 #: the predicted channel a direct term is added to, per model kind
 CHANNEL = {"impact": "specific_force_mps2", "thrust": "thrust_N"}
 #: damping ratios of the resonance columns (one group per frequency: the best-fitting one is named)
-MODE_ZETAS = (0.02, 0.05, 0.15)
+MODE_ZETAS = B.MODE_ZETAS
 
 
 def _result_signals(kind: str, result: Any) -> dict[str, np.ndarray]:
@@ -65,7 +66,8 @@ class DirectTerm(Effect):
         c = p["c"]
         if c == 0.0:
             return result
-        cols, _ = signal_library(self.kind, np.asarray(result.t_s, float), _result_signals(self.kind, result))
+        cols, _ = signal_library(self.kind, np.asarray(result.t_s, float), _result_signals(self.kind, result),
+                                 keys=[self.key])
         ch = CHANNEL[self.kind]
         y = np.asarray(getattr(result, ch), float)
         return result.replace(**{ch: y + c * np.nan_to_num(cols[self.key])})
@@ -110,9 +112,20 @@ class WetForceTerm(Effect):
         return -p["c"] * state.params["m"] * state.x ** p["a"] * (v if p["b"] else 1.0) * abs(v) ** p["k"]
 
 
+def _force_exponents() -> dict[str, tuple[int, int, int]]:
+    """Impact library keys that are forces (every monomial of x and v): exponents (a, b, k) of
+    ``x^a v^b |v|^k`` (an odd factor of v is ``v |v|^(e-1)``, an even one ``|v|^e``)."""
+    out = {}
+    for mono in B.monomials((("x", False), ("v", True)), B.DEGREE["impact"]):
+        a = next((f.e for f in mono if f.var == "x"), 0)
+        fv = next((f for f in mono if f.var == "v"), None)
+        b, k = (0, 0) if fv is None else ((1, fv.e - 1) if fv.odd else (0, fv.e))
+        out["m:" + B.monomial_name(mono)] = (a, b, k)
+    return out
+
+
 #: impact library keys that are forces: exponents (a, b, k) of x^a v^b |v|^k
-FORCE_TERMS = {"x": (1, 0, 0), "x2": (2, 0, 0), "v": (0, 1, 0), "absv_v": (0, 1, 1), "x_v": (1, 1, 0),
-               "x2_v": (2, 1, 0), "x_absv_v": (1, 1, 1), "x2_absv_v": (2, 1, 1)}
+FORCE_TERMS = _force_exponents()
 
 
 def wet_force_term(key: str, c0: float, unit: str) -> WetForceTerm:
@@ -262,18 +275,21 @@ def direct_discovery(kind: str, view: Any, values: Mapping[str, float],
         if jac is not None and np.size(jac):
             jrows.append(np.asarray(jac, float)[rows])
         cols, terms = signal_library(kind, s, sig)
-        for f in peaks:
+        fs = 1.0 / float(np.median(np.diff(s))) if s.size > 1 else 0.0
+        # modes on the declared frequency grid and at the residual's shared peaks
+        for f in sorted(set(B.MODE_FREQS_HZ) | set(peaks)):
+            seen = f < 0.45 * fs  # a mode above this trial's Nyquist band is not seen in it (a zero column)
             g = f"res{f:.1f}"
             dep = f"resonance {f:.1f} Hz"
             # a mode excited by the predicted signal (its amplitude follows each trial's excitation)
             for zeta in MODE_ZETAS:
                 key = f"mode_{g}_z{zeta:g}"
-                cols[key] = resonator2(s, sig["chan"], f, zeta) - sig["chan"]
+                cols[key] = resonator2(s, sig["chan"], f, zeta) - sig["chan"] if seen else np.zeros_like(s)
                 terms[key] = Term(f"H2({f:.1f} Hz, zeta {zeta:g}) f - f", dep,
                                   f"a resonance at {f:.1f} Hz excited by the measured force (structure, mount "
                                   "or stand)", "1", g)
-            # a steady periodic disturbance (mains hum, a rotor harmonic): not excited by the signal
-            for fn, name in ((np.sin, "sin"), (np.cos, "cos")):
+            # a steady periodic disturbance (mains hum, a rotor harmonic) at a residual peak: not excited
+            for fn, name in ((np.sin, "sin"), (np.cos, "cos")) if f in peaks else ():
                 key = f"{name}_{g}"
                 cols[key] = fn(2 * np.pi * f * s)
                 terms[key] = Term(f"{name}(2 pi {f:.1f} Hz t)", dep,

@@ -2,17 +2,20 @@
 
 The measured channels of a takeoff are marker positions, the double integral of the forces, so a
 missing force is not visible in them directly. Each library term is a generalised force
-``c * phi(states)`` on one coordinate (the hinge qB, the wing pitch qW, the heave y, the surge x),
-added to the model as an effect; its column is the change of the residual per unit ``c``
-(``discover.sensitivity_columns``), and the sparse regression of the baseline residual on these
-columns names the term (a first-order, Gauss-Newton reading of "which force is missing").
+``c * phi(states)`` on one coordinate (the hinge qB, the wing pitch qW, the heave y, the surge x) or
+a thrust change along the thrust line, generated from the declared basis (``compare.discover_basis``:
+monomials of each coordinate's angle or position and rate, with magnitudes, up to degree 2; the
+immersed length for the heave; the thrust times monomials of degree 1 and its first-order lags),
+added to the model as an effect; its column is the change of the residual per unit ``c``, and the
+sparse regression of the baseline residual on these columns names the term (a first-order,
+Gauss-Newton reading of "which force is missing").
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-from typing import Any, Callable, ClassVar, Mapping
+from dataclasses import dataclass, replace
+from typing import Any, Mapping
 
 import numpy as np
 from numba import njit
@@ -22,98 +25,58 @@ from ..models import _kernels as K
 from ..models.effects.base import Effect
 from ..models.effects.takeoff_extra import _add_body_force
 from ..models.params import Parameter
+from . import discover_basis as B
 from .discover import DiscoveryResult, Term, discover_terms
+from .discover_basis import SIGN_EPS
 
-__all__ = ["LibraryForce", "TAKEOFF_TERMS", "takeoff_discovery"]
+__all__ = ["LibraryForce", "TermSpec", "TAKEOFF_TERMS", "library_term", "takeoff_discovery"]
 
 
 class LibraryForce(Effect):
     """A generalised force ``c phi(state)`` on one coordinate: one term of the discovery library.
 
-    Not registered in the catalogue: built by :func:`takeoff_discovery` for each term, with bounds
-    scaled to the term (``±1e3`` times its probe coefficient, :func:`_step`: the coefficient that
-    visibly but still linearly changes the motion), never a blanket ``±1e6`` that a finite-difference
-    probe of the bound range would turn into a force that breaks the integration.
+    Not registered in the catalogue: built by :func:`library_term` for each monomial of the declared
+    basis (``compare.discover_basis``). ``phi`` is a product of at most two factors ``sign(v)|v|^e``
+    or ``|v|^e`` of the states (``x, y, qW, qB - 90 deg`` and their rates), the immersed length
+    ``L_I`` and the thrust ``T``, optionally times a lag of the thrust
+    (``T_ss shape(s; tau, tau_l) - T``, the first-order thrust through one more lag ``tau_l``). It acts on
+    one coordinate (hinge torques until the latch) or as a thrust change along the thrust line. One
+    compiled kernel (:func:`_jit_mono`) serves every term; the fixed parameters select the monomial.
+    The coefficient's bounds are ``±1e3`` times its probe value (:func:`_probe`), never a blanket
+    ``±1e6`` that a finite-difference probe of the bound range would turn into a force that breaks the
+    integration.
     """
 
     name = "library_term"
     kinds = ("takeoff",)
-    PARAMS = (Parameter("c", 0.0, "1", -1e6, 1e6, doc="coefficient of the library term"),)
-    phi: ClassVar[Callable[[Any], float]]
-    coord: ClassVar[int] = 3
-
-    def forces(self, state: Any, p: Mapping[str, float]) -> np.ndarray | None:
-        c = p["c"]
-        if c == 0.0:
-            return None
-        if self.coord < 0:  # a force at a point of the body: phi returns its generalised forces
-            return c * np.asarray(type(self).phi(state), float)
-        Q = np.zeros(5)
-        if self.coord == 3 and state.latched:
-            return None
-        Q[self.coord] = c * type(self).phi(state)
-        return Q
+    PARAMS = (Parameter("c", 0.0, "1", -1e6, 1e6, doc="coefficient of the library term"),
+              Parameter("coord", 3.0, "1", 0.0, 5.0, vary=False, doc="coordinate (0-3), 5 = the thrust line"),
+              Parameter("i1", -1.0, "1", -1.0, 11.0, vary=False, doc="variable of the first factor (-1: none)"),
+              Parameter("e1", 1.0, "1", 0.0, 4.0, vary=False, doc="exponent of the first factor"),
+              Parameter("o1", 1.0, "1", 0.0, 1.0, vary=False, doc="1: odd first factor sign(v)|v|^e"),
+              Parameter("i2", -1.0, "1", -1.0, 11.0, vary=False, doc="variable of the second factor (-1: none)"),
+              Parameter("e2", 1.0, "1", 0.0, 4.0, vary=False, doc="exponent of the second factor"),
+              Parameter("o2", 1.0, "1", 0.0, 1.0, vary=False, doc="1: odd second factor"),
+              Parameter("tl", 0.0, "s", 0.0, 1.0, vary=False, doc="lag of the thrust factor (0: none)"))
 
 
-def _term(key: str, coord: int, phi: Callable[[Any], float], unit: str = "1") -> type[LibraryForce]:
-    bound = _BOUND.get(key, 1e3 * _step(coord, key))
-    params = (Parameter("c", 0.0, unit or "1", -bound, bound, doc="coefficient of the library term"),)
-    attrs: dict[str, Any] = {"phi": staticmethod(phi), "coord": coord, "name": f"lib_{key}", "PARAMS": params}
-    if key in _JIT:  # the compiled path (docs/models.md): ~100x faster than the Python hook
-        attrs.update(jit=staticmethod(_JIT[key]), forces=None)
-    return type(f"LibraryForce_{key}", (LibraryForce,), attrs)
+# the generic compiled term: z = (x, y, qW, qB, s, xd, yd, qWd, qBd, sd), aux[1] = L_I, aux[4] = T
+# (models._kernels.AUX_NAMES); P = (c, coord, i1, e1, o1, i2, e2, o2, tl) in LibraryForce.PARAMS order
+@njit(cache=True)
+def _var(k: int, z: np.ndarray, aux: np.ndarray) -> float:
+    if k == 3:
+        return z[3] - math.pi / 2
+    if k < 10:
+        return z[k]
+    return aux[1] if k == 10 else aux[4]
 
 
-# compiled (numba) forms of the library terms: z = (x, y, qW, qB, s, xd, yd, qWd, qBd, sd),
-# aux[1] = L_I, aux[4] = T (models._kernels.AUX_NAMES); P[0] = c. Hinge (qB) torques act until the latch.
-def _jit_qBd(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * z[8]
-
-
-def _jit_qBd_abs(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * abs(z[8]) * z[8]
-
-
-def _jit_sgn_qBd(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * math.tanh(z[8] / 0.5)
-
-
-def _jit_qB(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * (z[3] - math.pi / 2)
-
-
-def _jit_T_qB(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * aux[4]
-
-
-def _jit_T_LI(t, z, aux, p, P, latched, Q, M):
-    if latched == 0:
-        Q[3] += P[0] * aux[4] * aux[1]
-
-
-def _jit_qWd(t, z, aux, p, P, latched, Q, M):
-    Q[2] += P[0] * z[7]
-
-
-def _jit_LI_y(t, z, aux, p, P, latched, Q, M):
-    Q[1] += P[0] * aux[1]
-
-
-def _jit_LI_yd(t, z, aux, p, P, latched, Q, M):
-    Q[1] += P[0] * aux[1] * z[6]
-
-
-def _jit_yd_abs(t, z, aux, p, P, latched, Q, M):
-    Q[1] += P[0] * abs(z[6]) * z[6]
-
-
-def _jit_xd_abs(t, z, aux, p, P, latched, Q, M):
-    Q[0] += P[0] * abs(z[5]) * z[5]
+@njit(cache=True)
+def _factor(v: float, e: float, odd: float) -> float:
+    if e == 0.0:
+        return math.tanh(v / SIGN_EPS)
+    m = abs(v) ** e
+    return -m if odd != 0.0 and v < 0.0 else m
 
 
 @njit(cache=True)
@@ -124,79 +87,140 @@ def _jit_thrust_line(dT, aux, p, Q):
     _add_body_force(p[K.L_BM] * math.cos(th), p[K.L_BM] * math.sin(th), dT * math.cos(ang), dT * math.sin(ang), Q)
 
 
-def _jit_T_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4], aux, p, Q)
+@njit(cache=True)
+def _lagged_thrust(t: float, p: np.ndarray, tl: float) -> float:
+    """T_ss [1 - (tau e^(-s/tau) - tl e^(-s/tl)) / (tau - tl)]: the first-order thrust through a lag tl."""
+    s = t - p[K.T0]
+    if s <= 0.0:
+        return 0.0
+    tau = p[K.TAU]
+    if abs(tau - tl) < 1e-6 * tau:
+        tl = tau * (1.0 - 1e-6)
+    return p[K.T_SS] * (1.0 - (tau * math.exp(-s / tau) - tl * math.exp(-s / tl)) / (tau - tl))
 
 
-def _jit_T_LI_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4] * aux[1], aux, p, Q)
+def _jit_mono(t, z, aux, p, P, latched, Q, M):
+    coord = int(P[1])
+    if coord == 3 and latched != 0:
+        return
+    phi = 1.0
+    if P[2] >= 0.0:
+        phi *= _factor(_var(int(P[2]), z, aux), P[3], P[4])
+    if P[5] >= 0.0:
+        phi *= _factor(_var(int(P[5]), z, aux), P[6], P[7])
+    if P[8] > 0.0:
+        phi *= _lagged_thrust(t, p, P[8]) - aux[4]
+    if coord == 5:
+        _jit_thrust_line(P[0] * phi, aux, p, Q)
+    else:
+        Q[coord] += P[0] * phi
 
 
-def _jit_T_yd_line(t, z, aux, p, P, latched, Q, M):
-    _jit_thrust_line(P[0] * aux[4] * z[6], aux, p, Q)
-
-
-def _thrust_line(state: Any, dT: float) -> np.ndarray:
-    """Generalised forces of a thrust change ``dT`` [N] along the thrust line at B_M."""
-    v = state.params
-    xb, _ = state.unit("B")
-    ang = state.thetaB + v["qC"]
-    return state.point_force(dT * np.array([math.cos(ang), math.sin(ang)]), v["L_BM"] * xb, "B")
-
-
-_JIT: dict[str, Callable[..., None]] = {
-    "T_line": _jit_T_line, "T_LI_line": _jit_T_LI_line, "T_yd_line": _jit_T_yd_line,
-    "qBd": _jit_qBd, "qBd_abs": _jit_qBd_abs, "sgn_qBd": _jit_sgn_qBd, "qB": _jit_qB, "T_qB": _jit_T_qB,
-    "T_LI": _jit_T_LI, "qWd": _jit_qWd, "LI_y": _jit_LI_y, "LI_yd": _jit_LI_yd, "yd_abs": _jit_yd_abs,
-    "xd_abs": _jit_xd_abs,
+#: variables of the takeoff basis -> index of the generic kernel (z, then 10 = L_I, 11 = T)
+VAR_INDEX = {"x": 0, "y": 1, "qW": 2, "qB": 3, "x_dot": 5, "y_dot": 6, "qW_dot": 7, "qB_dot": 8, "L_I": 10, "T": 11}
+#: the declared takeoff basis: per coordinate, its variables (name, signed) and the rates that get sign()
+COORDS: dict[str, tuple[int, tuple[tuple[str, bool], ...], tuple[str, ...], str, str]] = {
+    "qB": (3, (("qB", True), ("qB_dot", True)), ("qB_dot",), "a hinge torque", "N*m"),
+    "qW": (2, (("qW", True), ("qW_dot", True)), ("qW_dot",), "a torque on the wing pitch", "N*m"),
+    "y": (1, (("y", True), ("y_dot", True), ("L_I", False)), ("y_dot",), "a vertical force", "N"),
+    "x": (0, (("x", True), ("x_dot", True)), ("x_dot",), "a horizontal force", "N"),
 }
+#: thrust-line terms: T times the monomials of degree <= 1 of these, and T's first-order lags
+LINE_VARIABLES = (("L_I", False), ("y_dot", True))
+#: probe size of a term's generalised force (torque [N m], force [N], thrust change [N]) along the
+#: baseline trajectory: clearly visible in the markers, still linear
+PROBE_FORCE = {3: 1e-3, 2: 1e-3, 1: 0.03, 0: 0.03, 5: 0.05}
 
 
-def _sgn(x: float) -> float:
-    return math.tanh(x / 0.5)
+@dataclass(frozen=True)
+class TermSpec:
+    """One takeoff library term: its coordinate, factors (at most two), thrust lag and meaning."""
+
+    coord: int
+    factors: tuple[B.Factor, ...]
+    tl: float
+    info: Term
+
+    def values(self) -> dict[str, float]:
+        v: dict[str, float] = {"coord": float(self.coord), "tl": float(self.tl)}
+        for j, f in enumerate(self.factors[:2], start=1):
+            v.update({f"i{j}": float(VAR_INDEX[f.var]), f"e{j}": float(f.e), f"o{j}": float(f.odd)})
+        return v
+
+    def phi(self, sig: Mapping[str, np.ndarray], lagged: np.ndarray | None = None) -> np.ndarray:
+        out = B.evaluate(self.factors, sig) if self.factors else np.ones_like(next(iter(sig.values())))
+        if self.tl > 0 and lagged is not None:
+            out = out * lagged
+        return out
 
 
-#: key -> (coordinate index, phi, Term)
-TAKEOFF_TERMS: dict[str, tuple[int, Callable[[Any], float], Term]] = {
-    "qBd": (3, lambda s: s.qd[3], Term("Q_qB = c qB_dot", "qB_dot", "a torque opposing the hinge rate (hinge damping)",
-                                     "N*m*s/rad")),
-    "qBd_abs": (3, lambda s: abs(s.qd[3]) * s.qd[3],
-                Term("Q_qB = c |qB_dot| qB_dot", "qB_dot", "a torque growing with the square of the hinge rate",
-                     "N*m*s^2/rad^2")),
-    "sgn_qBd": (3, lambda s: _sgn(s.qd[3]), Term("Q_qB = c sign(qB_dot)", "qB_dot",
-                                                "a constant torque against the hinge motion (dry friction)", "N*m")),
-    "qB": (3, lambda s: s.q[3] - math.pi / 2, Term("Q_qB = c (qB - 90 deg)", "qB",
-                                                  "a torque pulling the body back to hanging (hinge spring)",
-                                                  "N*m/rad")),
-    "qWd": (2, lambda s: s.qd[2], Term("Q_qW = c qW_dot", "qW_dot", "a torque opposing the wing pitch rate",
-                                     "N*m*s/rad")),
-    "T_qB": (3, lambda s: s.T, Term("Q_qB = c T", "T", "a hinge torque proportional to the thrust", "m")),
-    "T_LI": (3, lambda s: s.T * s.L_I, Term("Q_qB = c T L_I", "T*L_I",
-                                           "a thrust effect that depends on the immersion depth", "1")),
-    # thrust changes along the thrust line (every coordinate the thrust drives, not one)
-    "T_line": (-1, lambda s: _thrust_line(s, s.T), Term("dT = c T along the thrust line", "T",
-                                                        "a thrust gain error (more or less thrust than modelled)",
-                                                        "1")),
-    "T_LI_line": (-1, lambda s: _thrust_line(s, s.T * s.L_I),
-                  Term("dT = c T L_I along the thrust line", "T*L_I",
-                       "a thrust that changes with the immersed length (propeller or inlet near the water)",
-                       "1/m")),
-    "T_yd_line": (-1, lambda s: _thrust_line(s, s.T * s.qd[1]),
-                  Term("dT = c T y_dot along the thrust line", "T*y_dot",
-                       "a thrust that changes with the climb rate (inflow)", "s/m")),
-    "LI_y": (1, lambda s: s.L_I, Term("Q_y = c L_I", "L_I", "a vertical force proportional to the immersed length",
-                                    "N/m")),
-    "LI_yd": (1, lambda s: s.L_I * s.qd[1], Term("Q_y = c L_I y_dot", "L_I*y_dot",
-                                               "a heave damping proportional to the wetted length", "N*s/m^2")),
-    "yd_abs": (1, lambda s: abs(s.qd[1]) * s.qd[1], Term("Q_y = c |y_dot| y_dot", "y_dot",
-                                                       "a vertical drag proportional to |v| v", "kg/m")),
-    "xd_abs": (0, lambda s: abs(s.qd[0]) * s.qd[0], Term("Q_x = c |x_dot| x_dot", "x_dot",
-                                                       "a horizontal drag proportional to |v| v", "kg/m")),
-}
+def _takeoff_terms() -> dict[str, TermSpec]:
+    out: dict[str, TermSpec] = {}
+    for cname, (coord, variables, signs, words, unit) in COORDS.items():
+        for mono in B.monomials(variables, B.DEGREE["takeoff"], sign_of=signs):
+            name = B.monomial_name(mono)
+            out[f"{cname}:{name}"] = TermSpec(coord, mono, 0.0, Term(
+                f"Q_{cname} = c {name}", "*".join(f.var for f in mono), f"{words} proportional to {name}", unit))
+    line = [()] + B.monomials(LINE_VARIABLES, 1)
+    for mono in line:
+        name = "*".join(["T"] + [f.name for f in mono])
+        out[f"line:{name}"] = TermSpec(5, (B.Factor("T", 1, False, False),) + tuple(mono), 0.0, Term(
+            f"dT = c {name} along the thrust line", "*".join(["T"] + [f.var for f in mono]),
+            f"a thrust change along the thrust line proportional to {name}", "1"))
+    for tau in B.LAG_TAUS_S:
+        key = f"line:{B.lag_key(tau)}"
+        out[key] = TermSpec(5, (), tau, Term(
+            f"dT = c (L({tau * 1e3:g} ms) T - T) along the thrust line", "lag",
+            f"a first-order lag of {tau * 1e3:g} ms on the thrust (rotor dynamics)", "1"))
+    return out
+
+
+#: every takeoff library term, generated from the declared basis: key -> TermSpec
+TAKEOFF_TERMS: dict[str, TermSpec] = _takeoff_terms()
+_COMPILED: list[Any] = []
+
+
+def library_term(key: str, spec: TermSpec, probe: float) -> type[LibraryForce]:
+    """The :class:`LibraryForce` subclass of one term, its coefficient bounded to ``±1e3 probe``."""
+    if not _COMPILED:
+        from ..models._kernels import EFFECT_SIG
+
+        _COMPILED.append(njit(EFFECT_SIG, cache=True)(_jit_mono))
+    bound = 1e3 * abs(probe)
+    fixed = spec.values()
+    params = (Parameter("c", 0.0, spec.info.unit or "1", -bound, bound, doc=f"coefficient of {spec.info.name}"),
+              *(p.with_value(fixed.get(p.name, p.value)) for p in LibraryForce.PARAMS[1:]))
+    safe = "".join(ch if ch.isalnum() else "_" for ch in key)
+    return type(f"LibraryForce_{safe}", (LibraryForce,), {
+        "name": f"lib_{safe}", "PARAMS": params, "jit": staticmethod(_jit_mono), "_compiled_jit": _COMPILED[0]})
+
+
+def _trajectory_signals(model: Any, values: Mapping[str, float]) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """The baseline's states, L_I and T along a simulation (for the probe sizes), and the lagged thrusts."""
+    names = set(model.params())
+    res = model.simulate({k: v for k, v in values.items() if k in names}, t_end=1.2,
+                         t_eval=np.linspace(0.0, 1.2, 241))
+    z, aux = np.asarray(res.states, float), np.asarray(res.aux, float)
+    sig = {n: (z[:, i] - (math.pi / 2 if i == 3 else 0.0)) if i < 10 else aux[:, 1 if i == 10 else 4]
+           for n, i in VAR_INDEX.items()}
+    t = np.asarray(res.t_s, float)
+    pre = t <= (res.latch_time_s if np.isfinite(res.latch_time_s) else np.inf)
+    v = model.resolve({k: v for k, v in values.items() if k in names})
+    pvec = model.vector(v)
+    lags = {tau: np.array([_lagged_thrust(float(ti), pvec, tau) for ti in t]) - sig["T"] for tau in B.LAG_TAUS_S}
+    return {**sig, "_lags": lags}, t, pre
+
+
+def _probe(spec: TermSpec, sig: Mapping[str, Any], pre: np.ndarray) -> float:
+    """The coefficient whose generalised force has the rms :data:`PROBE_FORCE` along the baseline."""
+    phi = spec.phi({k: v for k, v in sig.items() if not k.startswith("_")}, sig["_lags"].get(spec.tl))
+    sel = pre if spec.coord == 3 else np.ones_like(pre)
+    r = float(np.sqrt(np.mean(phi[sel] ** 2))) if sel.any() else 0.0
+    return PROBE_FORCE[spec.coord] / r if r > 0 and math.isfinite(r) else 0.0
 
 
 def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
-                      terms: Mapping[str, tuple[int, Callable[[Any], float], Term]] | None = None,
+                      terms: Mapping[str, TermSpec] | None = None,
                       jac: np.ndarray | None = None) -> DiscoveryResult:
     """Sensitivity-library discovery at the baseline fit (one extra simulation per term and trial).
 
@@ -208,6 +232,8 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         Baseline fitted values.
     model : Model
         The baseline model (each term is added to it).
+    terms : mapping, optional
+        The library (default :data:`TAKEOFF_TERMS`, the declared basis).
     jac : ndarray, optional
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
         (:func:`~suwave_analysis.compare.discover.discover_terms`).
@@ -221,12 +247,14 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     meta: dict[str, Term] = {}
     skipped: list[str] = []
     classes: dict[str, type[LibraryForce]] = {}
-    lib = terms or TAKEOFF_TERMS
-    for key, (coord, phi, info) in lib.items():
-        cls = _term(key, coord, phi, info.unit)
+    sig, _, pre = _trajectory_signals(model, values)
+    for key, spec in (terms or TAKEOFF_TERMS).items():
+        h = _probe(spec, sig, pre)
+        if not h > 0:
+            continue  # a term that vanishes along the baseline trajectory cannot be probed
+        cls = library_term(key, spec, h)
         eff = cls()
         m = model + eff
-        h = _step(coord, key)
         v = dict(values)
         v[f"{eff.name}.c"] = h
         try:
@@ -240,7 +268,7 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
             continue
         # residual = (pred - meas)/sigma; a missing term with coefficient c means meas - pred = c * dpred/dc
         cols[key] = (r1 - r0) / h
-        meta[key] = info
+        meta[key] = spec.info
         classes[key] = cls
     if not cols:
         raise FitError(f"takeoff discovery: every library term failed to simulate ({', '.join(skipped)})")
@@ -258,14 +286,3 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     out.terms, out.alternatives = ([replace(d, rmse=d.rmse * scale, effect=effect_of[d.term]() if d.term in effect_of
                                             else None) for d in terms] for terms in (out.terms, out.alternatives))
     return out
-
-
-def _step(coord: int, key: str) -> float:
-    """A coefficient giving a clearly visible but still linear change of the motion."""
-    return {"qBd": 2e-4, "qBd_abs": 2e-5, "sgn_qBd": 5e-4, "qB": 1e-3, "qWd": 2e-4, "T_qB": 1e-4,
-            "T_LI": 1e-3, "LI_y": 0.5, "LI_yd": 1.0, "yd_abs": 0.01, "xd_abs": 0.01,
-            "T_line": 0.01, "T_LI_line": 0.1, "T_yd_line": 0.005}.get(key, 1e-3)
-
-
-#: thrust-line terms: a physical bound (the thrust at most doubled or cancelled) instead of 1e3 probes
-_BOUND = {"T_line": 1.0, "T_LI_line": 10.0, "T_yd_line": 0.5}

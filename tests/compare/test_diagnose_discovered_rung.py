@@ -31,7 +31,7 @@ def test_discovered_term_supersedes_a_partial_catalogue_explanation(hidden_quad_
     d = diagnose(hidden_quad_hinge, "takeoff", fit=[], candidates=["surface_drag"]).to_dict()
     base = d["baseline"]["rmse"]
     rungs = [s["model"] for s in d["ladder"]]
-    assert rungs == ["base", "base + discovered: Q_qB = c |qB_dot| qB_dot"], rungs
+    assert rungs == ["base", "base + discovered: Q_qB = c qB_dot|qB_dot|"], rungs
     last = d["ladder"][-1]
     assert last["rmse"] < 0.3 * base and last["rms_over_noise"] < 1.2 and last["delta_bic"] < -10.0
     top = d["discovered"][0]
@@ -75,7 +75,7 @@ def test_discovered_impact_force_is_refitted_in_the_dynamics(tmp_path):
     d = diagnose(load_trials([tmp_path]), "impact", fit=["C_B", "C_V"], candidates=["skin_friction"]).to_dict()
     top = d["discovered"][0]
     assert top["depends_on"] == "x*v", [t["term"] for t in d["discovered"]]
-    assert d["ladder"][-1]["model"].endswith("discovered: x_v")
+    assert d["ladder"][-1]["model"].endswith("discovered: x*v")
     assert d["ladder"][-1]["rms_over_noise"] < 1.1 < d["baseline"]["rmse"] / d["noise_rms"]
     # F = -c m x v with c = 4 N s/m^2 / m (the drops' mass, from the campaign's manifest)
     m = json.loads((tmp_path / "manifest.json").read_text())["trials"][0]["params"]["m"]

@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from suwave_analysis.compare.discover_basis import lag_tau
 from suwave_analysis.compare.discover import (Term, choose_threshold, discover_terms, signal_library,
                                               spectral_peaks, stability_selection, stlsq)
 
@@ -49,7 +50,7 @@ def test_spectral_peaks_find_a_resonance_and_ignore_white_noise():
 
 
 def test_impact_library_names_skin_friction():
-    """A residual force proportional to x^2 |v| v (three drops) is named as wetted area times v^2."""
+    """A residual force proportional to x^2 |v| v (three drops) is named by that monomial of the basis."""
     rng = np.random.default_rng(3)
     ys, cols_all, terms = [], {}, {}
     for v0 in (4.0, 7.0, 10.0):
@@ -64,7 +65,8 @@ def test_impact_library_names_skin_friction():
     resid = np.concatenate(ys)
     out = discover_terms(resid, {k: np.concatenate(c) for k, c in cols_all.items()}, terms, seed=0)
     top = out.terms[0]
-    assert top.depends_on == "x^2*v^2" and "wetted area" in top.words
+    # v > 0 throughout, so v|v| and v^2 are one column: the first generated (odd) one stays
+    assert top.term == "x^2*v|v|" and top.depends_on == "x*v"
     assert top.coefficient == pytest.approx(-0.9, rel=0.15)
     assert out.rmse_after < 0.3
 
@@ -85,4 +87,6 @@ def test_thrust_library_names_a_lag():
     out = discover_terms(resid, cols, terms, seed=0)
     top = out.terms[0]
     assert top.depends_on == "lag"
-    assert -top.coefficient == pytest.approx(0.02, rel=0.25)  # coefficient = -delay [s]
+    # c (L_tau T - T) ~ -c tau dT/dt = T(t - delay) - T: the delay is c tau
+    key = next(k for k, info in terms.items() if info.name == top.term)
+    assert top.coefficient * lag_tau(key) == pytest.approx(0.02, rel=0.25)

@@ -12,7 +12,7 @@ from suwave_analysis.models.thrust import ThrustModel
 
 
 def test_wet_force_term_is_the_same_force_on_both_integrators():
-    eff = wet_force_term("x_v", 5.0, "1/(m s)")
+    eff = wet_force_term("m:x*v", 5.0, "1/(m s)")
     model = ImpactModel() + eff
     vals = {"lib_force.c": 5.0}
     fast = model.simulate(vals, 6.0, method="fast")
@@ -25,7 +25,7 @@ def test_wet_force_term_is_the_same_force_on_both_integrators():
 
 def test_wet_force_term_raises_the_deceleration_by_c_phi():
     """At the same state, the extra deceleration is c x v (the column the discovery regressed on)."""
-    eff = wet_force_term("x_v", 5.0, "1/(m s)")
+    eff = wet_force_term("m:x*v", 5.0, "1/(m s)")
     r = (ImpactModel() + eff).simulate({"lib_force.c": 5.0}, 6.0, t_end=0.02, t_eval=np.linspace(0, 0.02, 41))
     r0 = ImpactModel().simulate(None, 6.0, t_end=0.02, t_eval=np.linspace(0, 0.02, 41))
     # just after entry the states still agree, so the deceleration differs by 5 x v (later the slower,
@@ -36,12 +36,12 @@ def test_wet_force_term_raises_the_deceleration_by_c_phi():
 
 
 def test_direct_term_adds_its_column_to_the_thrust():
-    eff = direct_term("thrust", "t_T", -0.02, "1/s")()
+    eff = direct_term("thrust", "t1*T", -0.02, "1/s")()
     t = np.linspace(0.0, 1.0, 201)
     base = ThrustModel().simulate(None, t)
     r = (ThrustModel() + eff).simulate({eff.name + ".c": -0.02}, t)
     cols, _ = signal_library("thrust", t, {"T": np.asarray(base.thrust_N)})
-    assert np.allclose(np.asarray(r.thrust_N) - np.asarray(base.thrust_N), -0.02 * cols["t_T"])
+    assert np.allclose(np.asarray(r.thrust_N) - np.asarray(base.thrust_N), -0.02 * cols["t1*T"])
     assert eff.params()[eff.name + ".c"].upper == pytest.approx(20.0)  # 1e3 x the regression's value
 
 

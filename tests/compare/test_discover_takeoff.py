@@ -11,7 +11,7 @@ import pytest
 
 from suwave_analysis.compare.catalogue import Candidate
 from suwave_analysis.compare.diagnose import run_diagnosis
-from suwave_analysis.compare.discover_takeoff import _BOUND, TAKEOFF_TERMS, LibraryForce, _step, _term
+from suwave_analysis.compare.discover_takeoff import TAKEOFF_TERMS, library_term
 from suwave_analysis.errors import FitError
 from suwave_analysis.models.params import Parameter, Parameters
 
@@ -27,21 +27,25 @@ def trials():
     return load_trials_for([SAMPLE], "takeoff")
 
 
-def test_library_bounds_scale_with_the_term():
-    for key, (coord, phi, info) in TAKEOFF_TERMS.items():
-        p = _term(key, coord, phi, info.unit)().params()[f"lib_{key}.c"]
-        expected = _BOUND.get(key, 1e3 * _step(coord, key))  # thrust-line terms: a physical bound
-        assert p.upper == pytest.approx(expected) and p.lower == -p.upper
-        assert p.unit == info.unit
+def test_library_is_the_declared_basis_and_bounds_scale_with_the_probe():
+    # the basis: every coordinate's monomials of degree <= 2 (with magnitudes and sign of the rate),
+    # the thrust-line terms and the thrust lags; no term is written by hand
+    assert "qB:qB_dot|qB_dot|" in TAKEOFF_TERMS and "line:T*L_I" in TAKEOFF_TERMS
+    assert "qB:sign(qB_dot)" in TAKEOFF_TERMS and "line:lag16ms" in TAKEOFF_TERMS
+    for key, spec in TAKEOFF_TERMS.items():
+        cls = library_term(key, spec, 2e-4)
+        p = cls().params()[f"{cls.name}.c"]
+        assert p.upper == pytest.approx(0.2) and p.lower == -p.upper
+        assert p.unit == (spec.info.unit or "1")
 
 
 def test_probe_of_a_wide_bounded_coefficient_does_not_break_the_integration(trials):
     """The colleague's cause: c in ±1e6 was probed with 1e-4 x 2e6 = 200 (integration failure)."""
     from suwave_analysis.compare.problem import ComparisonProblem, resolve_model
 
-    wide = type("WideTerm", (LibraryForce,), {"phi": staticmethod(lambda s: abs(s.qd[3]) * s.qd[3]),
-                                              "coord": 3, "name": "lib_wide"})
-    prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + wide(), ["lib_wide.c"])
+    key = "qB:qB_dot|qB_dot|"
+    wide = library_term(key, TAKEOFF_TERMS[key], 1e3)
+    prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + wide(), [f"{wide.name}.c"])
     assert np.isfinite(prob.residual(prob.initial_values())).all()
 
 
@@ -77,18 +81,16 @@ def test_a_failing_discovery_is_non_fatal_and_reported():
     assert "discovery failed" in d["verdict"]["explanation"] and d["discovered"] == []
 
 
-@pytest.mark.parametrize("key", ["qBd_abs", "LI_yd"])
-def test_compiled_library_term_matches_the_python_hook(trials, key):
-    from suwave_analysis.compare.problem import ComparisonProblem, resolve_model
+@pytest.mark.parametrize("key", ["qB:qB_dot|qB_dot|", "y:y_dot*L_I", "line:lag32ms"])
+def test_compiled_library_term_matches_the_reference_path(key):
+    from suwave_analysis.compare.problem import resolve_model
 
-    coord, phi, info = TAKEOFF_TERMS[key]
-    fast = _term(key, coord, phi, info.unit)
-    assert fast.jit is not None
-    slow = type("Slow", (fast,), {"jit": None, "forces": LibraryForce.forces})
-    out = []
-    for cls in (fast, slow):
-        prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + cls(), [])
-        out.append(prob.residual({f"lib_{key}.c": 20 * _step(coord, key)}))
-    assert np.allclose(out[0], out[1], rtol=1e-4, atol=1e-3)
-    base = ComparisonProblem(trials[:1], resolve_model("takeoff"), []).residual({})
-    assert np.max(np.abs(out[0] - base)) > 0.1  # the term visibly changes the prediction
+    cls = library_term(key, TAKEOFF_TERMS[key], 1.0)
+    model = resolve_model("takeoff") + cls()
+    c = {"qB:qB_dot|qB_dot|": -2e-4, "y:y_dot*L_I": -2.0, "line:lag32ms": 1.0}[key]
+    t = np.linspace(0.0, 0.6, 61)
+    fast = model.simulate({f"{cls.name}.c": c}, t_end=0.6, t_eval=t, method="fast")
+    ref = model.simulate({f"{cls.name}.c": c}, t_end=0.6, t_eval=t, method="reference")
+    base = resolve_model("takeoff").simulate(None, t_end=0.6, t_eval=t)
+    assert np.allclose(fast.states[:, :4], ref.states[:, :4], rtol=1e-3, atol=2e-4)
+    assert np.max(np.abs(fast.states[:, :4] - base.states[:, :4])) > 1e-3  # the term visibly acts
