@@ -33,7 +33,7 @@ import numpy as np
 from ..errors import FitError
 
 __all__ = [
-    "Term", "Discovered", "DiscoveryResult", "stlsq", "choose_threshold", "stability_selection",
+    "Term", "Discovered", "DiscoveryResult", "stlsq", "stlsq_gram", "choose_threshold", "stability_selection",
     "discover_terms", "signal_library", "spectral_peaks", "sensitivity_columns",
 ]
 
@@ -134,15 +134,22 @@ def stlsq(X: np.ndarray, y: np.ndarray, threshold: float, *, alpha: float = 1e-3
     ndarray, shape (p,)
         Sparse coefficients.
     """
-    n, p = X.shape
+    X = np.asarray(X, float)
+    return stlsq_gram(X.T @ X, X.T @ np.asarray(y, float), X.shape[0], threshold, alpha=alpha, max_iter=max_iter)
+
+
+def stlsq_gram(G: np.ndarray, b: np.ndarray, n: int, threshold: float, *, alpha: float = 1e-3,
+               max_iter: int = 20) -> np.ndarray:
+    """:func:`stlsq` from the normal equations ``G = X^T X``, ``b = X^T y`` of ``n`` rows (the same
+    answer; sub-samples made of blocks add their blocks' Gram matrices instead of re-multiplying)."""
+    p = G.shape[0]
     active = np.ones(p, bool)
     coef = np.zeros(p)
     for _ in range(max_iter):
         if not active.any():
             return np.zeros(p)
-        Xa = X[:, active]
-        gram = Xa.T @ Xa + alpha * n * np.eye(Xa.shape[1])
-        ca = np.linalg.solve(gram, Xa.T @ y)
+        Ga = G[np.ix_(active, active)] + alpha * n * np.eye(int(active.sum()))
+        ca = np.linalg.solve(Ga, b[active])
         coef = np.zeros(p)
         coef[active] = ca
         new = active & (np.abs(coef) >= threshold)
@@ -151,6 +158,15 @@ def stlsq(X: np.ndarray, y: np.ndarray, threshold: float, *, alpha: float = 1e-3
         active = new
     coef[~active] = 0.0
     return coef
+
+
+def _chunk_grams(X: np.ndarray, y: np.ndarray, chunks: Sequence[np.ndarray]) -> tuple[np.ndarray, ...]:
+    """Per chunk of rows: X^T X, X^T y, y^T y and the row count."""
+    G = np.stack([X[c].T @ X[c] for c in chunks])
+    b = np.stack([X[c].T @ y[c] for c in chunks])
+    yy = np.array([float(y[c] @ y[c]) for c in chunks])
+    n = np.array([len(c) for c in chunks], float)
+    return G, b, yy, n
 
 
 def _blocks(n: int, folds: int, per_fold: int = 6) -> list[np.ndarray]:
@@ -171,6 +187,7 @@ def choose_threshold(X: np.ndarray, y: np.ndarray, thresholds: np.ndarray, *, fo
     oversampled record are correlated and random folds would reward over-fitting; the blocks of a
     fold are interleaved over the record so that no fold asks for extrapolation. With ``one_se`` the largest
     threshold (sparsest model) whose CV error is within one standard error of the best is chosen.
+    The fits and errors are computed from each fold's normal equations (one pass over the data).
 
     Returns
     -------
@@ -179,14 +196,13 @@ def choose_threshold(X: np.ndarray, y: np.ndarray, thresholds: np.ndarray, *, fo
         Mean held-out mean-square error per threshold.
     """
     n = len(y)
-    blocks = _blocks(n, folds)
+    Gf, bf, yyf, nf = _chunk_grams(X, y, _blocks(n, folds))
+    G, b = Gf.sum(axis=0), bf.sum(axis=0)
     errs = np.zeros((len(thresholds), folds))
-    for j, blk in enumerate(blocks):
-        train = np.ones(n, bool)
-        train[blk] = False
+    for j in range(folds):
         for i, thr in enumerate(thresholds):
-            c = stlsq(X[train], y[train], thr)
-            errs[i, j] = np.mean((y[blk] - X[blk] @ c) ** 2)
+            c = stlsq_gram(G - Gf[j], b - bf[j], int(n - nf[j]), thr)
+            errs[i, j] = max(yyf[j] - 2.0 * float(c @ bf[j]) + float(c @ Gf[j] @ c), 0.0) / max(nf[j], 1.0)
     mean = errs.mean(axis=1)
     best = int(np.argmin(mean))
     if not one_se:
@@ -215,17 +231,17 @@ def stability_selection(X: np.ndarray, y: np.ndarray, threshold: float, *, n_res
     n, p = X.shape
     block = max(1, block or n // 20)
     starts = np.arange(0, n, block)
+    Gb, bb, _, nb = _chunk_grams(X, y, [np.arange(s, min(n, s + block)) for s in starts])
     rng = np.random.default_rng(seed)
     hits = np.zeros(p)
     labels = list(groups) if groups is not None else [""] * p
+    members = {g: [i for i, lab in enumerate(labels) if lab == g] for g in {g for g in labels if g}}
     for _ in range(n_resamples):
         chosen = rng.choice(len(starts), size=max(1, len(starts) // 2), replace=False)
-        idx = np.concatenate([np.arange(s, min(n, s + block)) for s in starts[chosen]])
-        sel = stlsq(X[idx], y[idx], threshold) != 0
-        for g in {g for g in labels if g}:
-            members = [i for i, lab in enumerate(labels) if lab == g]
-            if sel[members].any():
-                sel[members] = True
+        sel = stlsq_gram(Gb[chosen].sum(axis=0), bb[chosen].sum(axis=0), int(nb[chosen].sum()), threshold) != 0
+        for idx in members.values():
+            if sel[idx].any():
+                sel[idx] = True
         hits += sel
     return hits / n_resamples
 

@@ -72,6 +72,11 @@ class DirectTerm(Effect):
         y = np.asarray(getattr(result, ch), float)
         return result.replace(**{ch: y + c * np.nan_to_num(cols[self.key])})
 
+    @classmethod
+    def rung_starts(cls, coefficient: float) -> list[dict[str, float]]:
+        """One start, the regression's value: the predicted channel is linear in ``c``."""
+        return [{"c": float(coefficient) if np.isfinite(coefficient) else 0.0}]
+
 
 def _bound(c0: float) -> float:
     """Bounds of a discovered coefficient: ``±1e3`` times the regression's value (never a blanket 1e6

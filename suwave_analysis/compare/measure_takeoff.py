@@ -37,6 +37,8 @@ AFTER_LATCH_S = 0.2  #: the comparison window ends this long after the latch [s]
 LEAD_S = 0.2  #: still frames before the command used by the fit [s]
 T_MAX_S = 1.2  #: docs/model.md §2.9 integration end [s from the command]
 GRID_S = 1e-3  #: simulation output grid [s]
+REST_ANGLE_TOL = math.radians(2.0)  #: the body's angle at rest is fitted within this of its still-frame value [rad]
+THRUST_LEVEL_TOL = 0.05  #: a trial's thrust level (battery state) is fitted within ±5 % of T_ss
 
 
 def marker_set(config_markers: Mapping[str, Any] | None) -> dict[str, tuple[str, float, float, float]]:
@@ -214,6 +216,25 @@ class TakeoffMeasurement(Measurement):
         self._fill_sigmas(5e-4)
         fs = uniform_rate(self.t_s)
         self.window_s = max(0.05, 8.0 / fs) if np.isfinite(fs) else 0.05
+        # per-trial nuisances as in grey-box identification (nlgreyest's per-experiment initial states):
+        # the body's angle at rest (start: the still frames before the command) and the thrust level
+        # (battery state: a scale on T_ss)
+        dq0 = self._rest_angle(t_cmd)
+        self._add_nuisance("dqB0", dq0, dq0 - REST_ANGLE_TOL, dq0 + REST_ANGLE_TOL, "rad",
+                           "body angle at rest minus 90 deg (initial state)",
+                           "still frames before the command" if dq0 != 0.0 else "zero (no still frames)")
+        self._add_nuisance("k_T", 1.0, 1.0 - THRUST_LEVEL_TOL, 1.0 + THRUST_LEVEL_TOL, "1",
+                           "thrust level of this trial (scale on T_ss: battery state)", "one")
+
+    def _rest_angle(self, t_cmd: float) -> float:
+        """qB - 90 deg at rest: the median over the still frames before the command (0 when there are none)."""
+        nv = {k: float(p.value) for k, p in self.nuisance.items()}
+        qW, thB = self.measured_angles(nv)
+        pre = (self.t_s < t_cmd) & np.isfinite(qW) & np.isfinite(thB)
+        if pre.sum() < 3:
+            return 0.0
+        dq = float(np.median(np.angle(np.exp(1j * (thB[pre] - qW[pre])))) - math.pi / 2)
+        return float(np.clip(dq, -REST_ANGLE_TOL, REST_ANGLE_TOL)) if math.isfinite(dq) else 0.0
 
     # ------------------------------------------------------------------ reading
     def _read_markers(self, trial: Any, name: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -328,9 +349,22 @@ class TakeoffMeasurement(Measurement):
         return grid_offset(misfit, guess - 0.1, guess + 0.1, step, refine=2)
 
     # ------------------------------------------------------------------ model
+    def _sims(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, Any]:
+        """The simulation of this trial: its thrust level (``k_T`` x T_ss) and initial body angle (``dqB0``)."""
+        k = float(nvals.get("k_T", 1.0))
+        mv = dict(mvals)
+        if k != 1.0 and "T_ss" in mv:
+            mv["T_ss"] = mv["T_ss"] * k
+        return self.simulate(mv, float(nvals.get("dqB0", 0.0)))
+
     def _simulate(self, mvals: dict[str, float], *extra: float) -> dict[str, Any]:
         grid = np.arange(0.0, self._t_end + 0.5 * GRID_S, GRID_S)
-        res = self.model.simulate(mvals, t_end=self._t_end, t_eval=grid)
+        dq = float(extra[0]) if extra else 0.0
+        z0 = None
+        if dq != 0.0:  # the body at rest, hanging dq away from docs/model.md §2.7's initial state
+            z0 = np.zeros(10)
+            z0[3] = math.pi / 2 + dq
+        res = self.model.simulate(mvals, t_end=self._t_end, t_eval=grid, z0=z0)
         tg = np.asarray(res.t_s, dtype=float)
         mk = marker_tracks(res.x, res.y, res.qW, res.qB, self.markers)
         sig = {name: np.asarray(arr, dtype=float) for name, arr in res.columns().items()}
@@ -356,7 +390,7 @@ class TakeoffMeasurement(Measurement):
         return np.stack([c * dx + s * dy, XYZ[..., 2] - self.water - nv["dZ"], s * dx - c * dy], axis=-1)
 
     def predict(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
-        sims = self.simulate(mvals)
+        sims = self._sims(mvals, nvals)
         tau = self.t_s - nvals["t_cmd"]
         out = {}
         for m in self.markers:
@@ -367,7 +401,7 @@ class TakeoffMeasurement(Measurement):
         return out
 
     def signals(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
-        sims = self.simulate(mvals)
+        sims = self._sims(mvals, nvals)
         tau = self.t_s - nvals["t_cmd"]
         out: dict[str, np.ndarray] = {"t_from_command_s": tau}
         for name, arr in sims["signals"].items():
@@ -395,7 +429,7 @@ class TakeoffMeasurement(Measurement):
         return angles["W"], angles["B"]
 
     def events(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[dict[str, Any]]:
-        sims = self.simulate(mvals)
+        sims = self._sims(mvals, nvals)
         qW, thB = self.measured_angles(nvals)
         qB = np.angle(np.exp(1j * (thB - qW)))
         sel = self.in_window
@@ -407,7 +441,7 @@ class TakeoffMeasurement(Measurement):
                 event_error("latch_angle", ang_m, sims["latch_angle_deg"], "deg")]
 
     def phases(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[Phase]:
-        sims = self.simulate(mvals)
+        sims = self._sims(mvals, nvals)
         tc = nvals["t_cmd"]
         w0, w1 = self.window
         clip = lambda s: min(max(tc + s, w0), w1)  # noqa: E731

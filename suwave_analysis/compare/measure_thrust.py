@@ -32,6 +32,7 @@ __all__ = ["ThrustMeasurement", "rise_time", "steady_value"]
 
 WINDOW_S = 2.0  #: comparison window after the command [s]
 TARE_S = 0.3  #: tare window before the command [s]
+GAIN_TOL = 0.05  #: a log's thrust gain is fitted within ±5 %
 NOISE_BAND_HZ = 100.0  #: default: content above this is noise for the step model (logs sampled above 500 Hz) [Hz]
 
 
@@ -111,6 +112,9 @@ class ThrustMeasurement(Measurement):
         else:
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, True
         self._add_nuisance("t_cmd", t_cmd, lo_t, hi_t, "s", "command time in the file's clock", source, vary=vary)
+        # a per-log gain (battery state, load-cell calibration), as a per-experiment nuisance; with T_ss
+        # fitted, one log's gain is held (compare.problem: a nuisance degenerate with a shared parameter)
+        self._add_nuisance("gain", 1.0, 1.0 - GAIN_TOL, 1.0 + GAIN_TOL, "1", "thrust gain of this log", "one")
         self.command_known = known
         self.window = (t_cmd, t_cmd + self._duration)
         # fitted samples include the tare window before the command (it pins the tare); metrics use the window
@@ -165,11 +169,11 @@ class ThrustMeasurement(Measurement):
 
     def predict(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_cmd"]
-        return {"thrust": self._thrust(mvals, tau) + nvals["tare"]}
+        return {"thrust": nvals.get("gain", 1.0) * self._thrust(mvals, tau) + nvals["tare"]}
 
     def signals(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_cmd"]
-        T = self._thrust(mvals, tau)
+        T = nvals.get("gain", 1.0) * self._thrust(mvals, tau)
         out = {"t_from_command_s": tau, "T": T, "dT_dt": np.gradient(T, self.t_s) if T.size > 1 else T * 0}
         if self._cmd is not None:
             out[self._cmd[0]] = np.interp(self.t_s, self._t_all, self._cmd[1])

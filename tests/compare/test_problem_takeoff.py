@@ -42,7 +42,9 @@ def test_same_model_is_at_the_noise_floor_and_recovers_the_command_time(clean) -
         assert nu["value"] == pytest.approx(truth[t.name]["t_command_s"], abs=1e-3)
         ev = {e["event"]: e for e in t.events}
         assert abs(ev["latch_time"]["error"]) < 0.004 and abs(ev["latch_angle"]["error"]) < 1.0
-        assert ev["latch_angle"]["predicted"] == pytest.approx(truth[t.name]["latch_angle_deg"], abs=1e-6)
+        # the prediction carries the trial's fitted nuisances (thrust level, angle at rest): near the truth
+        assert ev["latch_angle"]["predicted"] == pytest.approx(truth[t.name]["latch_angle_deg"], abs=0.05)
+        assert abs(t.nuisance["k_T"]["value"] - 1.0) < 0.01 and abs(t.nuisance["dqB0"]["value"]) < 0.005
         assert [p.name for p in t.phases] == ["emergence", "pre-latch", "latch", "post-latch"]
         x = t.channels["W1.x"]
         assert x.fit_percent > 99 and 0.8 < x.ratio < 1.25
