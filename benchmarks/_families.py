@@ -295,19 +295,35 @@ def _sensor(fam: str, kind: str, rng: np.random.Generator, names: Mapping[str, t
 
 
 # ======================================================================= calibration of the strength
-def _signal(kind: str, model: Any, overrides: Mapping[str, float], speeds: list[float]) -> np.ndarray:
-    """The measured channel of ``model`` without sensor noise: what the strength is scaled against."""
+def _windows(kind: str, speeds: list[float]) -> list[float]:
+    """End of the comparison window of the clean model (docs/compare.md): takeoff the latch + 0.2 s,
+    impact point C + 30 ms per speed, thrust 2 s after the command."""
+    from suwave_analysis.compare.problem import resolve_model
+
+    base = resolve_model(kind)
+    if kind == "takeoff":
+        tl = float(base.simulate(None, t_end=1.2).latch_time_s)
+        return [min(1.2, tl + 0.2) if math.isfinite(tl) else 1.2]
+    if kind == "impact":
+        return [float(base.simulate(None, v0).t_C_s) + 0.03 for v0 in speeds]
+    return [2.05]
+
+
+def _signal(kind: str, model: Any, overrides: Mapping[str, float], speeds: list[float],
+            ends: list[float]) -> np.ndarray:
+    """The measured channel of ``model`` without sensor noise over the clean model's comparison windows
+    (``ends``): what the strength is scaled against."""
     if kind == "thrust":
-        t = np.arange(0.0, 2.05, 1e-3)
+        t = np.arange(0.0, ends[0], 1e-3)
         return np.asarray(model.simulate(dict(overrides), t).thrust_N, float)
     if kind == "impact":
         out = []
-        for v0 in speeds:
-            res = model.simulate(dict(overrides), v0, t_end=0.25, t_eval=np.arange(0.0, 0.25, 1 / 512))
+        for v0, end in zip(speeds, ends):
+            res = model.simulate(dict(overrides), v0, t_end=end, t_eval=np.arange(0.0, end, 1 / 512))
             out.append(np.nan_to_num(np.asarray(res.specific_force_mps2, float)))
         return np.concatenate(out)
-    t = np.arange(0.0, 0.9, 1 / 200)
-    res = model.simulate(dict(overrides), t_end=0.9, t_eval=t)
+    t = np.arange(0.0, ends[0], 1 / 200)
+    res = model.simulate(dict(overrides), t_end=ends[0], t_eval=t)
     pos = synth_campaign._marker_positions(res, DEFAULT_MARKERS, np.asarray(res.t_s, float))
     out = np.full((len(pos), t.size, 3), np.nan)  # a run that stops early leaves NaN
     for j, p in enumerate(pos.values()):
@@ -316,17 +332,19 @@ def _signal(kind: str, model: Any, overrides: Mapping[str, float], speeds: list[
 
 
 def calibrate(d: Drawn, rng: np.random.Generator, speeds: list[float]) -> Drawn:
-    """Scale the strength so that the effect changes the noise-free channel by U(2, 10) x the sensor noise."""
+    """Scale the strength so that the effect changes the noise-free channel by U(2, 10) x the sensor noise
+    (rms over the clean model's comparison windows, where the diagnosis looks)."""
     from suwave_analysis.compare.problem import resolve_model
 
     d.ratio = float(rng.uniform(2.0, 10.0))
     target = d.ratio * SIGMA[d.kind]
     base = resolve_model(d.kind)
-    y0 = _signal(d.kind, base, {}, speeds)
+    ends = _windows(d.kind, speeds)
+    y0 = _signal(d.kind, base, {}, speeds, ends)
 
     def rms(scale: float) -> float:
         try:
-            y = _signal(d.kind, base + d.effect(scale), {}, speeds)
+            y = _signal(d.kind, base + d.effect(scale), {}, speeds, ends)
         except Exception:  # noqa: BLE001 - a strength that breaks the simulation is too strong
             return math.inf
         r = y - y0

@@ -324,7 +324,37 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
         again = attempt({**start, **typical}, max_nfev)
         if again is not None and again.rss < fit.rss:
             fit = again
+    if not slow and fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
+        # continuation in the strength: a strong effect's refit from its null can stop in a local
+        # minimum (the model's own parameters bend first); short fits from strengths spread over the
+        # physical range, the best continued to convergence
+        pool = [{**fit.values, **e} for e in _strength_starts(cand, spec, fit.values)]
+        short = [f for f in (attempt(at, MULTISTART_NFEV) for at in pool) if f is not None and f.rss < fit.rss]
+        if short:
+            again = attempt(min(short, key=lambda f: f.rss).values, max_nfev)
+            fit = again if again is not None and again.rss < fit.rss else min(short, key=lambda f: f.rss)
     return fit
+
+
+#: fractions of the way from an effect's null to each bound of its strength tried by the continuation
+CONTINUATION = (0.05, 0.2, 0.6)
+
+
+def _strength_starts(cand: Candidate, spec: Mapping[str, tuple[float, float, float, bool]],
+                     at: Mapping[str, float]) -> list[dict[str, float]]:
+    """Strengths spread over the physical range (bounds) on either side of the null, one parameter at a time."""
+    out = []
+    for k in cand.free:
+        null = cand.null.get(k)
+        if k not in spec or null is None:
+            continue
+        _, lo, hi, _ = spec[k]
+        for bound in (lo, hi):
+            if not math.isfinite(bound) or bound == null:
+                continue
+            out += [{k: null + f * (bound - null)} for f in CONTINUATION
+                    if abs(null + f * (bound - null) - at.get(k, null)) > 1e-12]
+    return out
 
 
 def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate], *, model: str,
