@@ -298,7 +298,7 @@ def _sensor(fam: str, kind: str, rng: np.random.Generator, names: Mapping[str, t
 def _windows(kind: str, speeds: list[float]) -> list[float]:
     """End of the comparison window of the clean model (docs/compare.md): takeoff the latch + 0.2 s,
     impact point C + 30 ms per speed, thrust 2 s after the command."""
-    from suwave_analysis.compare.problem import resolve_model
+    from suwave_analysis.kinds.registry import make_model as resolve_model
 
     base = resolve_model(kind)
     if kind == "takeoff":
@@ -334,7 +334,7 @@ def _signal(kind: str, model: Any, overrides: Mapping[str, float], speeds: list[
 def calibrate(d: Drawn, rng: np.random.Generator, speeds: list[float]) -> Drawn:
     """Scale the strength so that the effect changes the noise-free channel by U(2, 10) x the sensor noise
     (rms over the clean model's comparison windows, where the diagnosis looks)."""
-    from suwave_analysis.compare.problem import resolve_model
+    from suwave_analysis.kinds.registry import make_model as resolve_model
 
     d.ratio = float(rng.uniform(2.0, 10.0))
     target = d.ratio * SIGMA[d.kind]
@@ -391,7 +391,7 @@ class _TrialModel:
 
 def write_campaign(out: Path, kind: str, drawn: Drawn | None, seed: int) -> dict[str, Any]:
     """Write one campaign of ``kind`` (real formats, realistic noise, trial-to-trial variation)."""
-    from suwave_analysis.compare.problem import resolve_model
+    from suwave_analysis.kinds.registry import make_model as resolve_model
 
     rng = np.random.default_rng([seed, 77])
     if out.exists():

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.diagnose import run_diagnosis
-from suwave_analysis.compare.verdict import STATUSES
+from suwave_analysis.compare.diagnose.core import run_diagnosis
+from suwave_analysis.compare.diagnose.verdict import STATUSES
 
 from test_diagnose_engine import CANDS, TRUE, T, _build, _data, predict
 

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from suwave_analysis.compare.catalogue import Candidate
-from suwave_analysis.compare.diagnose import run_diagnosis
-from suwave_analysis.compare.discover_takeoff import TAKEOFF_TERMS, library_term
+from suwave_analysis.compare.diagnose.catalogue import Candidate
+from suwave_analysis.compare.diagnose.core import run_diagnosis
+from suwave_analysis.compare.discover.takeoff import TAKEOFF_TERMS, library_term
 from suwave_analysis.errors import FitError
 from suwave_analysis.models.params import Parameter, Parameters
 
@@ -41,11 +41,12 @@ def test_library_is_the_declared_basis_and_bounds_scale_with_the_probe():
 
 def test_probe_of_a_wide_bounded_coefficient_does_not_break_the_integration(trials):
     """The colleague's cause: c in ±1e6 was probed with 1e-4 x 2e6 = 200 (integration failure)."""
-    from suwave_analysis.compare.problem import ComparisonProblem, resolve_model
+    from suwave_analysis.compare.problem import ComparisonProblem
+    from suwave_analysis.kinds.registry import make_model
 
     key = "qB:qB_dot|qB_dot|"
     wide = library_term(key, TAKEOFF_TERMS[key], 1e3)
-    prob = ComparisonProblem(trials[:1], resolve_model("takeoff") + wide(), [f"{wide.name}.c"])
+    prob = ComparisonProblem(trials[:1], make_model("takeoff") + wide(), [f"{wide.name}.c"])
     assert np.isfinite(prob.residual(prob.initial_values())).all()
 
 
@@ -83,14 +84,14 @@ def test_a_failing_discovery_is_non_fatal_and_reported():
 
 @pytest.mark.parametrize("key", ["qB:qB_dot|qB_dot|", "y:y_dot*L_I", "line:lag32ms"])
 def test_compiled_library_term_matches_the_reference_path(key):
-    from suwave_analysis.compare.problem import resolve_model
+    from suwave_analysis.kinds.registry import make_model
 
     cls = library_term(key, TAKEOFF_TERMS[key], 1.0)
-    model = resolve_model("takeoff") + cls()
+    model = make_model("takeoff") + cls()
     c = {"qB:qB_dot|qB_dot|": -2e-4, "y:y_dot*L_I": -2.0, "line:lag32ms": 1.0}[key]
     t = np.linspace(0.0, 0.6, 61)
     fast = model.simulate({f"{cls.name}.c": c}, t_end=0.6, t_eval=t, method="fast")
     ref = model.simulate({f"{cls.name}.c": c}, t_end=0.6, t_eval=t, method="reference")
-    base = resolve_model("takeoff").simulate(None, t_end=0.6, t_eval=t)
+    base = make_model("takeoff").simulate(None, t_end=0.6, t_eval=t)
     assert np.allclose(fast.states[:, :4], ref.states[:, :4], rtol=1e-3, atol=2e-4)
     assert np.max(np.abs(fast.states[:, :4] - base.states[:, :4])) > 1e-3  # the term visibly acts

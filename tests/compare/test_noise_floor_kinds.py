@@ -8,8 +8,9 @@ from dataclasses import replace
 
 import pytest
 
-from suwave_analysis.compare.diagnose_adapters import ProblemView
-from suwave_analysis.compare.problem import ComparisonProblem, load_trials_for, resolve_model
+from suwave_analysis.compare.diagnose.adapters import ProblemView
+from suwave_analysis.compare.problem import ComparisonProblem, load_trials_for
+from suwave_analysis.kinds.registry import make_model as resolve_model
 from suwave_analysis.synth import make_campaign
 from suwave_analysis.synth.sensors import Noise
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from suwave_analysis.compare.problem import ComparisonProblem
-from suwave_analysis.errors import FitError, ParameterError
+from suwave_analysis.errors import FitError, ParameterError, UnknownKindError
 
 
 def test_same_model_fits_to_the_noise_floor(make_thrust_trial, rng) -> None:
@@ -23,7 +23,8 @@ def test_same_model_fits_to_the_noise_floor(make_thrust_trial, rng) -> None:
     # predict returns (t, predicted, measured) in the file clock
     t, pred, meas = prob.predict()["t1"]["thrust"]
     assert t[0] == pytest.approx(0.2, abs=1e-9) and t[-1] == pytest.approx(2.5, abs=1e-3)  # tare lead-in
-    assert prob.measurements[1].window == (pytest.approx(0.5), pytest.approx(2.5))
+    # the command column steps at 0.5 s: the command time is the midpoint of the samples around it (kinds.thrust)
+    assert prob.measurements[1].window == (pytest.approx(0.5 - 0.0005), pytest.approx(2.5 - 0.0005))
     assert np.sqrt(np.mean((pred - meas) ** 2)) == pytest.approx(0.02, rel=0.1)
 
 
@@ -79,7 +80,7 @@ def test_errors_name_what_is_wrong(make_thrust_trial, rng) -> None:
     trial = make_thrust_trial("e", rng)
     with pytest.raises(ParameterError, match="not a parameter"):
         ComparisonProblem([trial], "thrust", fit=["nope"])
-    with pytest.raises(FitError, match="expected 'takeoff', 'impact' or 'thrust'"):
+    with pytest.raises(UnknownKindError, match="unknown kind 'bogus'; expected one of 'impact', 'takeoff', 'thrust'"):
         ComparisonProblem([trial], "bogus")
     with pytest.raises(FitError, match="thrust trial"):
         ComparisonProblem([trial], "impact") if False else ComparisonProblem(

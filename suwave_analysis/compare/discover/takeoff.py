@@ -1,9 +1,9 @@
-"""Discovery on takeoff trials: sensitivity library of generalised-force terms (see ``compare.discover``).
+"""Discovery on takeoff trials: sensitivity library of generalised-force terms (see ``compare.discover.terms``).
 
 The measured channels of a takeoff are marker positions, the double integral of the forces, so a
 missing force is not visible in them directly. Each library term is a generalised force
 ``c * phi(states)`` on one coordinate (the hinge qB, the wing pitch qW, the heave y, the surge x) or
-a thrust change along the thrust line, generated from the declared basis (``compare.discover_basis``:
+a thrust change along the thrust line, generated from the declared basis (``compare.discover.basis``:
 monomials of each coordinate's angle or position and rate, with magnitudes, up to degree 2; the
 immersed length for the heave; the thrust times monomials of degree 1 and its first-order lags),
 added to the model as an effect; its column is the change of the residual per unit ``c``, and the
@@ -20,14 +20,16 @@ from typing import Any, Mapping
 import numpy as np
 from numba import njit
 
-from ..errors import FitError, SuwaveError
-from ..models import _kernels as K
-from ..models.effects.base import Effect
-from ..models.effects.takeoff_extra import _add_body_force
-from ..models.params import Parameter
-from . import discover_basis as B
-from .discover import DiscoveryResult, Term, discover_terms
-from .discover_basis import SIGN_EPS
+from ...errors import FitError, SuwaveError
+from ...kinds.base import rebind
+from ...models import _kernels as K
+from ...models.effects.base import Effect
+from ...models.effects.takeoff_extra import _add_body_force
+from ...models.params import Parameter
+from ..problem import ComparisonProblem
+from . import basis as B
+from .basis import SIGN_EPS
+from .terms import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TermSpec", "TAKEOFF_TERMS", "library_term", "takeoff_discovery"]
 
@@ -36,7 +38,7 @@ class LibraryForce(Effect):
     """A generalised force ``c phi(state)`` on one coordinate: one term of the discovery library.
 
     Not registered in the catalogue: built by :func:`library_term` for each monomial of the declared
-    basis (``compare.discover_basis``). ``phi`` is a product of at most two factors ``sign(v)|v|^e``
+    basis (``compare.discover.basis``). ``phi`` is a product of at most two factors ``sign(v)|v|^e``
     or ``|v|^e`` of the states (``x, y, qW, qB - 90 deg`` and their rates), the immersed length
     ``L_I`` and the thrust ``T``, optionally times a lag of the thrust
     (``T_ss shape(s; tau, tau_l) - T``, the first-order thrust through one more lag ``tau_l``). It acts on
@@ -183,7 +185,7 @@ _COMPILED: list[Any] = []
 def library_term(key: str, spec: TermSpec, probe: float) -> type[LibraryForce]:
     """The :class:`LibraryForce` subclass of one term, its coefficient bounded to ``±1e3 probe``."""
     if not _COMPILED:
-        from ..models._kernels import EFFECT_SIG
+        from ...models._kernels import EFFECT_SIG
 
         _COMPILED.append(njit(EFFECT_SIG, cache=True)(_jit_mono))
     bound = 1e3 * abs(probe)
@@ -227,7 +229,7 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     Parameters
     ----------
     view : ProblemView
-        The baseline problem view (``compare.diagnose_adapters``).
+        The baseline problem view (``compare.diagnose.adapters``).
     values : mapping
         Baseline fitted values.
     model : Model
@@ -236,11 +238,8 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         The library (default :data:`TAKEOFF_TERMS`, the declared basis).
     jac : ndarray, optional
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
-        (:func:`~suwave_analysis.compare.discover.discover_terms`).
+        (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
     """
-    from .diagnose_adapters import _rebind
-    from .problem import ComparisonProblem
-
     problem = view.problem
     r0 = np.asarray(problem.residual(values), float)
     cols: dict[str, np.ndarray] = {}
@@ -259,7 +258,7 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         v[f"{eff.name}.c"] = h
         try:
             # c is probed, not fitted: no fit names (no degeneracy probes, no extra simulations)
-            meas = _rebind(problem.measurements, m)
+            meas = rebind(problem.measurements, m)
             prob = ComparisonProblem(problem.trials, m, [], measurements=meas) if meas is not None \
                 else ComparisonProblem(problem.trials, m, [])
             r1 = np.asarray(prob.residual(v), float)

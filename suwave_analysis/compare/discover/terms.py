@@ -30,7 +30,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import FitError
+from ...errors import FitError
 
 __all__ = [
     "Term", "Discovered", "DiscoveryResult", "stlsq", "stlsq_gram", "choose_threshold", "stability_selection",
@@ -246,6 +246,15 @@ def stability_selection(X: np.ndarray, y: np.ndarray, threshold: float, *, n_res
     return hits / n_resamples
 
 
+def _merge_identical(X: np.ndarray, scale: np.ndarray, names: list[str]) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Columns (unit rms) the data cannot tell apart (v and |v| while v > 0): the first (simplest) one stays."""
+    gram = np.abs(X.T @ X) / X.shape[0]
+    dup = np.zeros(len(names), bool)
+    for j in range(1, len(names)):
+        dup[j] = bool(np.any(gram[j, :j][~dup[:j]] > 1.0 - 1e-6))
+    return X[:, ~dup], scale[~dup], [k for k, d in zip(names, dup) if not d]
+
+
 def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], terms: Mapping[str, Term], *,
                    stability_min: float = 0.7, min_explained: float = 0.02, folds: int = 5,
                    n_resamples: int = 40, seed: int = 0, max_terms: int = 3,
@@ -300,13 +309,7 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
     X = X[:, usable] / scale[usable]
     names = [k for k, u in zip(names, usable) if u]
     scale = scale[usable]
-    # columns the data cannot tell apart (v and |v| while v > 0): the first (simplest) one stays
-    gram = np.abs(X.T @ X) / X.shape[0]
-    dup = np.zeros(len(names), bool)
-    for j in range(len(names)):
-        dup[j] = bool(np.any(gram[j, :j][~dup[:j]] > 1.0 - 1e-6)) if j else False
-    X, scale = X[:, ~dup], scale[~dup]
-    names = [k for k, d in zip(names, dup) if not d]
+    X, scale, names = _merge_identical(X, scale, names)
     y_rms = float(np.sqrt(np.mean(y ** 2)))
     res = DiscoveryResult(rmse_before=y_rms, library=list(names))
     if y_rms == 0.0 or not names:
@@ -448,7 +451,7 @@ def spectral_peaks(t_s: np.ndarray, y: np.ndarray, *, n_peaks: int = 2, f_min_hz
 
 
 def _lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
-    from ..models.effects._filters import lowpass1
+    from ...models.effects._filters import lowpass1
 
     out = np.zeros_like(y)
     ok = np.isfinite(y)
@@ -464,9 +467,9 @@ _FORCE_WORDS = {"impact": "a force while wet proportional to", "thrust": "a thru
 
 def direct_keys(kind: str) -> dict[str, Term]:
     """Every key of the direct library of ``kind`` with its meaning, generated from the declared basis
-    (``compare.discover_basis``): monomials, lags, drifts (modes are added per residual, see
-    ``compare.discover_direct``)."""
-    from . import discover_basis as B
+    (``compare.discover.basis``): monomials, lags, drifts (modes are added per residual, see
+    ``compare.discover.direct``)."""
+    from . import basis as B
 
     if kind not in DIRECT_VARIABLES:
         raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")
@@ -492,7 +495,7 @@ def direct_keys(kind: str) -> dict[str, Term]:
 
 
 def _direct_column(kind: str, key: str, t: np.ndarray, sig: Mapping[str, np.ndarray]) -> np.ndarray:
-    from . import discover_basis as B
+    from . import basis as B
 
     chan = np.asarray(sig.get("pred", sig.get("a_dec", sig.get("T"))), float)
     if kind == "impact":

@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
 
-from ..errors import SuwaveError
+from ...errors import SuwaveError
 
 __all__ = ["Status", "STATUSES", "honest_status"]
 
