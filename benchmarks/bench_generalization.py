@@ -141,6 +141,9 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "error_after": {"median": float(np.median(rem)) if rem.size else math.nan,
                         "p90": float(np.percentile(rem, 90)) if rem.size else math.nan,
                         "fraction_le_1.2": float(np.mean(rem <= EXPLAINED)) if rem.size else math.nan},
+        # hidden effects the default configuration cannot see (baseline within 1.1x the noise floor: the
+        # model's fitted parameters and the per-trial nuisances absorb them); they count as misses
+        "hidden_at_noise_floor": [r["seed"] for r in hidden if (r.get("baseline_over_noise") or 0.0) <= 1.1],
         "seconds": {"median": float(np.median(secs)) if secs.size else math.nan,
                     "max": float(secs.max()) if secs.size else math.nan},
         "errors": [(r["seed"], r["error"]) for r in rows if r.get("error")],
