@@ -44,12 +44,14 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..models.impact import ImpactModel
 from ..signals.events import detect_free_fall, detect_water_entry, robust_std
 from ..signals.noise import noise_floor
 from ..signals.offset import grid_offset, uniform_rate
 from ..units import G
-from .base import Measurement, Phase, event_error
+from . import basis
+from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
@@ -115,7 +117,7 @@ class EntrySpeed:
         return _SPEED_TOL[self.source]
 
 
-def accel_tables(trial: Any) -> list[Any]:
+def accel_tables(trial: Trial) -> list[Any]:
     """The drop tables of a trial (step 1): its ``accel`` table, else every accelerometer table."""
     rec = trial.recording
     if "accel" in rec.tables:
@@ -127,7 +129,7 @@ def accel_tables(trial: Any) -> list[Any]:
     return tabs
 
 
-def reference_tables(trial: Any, used: list[Any]) -> list[tuple[str, np.ndarray, np.ndarray]]:
+def reference_tables(trial: Trial, used: list[Any]) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """Other accelerometer tables of the recording as (name, t_s, magnitude) for the free-fall window."""
     out = []
     for tab in trial.recording.tables.values():
@@ -138,7 +140,7 @@ def reference_tables(trial: Any, used: list[Any]) -> list[tuple[str, np.ndarray,
     return out
 
 
-def dive_axis(trial: Any, tab: Any, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def dive_axis(trial: Trial, tab: Any, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(t_s, f_axis, magnitude)`` of a drop table along the trial's ``decel_axis`` (step 2)."""
     axis = str(trial.get("decel_axis", "+x") or "+x").strip().lower()
     col = f"a_{axis[-1]}"
@@ -252,7 +254,7 @@ class ImpactMeasurement(Measurement):
     kind = "impact"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
+    def __init__(self, trial: Trial, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
                  references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> None:
         nose = trial.get("nose")
         if nose and getattr(model, "geometry", nose) != nose:
@@ -408,7 +410,7 @@ class ImpactMeasurement(Measurement):
         return [Phase("entry", w0, b[0]), Phase("peak", b[0], b[1]), Phase("point C", b[1], w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     tabs = accel_tables(trial)
     if len(tabs) == 1:
         refs = reference_tables(trial, tabs)
@@ -416,5 +418,25 @@ def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measureme
     return [ImpactMeasurement(trial, model, f"{trial.name}/{tab.name}", tab.name, options) for tab in tabs]
 
 
-KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True,
+#: direct discovery's candidate terms on a drop, from the declared basis (kinds.basis): monomials of the
+#: depth x and velocity v up to degree 4 while wet (forces), a bias, drifts, lags of the deceleration
+LIBRARY_TERMS, _library_columns = basis.direct_library(
+    "impact", (("x", False), ("v", True)), chan="pred", unit="m/s^2", offset="bias",
+    force_words="a force while wet proportional to", lag_words="the measured deceleration (sensor low-pass)",
+    wet="x")
+
+
+def _result_signals(result: Any) -> dict[str, np.ndarray]:
+    a = np.nan_to_num(np.asarray(result.a_dec_mps2, float))
+    return {"x": np.nan_to_num(np.asarray(result.x_m, float)), "v": np.nan_to_num(np.asarray(result.v_mps, float)),
+            "a_dec": a, "pred": a}
+
+
+def _measured_signals(get: Any) -> dict[str, np.ndarray]:
+    return {"x": get("x"), "v": get("v"), "a_dec": get("a_dec"), "pred": get("a_dec"), "chan": get("specific_force")}
+
+
+LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "specific_force_mps2")
+
+KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True, order=1, library=LIBRARY,
                  doc="a drop test: an accelerometer through free fall, water entry and point C")

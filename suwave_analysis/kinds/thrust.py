@@ -38,11 +38,13 @@ import numpy as np
 from scipy import signal as sps
 
 from ..errors import FitError
+from ..ingest.campaign import Trial
 from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
 from ..signals.offset import grid_offset, uniform_rate
-from .base import Measurement, Phase, event_error
+from . import basis
+from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
@@ -77,7 +79,7 @@ class CommandTimes:
     resolution_s: tuple[float, ...] = ()
 
 
-def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
+def thrust_table(trial: Trial) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     """``(table, t_s, thrust_N, rows)``: the thrust samples sorted, gaps and repeated times dropped (step 1)."""
     rec = trial.recording
     tab = rec.tables.get("thrust")
@@ -97,7 +99,7 @@ def thrust_table(trial: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:
     return tab, t[uniq], y[uniq], keep[uniq]
 
 
-def command_times(trial: Any, tab: Any, rows: np.ndarray) -> CommandTimes:
+def command_times(trial: Trial, tab: Any, rows: np.ndarray) -> CommandTimes:
     """The command steps by the one precedence of step 2 (``rows`` as from :func:`thrust_table`).
 
     A command column with no step in it is an error (FitError naming its range): the log says where the
@@ -177,7 +179,7 @@ class ThrustMeasurement(Measurement):
     kind = "thrust"
     config_params = CONFIG_PARAMS
 
-    def __init__(self, trial: Any, model: Any, name: str, table: str = "thrust",
+    def __init__(self, trial: Trial, model: Any, name: str, table: str = "thrust",
                  options: Mapping[str, Any] | None = None) -> None:
         super().__init__(trial, model, name, table, options)
         self._duration = float(self.options.get("duration_s", WINDOW_S))
@@ -313,10 +315,29 @@ class ThrustMeasurement(Measurement):
         return [Phase("onset", w0, a), Phase("rise", a, b), Phase("steady state", b, w1)]
 
 
-def _build(trial: Any, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
+def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measurement]:
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 
+#: direct discovery's candidate terms on a stand log, from the declared basis (kinds.basis): monomials of
+#: the thrust T up to degree 3, a tare, drifts and drifts times T (a time-varying thrust), lags of T
+LIBRARY_TERMS, _library_columns = basis.direct_library(
+    "thrust", (("T", False),), chan="T", unit="N", offset="tare", force_words="a thrust change proportional to",
+    lag_words="the thrust (a further rotor pole or a load-cell low-pass)", drifts_times_chan=True,
+    drift_from_zero=True)
+
+
+def _result_signals(result: Any) -> dict[str, np.ndarray]:
+    return {"T": np.asarray(result.thrust_N, float)}
+
+
+def _measured_signals(get: Any) -> dict[str, np.ndarray]:
+    T = get("T")
+    return {"T": T, "chan": T}
+
+
+LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "thrust_N")
+
 KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
-                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True,
+                 results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0, library=LIBRARY,
                  doc="a thrust-stand step: load cell and ESC/command column")

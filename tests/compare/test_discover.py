@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from suwave_analysis.compare.discover.basis import lag_tau
+from suwave_analysis.kinds.basis import lag_tau
 from suwave_analysis.compare.discover.terms import (Term, choose_threshold, discover_terms, signal_library,
                                               spectral_peaks, stability_selection, stlsq)
 

@@ -3,7 +3,7 @@
 The measured channels of a takeoff are marker positions, the double integral of the forces, so a
 missing force is not visible in them directly. Each library term is a generalised force
 ``c * phi(states)`` on one coordinate (the hinge qB, the wing pitch qW, the heave y, the surge x) or
-a thrust change along the thrust line, generated from the declared basis (``compare.discover.basis``:
+a thrust change along the thrust line, generated from the declared basis (``kinds.basis``:
 monomials of each coordinate's angle or position and rate, with magnitudes, up to degree 2; the
 immersed length for the heave; the thrust times monomials of degree 1 and its first-order lags),
 added to the model as an effect; its column is the change of the residual per unit ``c``, and the
@@ -27,8 +27,8 @@ from ...models.effects.base import Effect
 from ...models.effects.takeoff_extra import _add_body_force
 from ...models.params import Parameter
 from ..problem import ComparisonProblem
-from . import basis as B
-from .basis import SIGN_EPS
+from ...kinds import basis as B
+from ...kinds.basis import SIGN_EPS
 from .terms import DiscoveryResult, Term, discover_terms
 
 __all__ = ["LibraryForce", "TermSpec", "TAKEOFF_TERMS", "library_term", "takeoff_discovery"]
@@ -38,7 +38,7 @@ class LibraryForce(Effect):
     """A generalised force ``c phi(state)`` on one coordinate: one term of the discovery library.
 
     Not registered in the catalogue: built by :func:`library_term` for each monomial of the declared
-    basis (``compare.discover.basis``). ``phi`` is a product of at most two factors ``sign(v)|v|^e``
+    basis (``kinds.basis``). ``phi`` is a product of at most two factors ``sign(v)|v|^e``
     or ``|v|^e`` of the states (``x, y, qW, qB - 90 deg`` and their rates), the immersed length
     ``L_I`` and the thrust ``T``, optionally times a lag of the thrust
     (``T_ss shape(s; tau, tau_l) - T``, the first-order thrust through one more lag ``tau_l``). It acts on

@@ -31,6 +31,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...errors import FitError
+from ...kinds.registry import get_kind
 
 __all__ = [
     "Term", "Discovered", "DiscoveryResult", "stlsq", "stlsq_gram", "choose_threshold", "stability_selection",
@@ -450,68 +451,13 @@ def spectral_peaks(t_s: np.ndarray, y: np.ndarray, *, n_peaks: int = 2, f_min_hz
     return out
 
 
-def _lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
-    from ...models.effects._filters import lowpass1
-
-    out = np.zeros_like(y)
-    ok = np.isfinite(y)
-    if ok.sum() >= 2:
-        out[ok] = lowpass1(t[ok], y[ok], tau)
-    return out
+@dataclass(frozen=True)
+class _Spec:
+    depends_on: str
+    words: str
 
 
-#: the direct-library variables per kind: (name, signed) of the monomials (docs/diagnose.md)
-DIRECT_VARIABLES = {"impact": (("x", False), ("v", True)), "thrust": (("T", False),)}
-_FORCE_WORDS = {"impact": "a force while wet proportional to", "thrust": "a thrust change proportional to"}
-
-
-def direct_keys(kind: str) -> dict[str, Term]:
-    """Every key of the direct library of ``kind`` with its meaning, generated from the declared basis
-    (``compare.discover.basis``): monomials, lags, drifts (modes are added per residual, see
-    ``compare.discover.direct``)."""
-    from . import basis as B
-
-    if kind not in DIRECT_VARIABLES:
-        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected impact or thrust")
-    chan = "a_dec" if kind == "impact" else "T"
-    unit = "m/s^2" if kind == "impact" else "N"
-    out: dict[str, Term] = {"const": Term("1", "bias" if kind == "impact" else "tare",
-                                          "a constant offset of the sensor (bias, tare)", unit)}
-    for mono in B.monomials(DIRECT_VARIABLES[kind], B.DEGREE[kind]):
-        name = B.monomial_name(mono)
-        out["m:" + name] = Term(name, "*".join(f.var for f in mono), f"{_FORCE_WORDS[kind]} {name}")
-    for d in B.DRIFTS:
-        tn = "t" if d == 1 else f"t^{d}"
-        out[f"t{d}"] = Term(tn, "time", f"a drift of the sensor growing as {tn}", f"{unit}/s^{d}")
-        if kind == "thrust":
-            out[f"t{d}*T"] = Term(f"{tn}*T", "time*T", f"a thrust that changes with time as {tn} (sag, build-up)",
-                                  f"1/s^{d}")
-    for tau in B.LAG_TAUS_S:
-        out[B.lag_key(tau)] = Term(f"L({tau * 1e3:g} ms) {chan} - {chan}", "lag",
-                                   f"a first-order lag of {tau * 1e3:g} ms on the "
-                                   + ("measured deceleration (sensor low-pass)" if kind == "impact"
-                                      else "thrust (a further rotor pole or a load-cell low-pass)"), "1")
-    return out
-
-
-def _direct_column(kind: str, key: str, t: np.ndarray, sig: Mapping[str, np.ndarray]) -> np.ndarray:
-    from . import basis as B
-
-    chan = np.asarray(sig.get("pred", sig.get("a_dec", sig.get("T"))), float)
-    if kind == "impact":
-        wet = np.asarray(sig["x"], float) > 0
-    else:
-        wet = np.ones_like(t, bool)
-    if key == "const":
-        return np.ones_like(t)
-    if key.startswith("m:"):
-        mono = next(m for m in B.monomials(DIRECT_VARIABLES[kind], B.DEGREE[kind]) if B.monomial_name(m) == key[2:])
-        return np.where(wet, B.evaluate(mono, sig), 0.0)
-    if key.startswith("lag"):
-        return _lowpass(t, chan, B.lag_tau(key)) - chan
-    d, _, times = key[1:].partition("*")
-    base = np.clip(t, 0.0, None) ** int(d) if kind == "thrust" else t ** int(d)
-    return base * chan if times else base
+_RESONANCE = _Spec("resonance", "a resonance at {f:.1f} Hz (structure or mount)")
 
 
 def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray], *,
@@ -521,12 +467,14 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
 
     Parameters
     ----------
-    kind : {"impact", "thrust"}
+    kind : str
+        A kind whose :class:`~suwave_analysis.kinds.registry.TrialKind` declares a ``library``
+        (impact, thrust): its terms and their columns.
     t_s : ndarray
         Times [s] from the trial's reference event (entry, command): the drift terms grow from it.
     signals : mapping
-        Model signals at ``t_s``. Impact: ``x`` [m], ``v`` [m/s], ``pred`` (predicted measured
-        channel, m/s^2), optional ``a_dec``. Thrust: ``T`` [N] (predicted thrust), optional ``pred``.
+        Model signals at ``t_s``, as the kind's library reads them (impact: ``x`` [m], ``v`` [m/s],
+        ``pred``, ``a_dec``; thrust: ``T`` [N]).
     residual : ndarray, optional
         When given, sinusoid pairs at its spectral peaks are added (steady disturbances).
     keys : sequence of str, optional
@@ -537,10 +485,12 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
     columns, terms : dict, dict
     """
     t = np.asarray(t_s, float)
-    meaning = direct_keys(kind)
-    wanted = list(meaning) if keys is None else [k for k in keys if k in meaning]
-    cols = {k: _direct_column(kind, k, t, signals) for k in wanted}
-    terms = {k: meaning[k] for k in wanted}
+    lib = get_kind(kind).library
+    if lib is None:
+        raise FitError(f"discovery: no direct signal library for model {kind!r}; expected a kind whose measured "
+                       "channel is a force (its TrialKind declares a library)")
+    cols = lib.columns(t, signals, keys)
+    terms = {k: Term(k, lib.terms[k].depends_on, lib.terms[k].words, lib.terms[k].unit) for k in cols}
     if residual is not None:
         for f in spectral_peaks(t, residual, n_peaks=n_peaks):
             g = f"res{f:.1f}"

@@ -1,7 +1,9 @@
 """The declared basis of the discovery library: every candidate term is generated from it, none is picked.
 
-Physics earns a name through the catalogue (``compare.catalogue``); discovery works from this basis
-alone (docs/diagnose.md, "Discovery"):
+Physics earns a name through the catalogue (``compare.diagnose.catalogue``); discovery works from this
+basis alone (docs/diagnose.md, "Discovery"). Each kind declares its variables (``kinds.impact``,
+``kinds.thrust``: :func:`direct_library`; the takeoff sensitivity library in
+``compare.discover.takeoff``):
 
 * **monomials** of each model's states, inputs and their magnitudes up to :data:`DEGREE`: a factor
   of a signed variable ``v`` with exponent ``e`` is ``sign(v)|v|^e`` (odd: ``v``, ``v|v|``, ``v^3``)
@@ -23,12 +25,14 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
+from .base import LibraryTerm
+
 __all__ = ["Factor", "DEGREE", "LAG_TAUS_S", "MODE_FREQS_HZ", "MODE_ZETAS", "DRIFTS", "SIGN_EPS",
-           "monomials", "evaluate", "monomial_name", "lag_key", "lag_tau"]
+           "monomials", "evaluate", "monomial_name", "lag_key", "lag_tau", "direct_library"]
 
 #: highest total exponent of a monomial, per model kind
 DEGREE = {"impact": 4, "thrust": 3, "takeoff": 2}
@@ -117,3 +121,83 @@ def lag_key(tau: float) -> str:
 
 def lag_tau(key: str) -> float:
     return float(key[3:-2]) * 1e-3
+
+
+def _lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
+    from ..models.effects._filters import lowpass1
+
+    out = np.zeros_like(y)
+    ok = np.isfinite(y)
+    if ok.sum() >= 2:
+        out[ok] = lowpass1(t[ok], y[ok], tau)
+    return out
+
+
+def direct_library(kind: str, variables: Sequence[tuple[str, bool]], *, chan: str, unit: str, offset: str,
+                   force_words: str, lag_words: str, wet: str | None = None, drifts_times_chan: bool = False,
+                   drift_from_zero: bool = False) -> tuple[dict[str, LibraryTerm], Callable[..., dict[str, np.ndarray]]]:
+    """The direct-discovery library of a kind from the declared basis: ``(terms, columns)``.
+
+    Parameters
+    ----------
+    kind : str
+        Its degree is :data:`DEGREE` ``[kind]``.
+    variables : sequence of (name, signed)
+        The monomials' variables (signals of the kind's library).
+    chan : str
+        The signal whose first-order lags are columns (the predicted channel or the input).
+    unit, offset : str
+        The measured unit and the name of the constant term's dependence (``"bias"``, ``"tare"``).
+    force_words, lag_words : str
+        "<force_words> <monomial>", "a first-order lag of N ms on <lag_words>".
+    wet : str, optional
+        A variable whose positive values gate the monomials (impact: the depth; dry, no force).
+    drifts_times_chan : bool
+        Also the drifts times ``chan`` (a time-varying thrust).
+    drift_from_zero : bool
+        The drifts start at t = 0 (the command), zero before.
+
+    Returns
+    -------
+    terms : dict of key -> LibraryTerm
+        Keys are the terms' names: ``"const"``, the monomial (``"x*v|v|"``), ``"t"``, ``"t^2"``,
+        ``"t*T"``, ``"lag32ms"``.
+    columns : callable
+        ``columns(t_s, signals, keys=None) -> {key: column}`` (``keys``: only these).
+    """
+    monos = {monomial_name(m): m for m in monomials(variables, DEGREE[kind])}
+    terms: dict[str, LibraryTerm] = {"const": LibraryTerm(offset, "a constant offset of the sensor (bias, tare)", unit)}
+    for name, mono in monos.items():
+        terms[name] = LibraryTerm("*".join(f.var for f in mono), f"{force_words} {name}", "")
+    drift_of: dict[str, tuple[int, bool]] = {}
+    for d in DRIFTS:
+        tn = "t" if d == 1 else f"t^{d}"
+        terms[tn] = LibraryTerm("time", f"a drift of the sensor growing as {tn}", f"{unit}/s^{d}")
+        drift_of[tn] = (d, False)
+        if drifts_times_chan:
+            terms[f"{tn}*{chan}"] = LibraryTerm(f"time*{chan}", f"a {chan} that changes with time as {tn}", f"1/s^{d}")
+            drift_of[f"{tn}*{chan}"] = (d, True)
+    lags = {lag_key(tau): tau for tau in LAG_TAUS_S}
+    for key, tau in lags.items():
+        terms[key] = LibraryTerm("lag", f"a first-order lag of {tau * 1e3:g} ms on {lag_words}", "1")
+
+    def columns(t: np.ndarray, signals: Mapping[str, np.ndarray], keys: Sequence[str] | None = None
+                ) -> dict[str, np.ndarray]:
+        t = np.asarray(t, float)
+        c = np.asarray(signals[chan], float)
+        gate = np.asarray(signals[wet], float) > 0 if wet else np.ones_like(t, bool)
+        out: dict[str, np.ndarray] = {}
+        for key in (terms if keys is None else [k for k in keys if k in terms]):
+            if key == "const":
+                out[key] = np.ones_like(t)
+            elif key in monos:
+                out[key] = np.where(gate, evaluate(monos[key], signals), 0.0)
+            elif key in lags:
+                out[key] = _lowpass(t, c, lags[key]) - c
+            else:
+                d, times = drift_of[key]
+                base = (np.clip(t, 0.0, None) if drift_from_zero else t) ** d
+                out[key] = base * c if times else base
+        return out
+
+    return terms, columns
