@@ -61,7 +61,8 @@ def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free:
         again = attempt({**start, **typical}, max_nfev)
         if again is not None and again.rss < fit.rss:
             fit = again
-    if not slow and fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
+    promising = (base.rss - fit.rss) / max(fit.n, 1) >= th.min_gain
+    if not slow and promising and fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
         # continuation in the strength: a strong effect's refit from its null can stop in a local
         # minimum (the model's own parameters bend first); short fits from strengths spread over the
         # physical range, the best continued to convergence
@@ -79,15 +80,17 @@ CONTINUATION = (0.05, 0.2, 0.6)
 
 def _strength_starts(cand: Candidate, spec: Mapping[str, tuple[float, float, float, bool]],
                      at: Mapping[str, float]) -> list[dict[str, float]]:
-    """Strengths spread over the physical range (bounds) on either side of the null, one parameter at a time."""
+    """Strengths spread over the physical range (bounds) from the null, on the side the refit moved to,
+    one parameter at a time."""
     out = []
     for k in cand.free:
         null = cand.null.get(k)
         if k not in spec or null is None:
             continue
         _, lo, hi, _ = spec[k]
+        side = at.get(k, null) - null  # continue on the side the refit moved to (both when it did not move)
         for bound in (lo, hi):
-            if not math.isfinite(bound) or bound == null:
+            if not math.isfinite(bound) or bound == null or side * (bound - null) < 0:
                 continue
             out += [{k: null + f * (bound - null)} for f in CONTINUATION
                     if abs(null + f * (bound - null) - at.get(k, null)) > 1e-12]
