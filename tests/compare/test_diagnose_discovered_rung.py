@@ -25,28 +25,21 @@ def hidden_quad_hinge(tmp_path_factory):
     return load_trials([d])
 
 
-def test_discovered_term_supersedes_a_partial_catalogue_explanation(hidden_quad_hinge):
-    # surface_drag is the only catalogue effect offered: it helps a little, the hinge term is missing;
-    # the discovered term alone explains the data better, so it replaces the catalogue ladder
+def test_discovered_hinge_term_is_refitted_to_the_noise_floor(hidden_quad_hinge):
+    # surface_drag is the only catalogue effect offered; the hinge term is missing. The per-trial
+    # nuisances (thrust level, angle at rest) absorb much of it, what remains is discovered from the
+    # basis and refitted: the true monomial qB_dot|qB_dot| among the refitted terms, at its true strength,
+    # and the ladder's discovered rung at the noise floor (|qB_dot| is as good on these one-signed rates)
     d = diagnose(hidden_quad_hinge, "takeoff", fit=[], candidates=["surface_drag"]).to_dict()
-    base = d["baseline"]["rmse"]
-    rungs = [s["model"] for s in d["ladder"]]
-    assert rungs == ["base", "base + discovered: Q_qB = c qB_dot|qB_dot|"], rungs
     last = d["ladder"][-1]
-    assert last["rmse"] < 0.3 * base and last["rms_over_noise"] < 1.2 and last["delta_bic"] < -10.0
-    top = d["discovered"][0]
-    assert top["depends_on"] == "qB_dot" and top["significant"] is True
-    assert top["rmse_refit"] == pytest.approx(last["rmse"])
-    assert top["delta_bic_alone"] < -10.0  # better than base + surface_drag
-    # the truth: Q = -1e-4 |qB_dot| qB_dot
-    assert top["coefficient_refit"] == pytest.approx(-1e-4, rel=0.1)
-    assert 0 < top["coefficient_stderr"] < abs(top["coefficient_refit"]) / 3
-    (cname,) = [k for k in last["params"] if k.endswith(".c")]
-    assert last["params"][cname]["value"] == pytest.approx(top["coefficient_refit"])
-    # no catalogue effect is named: the surface_drag candidate is still listed as significant
-    assert d["verdict"]["missing_effect"] is None
-    assert "no catalogue effect explains the residual as well as a discovered term" in d["verdict"]["explanation"]
-    assert any(c["effect"] == "surface_drag" and c["significant"] for c in d["candidates"])
+    assert last["model"].startswith("base + discovered: Q_qB = c "), last["model"]
+    assert last["rms_over_noise"] < 1.05 < d["baseline"]["rms_over_noise"] and last["delta_bic"] < -10.0
+    refit = {t["term"]: t for t in d["discovered"] if t["significant"]}
+    truth = refit["Q_qB = c qB_dot|qB_dot|"]
+    assert truth["coefficient_refit"] == pytest.approx(-1e-4, rel=0.1)  # Q = -1e-4 |qB_dot| qB_dot
+    assert 0 < truth["coefficient_stderr"] < abs(truth["coefficient_refit"]) / 3
+    assert truth["rmse_refit"] == pytest.approx(last["rmse"], rel=0.01)
+    assert d["verdict"]["missing_effect"] is None and d["status"] == "explained"
 
 
 def test_discovered_resonance_is_refitted_as_a_mode():
