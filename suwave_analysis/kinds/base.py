@@ -76,7 +76,8 @@ class DirectLibrary:
     terms : mapping of str to LibraryTerm
         The library's candidate terms, by key.
     columns : callable
-        ``columns(t_s, signals) -> {key: column}``: each term evaluated on the model's signals.
+        ``columns(t_s, signals, keys=None) -> {key: column}``: each term (or only ``keys``) evaluated on the
+        model's signals (``kinds.basis.direct_library`` builds them from the declared basis).
     result_signals : callable
         ``result_signals(simulation_result) -> signals`` for :attr:`columns`.
     measured_signals : callable
@@ -87,7 +88,7 @@ class DirectLibrary:
     """
 
     terms: Mapping[str, LibraryTerm]
-    columns: Callable[[np.ndarray, Mapping[str, np.ndarray]], dict[str, np.ndarray]]
+    columns: Callable[..., dict[str, np.ndarray]]
     result_signals: Callable[[Any], dict[str, np.ndarray]]
     measured_signals: Callable[[Callable[[str], np.ndarray]], dict[str, np.ndarray]]
     channel: str

@@ -102,7 +102,7 @@ def story_specs(diag: Any, kind: str, max_channels: int = 2) -> list[dict[str, A
         return []
     rungs = [(i, s) for i, s in enumerate(steps) if preds[i] is not None]
     best_i = rungs[-1][0]
-    sigma = diag.noise_floors()
+    sigma = diag.channel_noise_floors()
     out = []
     for trial, chans0 in preds[0].items():
         ratio = {}

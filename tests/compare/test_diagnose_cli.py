@@ -72,7 +72,7 @@ def test_the_story_redraws_each_rung_at_its_fitted_values(campaign):
     rep = diagnose(load_trials([campaign]), model="thrust", fit=["T_ss", "tau"])
     assert [s.model for s in rep.ladder.steps][:2] == ["base", "base + battery_sag"]
     base, best = rep.predict(0), rep.predict(len(rep.ladder.steps) - 1)
-    sigma = rep.noise_floors()
+    sigma = rep.channel_noise_floors()
     trial = next(iter(base))
     chan = next(iter(base[trial]))
     t, p0, y = base[trial][chan]

@@ -13,6 +13,7 @@ from ..discover.terms import DiscoveryResult
 from .catalogue import Candidate
 from .hypothesis import HypothesisFit
 from .ladder import Ladder
+from .verdict import Status
 
 __all__ = ["CandidateResult", "DiagnosisReport"]
 
@@ -82,6 +83,8 @@ class DiagnosisReport:
     failures: list[dict[str, str]] = field(default_factory=list)
     tied_with: list[str] = field(default_factory=list)
     discovery_error: str | None = None
+    status: Status | None = None
+    noise_floors: dict[str, float] = field(default_factory=dict)  #: the noise floor per unit
     #: ``build(effects) -> problem view`` of the engine (not serialised): :meth:`predict` redraws a rung
     build: Any = field(default=None, repr=False, compare=False)
 
@@ -98,7 +101,7 @@ class DiagnosisReport:
         problem = getattr(self.build(step.effect_objs), "problem", None)
         return None if problem is None or not hasattr(problem, "predict") else problem.predict(step.values)
 
-    def noise_floors(self) -> dict[str, dict[str, float]]:
+    def channel_noise_floors(self) -> dict[str, dict[str, float]]:
         """``{trial: {channel: sigma}}``: each measured channel's noise floor (SI), empty without the engine."""
         problem = getattr(self.build(()), "problem", None) if self.build is not None else None
         return {m.name: {c: float(ch.sigma) for c, ch in m.channels.items()}
@@ -129,6 +132,9 @@ class DiagnosisReport:
             "trials": list(self.trials),
             "unit": self.unit,
             "noise_rms": self.noise_rms,
+            "noise_floors": dict(self.noise_floors),
+            "status": self.status.status if self.status else None,
+            "remaining_over_noise": self.status.remaining_over_noise if self.status else None,
             "baseline": {"rmse": b.rmse, "rms_over_noise": b.rms, "bic": b.bic(), "aicc": b.aicc(),
                          "n": b.n, "n_eff": b.n_eff,
                          "params": {k: param_block(typed[k]) for k in b.free}},
@@ -136,7 +142,8 @@ class DiagnosisReport:
             "discovered": self.discovery.to_list() if self.discovery else [],
             "discovery_error": self.discovery_error,
             "verdict": {"missing_effect": self.verdict_effect, "explanation": self.explanation,
-                        "confidence": self.confidence, "tied_with": list(self.tied_with)},
+                        "confidence": self.confidence, "tied_with": list(self.tied_with),
+                        **(self.status.to_dict() if self.status else {})},
             "ladder": self.ladder.to_list(),
             "findings": list(self.findings),
             "failures": list(self.failures),

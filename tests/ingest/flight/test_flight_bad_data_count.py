@@ -10,7 +10,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import pytest
 from flight_test_helpers import DATA, pymavlink_tlog
 
 from suwave_analysis.validate import validate
