@@ -25,7 +25,7 @@ import numpy as np
 
 from suwave_analysis.ingest.sidecar import DEFAULT_MARKERS
 from suwave_analysis.models.effects import Effect
-from suwave_analysis.models.effects._filters import lowpass1, resonator2
+from suwave_analysis.models.effects.filters import lowpass1, resonator2
 from suwave_analysis.models.params import Parameter
 from suwave_analysis.synth import campaign as synth_campaign
 from suwave_analysis.synth import writers

@@ -124,7 +124,7 @@ def lag_tau(key: str) -> float:
 
 
 def _lowpass(t: np.ndarray, y: np.ndarray, tau: float) -> np.ndarray:
-    from ..models.effects._filters import lowpass1
+    from ..models.effects.filters import lowpass1
 
     out = np.zeros_like(y)
     ok = np.isfinite(y)

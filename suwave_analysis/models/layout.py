@@ -12,7 +12,8 @@ point of the body to the generalised forces ``Q`` of the takeoff kernel.
 
 from __future__ import annotations
 
-from ._kernels import AUX_NAMES, IM_M, IM_NAMES, L_BM, N_AUX, QC, TK_NAMES
+from ._kernels import AUX_NAMES, EFFECT_SIG, IM_M, IM_NAMES, L_BM, N_AUX, QC, T0, T_SS, TAU, TK_NAMES
 from .effects.takeoff_extra import add_body_force
 
-__all__ = ["TK_NAMES", "IM_NAMES", "AUX_NAMES", "N_AUX", "QC", "L_BM", "IM_M", "add_body_force"]
+__all__ = ["TK_NAMES", "IM_NAMES", "AUX_NAMES", "N_AUX", "QC", "L_BM", "IM_M", "T_SS", "TAU", "T0", "EFFECT_SIG",
+           "add_body_force"]

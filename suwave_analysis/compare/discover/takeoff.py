@@ -185,7 +185,7 @@ _COMPILED: list[Any] = []
 def library_term(key: str, spec: TermSpec, probe: float) -> type[LibraryForce]:
     """The :class:`LibraryForce` subclass of one term, its coefficient bounded to ``±1e3 probe``."""
     if not _COMPILED:
-        from ...models._kernels import EFFECT_SIG
+        from ...models.layout import EFFECT_SIG
 
         _COMPILED.append(njit(EFFECT_SIG, cache=True)(_jit_mono))
     bound = 1e3 * abs(probe)
