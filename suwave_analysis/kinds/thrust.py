@@ -44,7 +44,8 @@ from ..models.thrust import ThrustModel
 from ..signals.events import detect_steps, robust_std
 from ..signals.noise import band_noise_floor
 from ..signals.offset import grid_offset
-from .base import DirectLibrary, LibraryTerm, Measurement, Phase, event_error, finite_gradient
+from . import basis
+from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
@@ -55,6 +56,7 @@ COMMAND_COLUMNS = ("command", "esc")  #: where a command step is searched, in th
 WINDOW_S = 2.0  #: comparison window after the command [s]
 TARE_S = 0.3  #: tare window before the command [s] (docs/model.md §1.3)
 TARE_MIN_SAMPLES = 5  #: on a slow stand the tare window spans at least this many sample periods
+GAIN_TOL = 0.05  #: a log's thrust gain is fitted within ±5 %
 NOISE_BAND_HZ = 100.0  #: default: content above this is noise for the step model (logs sampled above 500 Hz) [Hz]
 
 
@@ -215,6 +217,9 @@ class ThrustMeasurement(Measurement):
         else:
             lo_t, hi_t, vary = t_cmd - 0.5, t_cmd + 0.5, True
         self._add_nuisance("t_cmd", t_cmd, lo_t, hi_t, "s", "command time in the file's clock", source, vary=vary)
+        # a per-log gain (battery state, load-cell calibration), as a per-experiment nuisance; with T_ss
+        # fitted, one log's gain is held (compare.problem: a nuisance degenerate with a shared parameter)
+        self._add_nuisance("gain", 1.0, 1.0 - GAIN_TOL, 1.0 + GAIN_TOL, "1", "thrust gain of this log", "one")
         self.command_known = known
         self.window = (t_cmd, t_cmd + self._duration)
         # fitted samples include the tare window before the command (it pins the tare); metrics use the window
@@ -269,11 +274,11 @@ class ThrustMeasurement(Measurement):
 
     def predict(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_cmd"]
-        return {"thrust": self._thrust(mvals, tau) + nvals["tare"]}
+        return {"thrust": nvals.get("gain", 1.0) * self._thrust(mvals, tau) + nvals["tare"]}
 
     def signals(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_cmd"]
-        T = self._thrust(mvals, tau)
+        T = nvals.get("gain", 1.0) * self._thrust(mvals, tau)
         out = {"t_from_command_s": tau, "T": T, "dT_dt": np.gradient(T, self.t_s) if T.size > 1 else T * 0}
         if self._cmd is not None:
             out[self._cmd[0]] = np.interp(self.t_s, self._t_all, self._cmd[1])
@@ -315,27 +320,12 @@ def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measure
     return [ThrustMeasurement(trial, model, trial.name, options=options)]
 
 
-_T = LibraryTerm
-#: direct discovery's candidate terms on a stand log: gain, drift, lag and shape errors of the thrust
-LIBRARY_TERMS = {
-    "const": _T("tare", "a constant offset of the load cell (tare)", "N"),
-    "T": _T("T", "a thrust gain error (force proportional to the thrust)", "1"),
-    "t_T": _T("time*T", "a thrust that decays with time at full throttle (battery sag)", "1/s"),
-    "T2": _T("T^2", "a force proportional to the square of the thrust", "1/N"),
-    "dT": _T("lag", "a lag on the thrust command: coefficient = -delay [s]", "s"),
-    "d2T": _T("d2T/dt2", "a second-order (inertial) response of the thrust", "s^2"),
-    "t": _T("time", "a drift of the load cell growing with time", "N/s"),
-}
-
-
-def _library_columns(t: np.ndarray, signals: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The library on a step's signals: ``T`` [N], the predicted thrust."""
-    T = np.asarray(signals["T"], float)
-    on = T > 0
-    t_on = np.where(on, t - (t[on][0] if on.any() else 0.0), 0.0)
-    dT = finite_gradient(t, T)
-    return {"const": np.ones_like(t), "T": T, "t_T": t_on * T, "T2": T ** 2, "dT": dT,
-            "d2T": finite_gradient(t, dT), "t": t}
+#: direct discovery's candidate terms on a stand log, from the declared basis (kinds.basis): monomials of
+#: the thrust T up to degree 3, a tare, drifts and drifts times T (a time-varying thrust), lags of T
+LIBRARY_TERMS, _library_columns = basis.direct_library(
+    "thrust", (("T", False),), chan="T", unit="N", offset="tare", force_words="a thrust change proportional to",
+    lag_words="the thrust (a further rotor pole or a load-cell low-pass)", drifts_times_chan=True,
+    drift_from_zero=True)
 
 
 def _result_signals(result: Any) -> dict[str, np.ndarray]:

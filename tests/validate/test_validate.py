@@ -11,7 +11,7 @@ import pytest
 from vdata import write_drop, write_stand
 
 from suwave_analysis.cli import main
-from suwave_analysis.validate import load_rules, validate, write_junit
+from suwave_analysis.validate import load_rules, validate
 from suwave_analysis.validate.output import JUNIT_XSD, github_annotations
 
 

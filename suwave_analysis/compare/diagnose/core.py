@@ -37,7 +37,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ... import progress
-from ...errors import FitError, ModelError, SuwaveError
+from ...errors import ModelError, SuwaveError
 from ...ingest.campaign import Trial
 from ...kinds.registry import get_kind
 from .catalogue import Candidate, candidates_for
@@ -47,13 +47,13 @@ from .hypothesis import (HypothesisFit, Thresholds, problem_params, effective_sa
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
 from .report import CandidateResult, DiagnosisReport
+from .starts import MULTISTART_NFEV, fit_candidate  # noqa: F401  (MULTISTART_NFEV: part of the API)
+from .verdict import honest_status
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
            "fit_hypothesis", "run_diagnosis", "diagnose"]
 
 
-#: function evaluations of the short fit from each extra start of a resonance-like candidate
-MULTISTART_NFEV = 12
 
 
 
@@ -186,48 +186,6 @@ def score_test(base: HypothesisFit, problem: Any, cand: Candidate, start: Mappin
     ne = max(effective_sample_size(r_lin, getattr(problem, "segments", None)), 1.0)
     k = len(cols)
     return ne * math.log(rss / base.rss) + k * math.log(ne), math.sqrt(rss / max(base.n, 1))
-
-
-def _fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free: list[str], base: HypothesisFit,
-                   th: Thresholds, peaks: Sequence[float], slow: bool, max_nfev: int) -> HypothesisFit:
-    """Refit one candidate from its best start.
-
-    Two-point start: the effect's typical value instead of its null when it already fits better. A
-    fast candidate that did not move from its null (or has none, e.g. a frequency) is tried once
-    more from its typical value. A resonance-like candidate (``Candidate.multistart``: the fit sticks
-    near its start frequency) gets a short fit (:data:`MULTISTART_NFEV`) from each of its starts (null,
-    typical, spread and spectral-peak ones) and the best is continued to convergence.
-    """
-    spec = problem_params(prob)
-    typical = {k: spec[k][0] for k in cand.free if k in spec}
-    if any(typical[k] != start.get(k) for k in typical):
-        r_typ = np.asarray(prob.residual({**start, **typical}), float)
-        if np.isfinite(r_typ).all() and float(np.dot(r_typ, r_typ)) < base.rss:
-            start = {**start, **typical}
-
-    def attempt(at: Mapping[str, float], nfev: int) -> HypothesisFit | None:
-        try:
-            return fit_hypothesis(prob, cand.name, start=at, free=free, max_nfev=nfev, tol=1e-6)
-        except SuwaveError:
-            return None
-
-    extras = cand.multistart_values(peaks)
-    if extras:
-        pool = [start, {**start, **typical}] + [{**start, **e} for e in extras]
-        pool = list({tuple(at.get(k) for k in free): at for at in pool}.values())  # no start twice
-        short = [f for f in (attempt(at, MULTISTART_NFEV) for at in pool) if f is not None]
-        if not short:
-            raise FitError(f"{cand.name}: no start of the multi-start refit could be fitted")
-        best = min(short, key=lambda f: f.rss)
-        return attempt(best.values, max_nfev) or best
-    fit = fit_hypothesis(prob, cand.name, start=start, free=free, max_nfev=max_nfev, tol=1e-6)
-    no_null = any(cand.null.get(k) is None for k in cand.free)
-    if not slow and (no_null or (base.rss - fit.rss) / max(fit.n, 1) < th.min_gain) \
-            and any(abs(typical[k] - start.get(k, typical[k])) > 0 for k in typical):
-        again = attempt({**start, **typical}, max_nfev)
-        if again is not None and again.rss < fit.rss:
-            fit = again
-    return fit
 
 
 def _plan_candidates(build: Callable[[tuple], Any], candidates: Sequence[Candidate], base: HypothesisFit,
@@ -423,7 +381,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
             continue
         slow_done += int(slow)
         try:
-            fit = _fit_candidate(prob, cand, start, free, base, th, peaks, slow, max_nfev)
+            fit = fit_candidate(prob, cand, start, free, base, th, peaks, slow, max_nfev)
         except SuwaveError as exc:
             results.append(CandidateResult(cand, None, float("nan"), float("nan"), float("nan"), 0.0, 0.0,
                                            False, ["could not be fitted"], error=str(exc)))
@@ -454,10 +412,15 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     disc, discovery_error, verdict, words, conf, tied = _discover(
         build, base, base_problem, ladder, results, sig, discover, th, max_nfev, unit, noise, verdict, words, conf, tied)
     found = findings(base, base_problem) if findings is not None else []
+    status = honest_status(base=base, base_problem=base_problem, ladder=ladder, significant=sig, results=results,
+                           discovery=disc, build=build, findings=findings, th=th)
+    if status.status in ("partly_explained", "unexplained"):
+        words += f" {status.summary[0].upper()}{status.summary[1:]}"
     return DiagnosisReport(model=model, trials=list(trials), noise_rms=noise, baseline=base, candidates=results,
                            verdict_effect=verdict, explanation=words, confidence=conf, ladder=ladder,
                            discovery=disc, findings=found, seconds=time.perf_counter() - t_start, unit=unit,
-                           tied_with=tied, discovery_error=discovery_error, build=build)
+                           tied_with=tied, discovery_error=discovery_error, build=build, status=status,
+                           noise_floors=dict(getattr(base_problem, "noise_floors", {}) or {}))
 
 
 def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequence[Any] = (),
