@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 from numba import njit
 
-from ...errors import FitError, SuwaveError
+from ...errors import FitError, ModelError, SuwaveError
 from ...kinds.base import rebind
 from ...models import layout as K
 from ...models.layout import add_body_force
@@ -240,6 +240,8 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
         (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
     """
+    if getattr(model, "kind", "takeoff") != "takeoff":  # e.g. the righting model: its library is not declared
+        raise ModelError(f"discovery has no declared library for the {model.kind} model (docs/diagnose.md)")
     problem = view.problem
     r0 = np.asarray(problem.residual(values), float)
     cols: dict[str, np.ndarray] = {}
