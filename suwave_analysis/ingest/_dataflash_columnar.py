@@ -171,7 +171,6 @@ def _walk(buf: bytes, data: np.ndarray) -> tuple[list[int], list[int], dict[int,
     truncated = None
     expect = 0  # where the next record should start
     i = 0
-    unpack_fmt = _FMT_STRUCT.unpack
     while i < ncand:
         p = hdr[i]
         t = tids[i]

@@ -188,7 +188,6 @@ def _parse_section(lines: list[str], start: int, path: Path, delim: str) -> tupl
     stop = i_data
     while stop < n and not _is_blank(lines[stop]) and _first_cell(lines[stop]) not in NEXUS_SECTIONS:
         stop += 1
-    ncol = len(head)
     decimal_comma = delim == ";" and any(
         _DECIMAL_COMMA.match(c) for line in lines[i_data:min(stop, i_data + 5)] for c in split_line(line, delim))
     if decimal_comma:

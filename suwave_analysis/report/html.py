@@ -212,7 +212,7 @@ def _story(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
     out.extend(figs.html(s) for s in specs if "-story-" not in s["id"])
     ladder = [s for s in v.get("ladder") or [] if isinstance(s, Mapping)]
     if len(ladder) > 1:  # a one-rung ladder says nothing the sentence above does not
-        out.append(table([f"ladder rung", f"RMSE [{unit}]", "error / noise", "ΔBIC vs previous rung"],
+        out.append(table(["ladder rung", f"RMSE [{unit}]", "error / noise", "ΔBIC vs previous rung"],
                          ([s.get("model"), s.get("rmse"), s.get("rms_over_noise"), s.get("delta_bic")]
                           for s in ladder), [False, True, True, True]))
     cands = [c for c in res.get("candidates", []) if isinstance(c, Mapping)]
