@@ -31,6 +31,18 @@ def righting_model(effects: tuple[str, ...]):
     return model
 
 
+def _write_planar(res: Any, trajectory: str | None, plot: str | None, module: str, figure: str) -> None:
+    """A planar run's ``--trajectory`` CSV (states, signals, marker positions) and ``--plot`` figure."""
+    if trajectory:
+        df = res.to_pandas().join(res.marker_positions())
+        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
+        df.to_csv(trajectory)
+    if plot:
+        import importlib
+
+        save_figure(getattr(importlib.import_module(f"suwave_analysis.report.{module}"), figure)(res), plot)
+
+
 def _fmt(v: Any) -> str:
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.6g}"
 
@@ -64,14 +76,7 @@ def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
                    f"qW = {_fmt(out['latch_angle_deg'])} deg (max qW {res.qW_max_deg:.2f} deg, "
                    f"stopped: {res.stop_reason})")
     write_json(out, json_path)
-    if trajectory:
-        df = res.to_pandas().join(res.marker_positions())
-        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
-        df.to_csv(trajectory)
-    if plot:
-        from ..report.figures_models import takeoff_figure
-
-        save_figure(takeoff_figure(res), plot)
+    _write_planar(res, trajectory, plot, "figures_models", "takeoff_figure")
 
 
 def righting_summary(res: Any, trajectory: bool = False) -> dict[str, Any]:
@@ -119,14 +124,7 @@ def righting(sets, effects, start, t_end, method, json_path, plot, trajectory, w
                    f"(start {start}: y = {out['initial_state']['y_m']:.7f} m, qW = "
                    f"{out['initial_state']['qW_deg']:.4f} deg, qB = {out['initial_state']['qB_deg']:.4f} deg)")
     write_json(out, json_path)
-    if trajectory:
-        df = res.to_pandas().join(res.marker_positions())
-        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
-        df.to_csv(trajectory)
-    if plot:
-        from ..report.figures_righting import righting_figure
-
-        save_figure(righting_figure(res), plot)
+    _write_planar(res, trajectory, plot, "figures_righting", "righting_figure")
 
 
 def impact_summary(res: Any) -> dict[str, Any]:

@@ -356,6 +356,15 @@ def latch_map(t, z, p, M, f, aux, A, b, sol, efns, eP, n_eff):
     """Perfectly plastic latch (docs/model.md §2.8): momenta of every coordinate but qB are conserved."""
     z[3] = 0.0
     takeoff_mf_all(t, z, p, M, f, aux, 1, efns, eP, n_eff)
+    conserve_momenta(z, M, A, b, sol)
+
+
+@njit(cache=True)
+def conserve_momenta(z, M, A, b, sol):
+    """The latch's velocity jump: with qB held, the generalised momenta of x, y, qW and s are conserved.
+
+    ``M`` is the mass matrix at the latched configuration (computed by the caller's ``mf_all``).
+    """
     for ii in range(4):
         i = ii if ii < 3 else 4
         acc = 0.0

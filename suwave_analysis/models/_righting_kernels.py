@@ -17,7 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import AUX_NAMES, G, L_BM, L_WS, N_AUX, QC, RHO, T0, T_SS, TAU, TK_NAMES, solve_small, takeoff_mf
+from ._kernels import (AUX_NAMES, G, L_BM, L_WS, N_AUX, QC, RHO, T0, T_SS, TAU, TK_NAMES, conserve_momenta,
+                       solve_small, takeoff_mf)
 
 RT_EXTRA = ("t_c", "e_W", "w_W")
 RT_NAMES = TK_NAMES + RT_EXTRA
@@ -232,21 +233,7 @@ def righting_latch_map(t, z, p, M, f, aux, A, b, sol, efns, eP, n_eff):
     """§8.5 / §2.8 latch: qB := 0, generalised momenta of every coordinate but qB conserved."""
     z[3] = 0.0
     righting_mf_all(t, z, p, M, f, aux, 1, efns, eP, n_eff)
-    for ii in range(4):
-        i = ii if ii < 3 else 4
-        acc = 0.0
-        for j in range(5):
-            acc += M[i, j] * z[5 + j]
-        b[ii] = acc
-        for jj in range(4):
-            j = jj if jj < 3 else 4
-            A[ii, jj] = M[i, j]
-    solve_small(A, b, 4, sol)
-    z[5] = sol[0]
-    z[6] = sol[1]
-    z[7] = sol[2]
-    z[8] = 0.0
-    z[9] = sol[3]
+    conserve_momenta(z, M, A, b, sol)
 
 
 @njit(cache=True)
