@@ -3,11 +3,14 @@
 Each campaign is written in the real file formats by ``suwave_analysis.synth.make_campaign`` from the
 models plus ONE hidden effect (every catalogue effect, and test-only effects that are in no catalogue),
 at realistic noise, with the effect's strength and the seed varied across the matrix; plus clean
-campaigns. Each is read back with ``load_trials`` and diagnosed. Printed per kind and overall:
+campaigns. Each is read back with ``load_trials`` and diagnosed in the default configuration (the
+kind's default fitted parameters, free command times, no exact command times in the sidecars).
+Printed per kind and overall:
 
-* the fraction of campaigns whose verdict names the hidden effect (or reports it among the
-  candidates the data cannot separate) - target >= 90 %; for non-catalogue effects "right" = the
-  discovery names the right state/signal (or the verdict names a catalogue effect of that signal);
+* the fraction of campaigns whose TOP verdict names the hidden effect (never through ``tied_with``,
+  never by substring) - target >= 90 %; for non-catalogue effects "right" = the top verdict is a
+  catalogue effect of that signature, or a discovered term is on the ladder's best model and the
+  error after it is <= 1.2x the noise floor (the scoring of ``bench_generalization.py``);
 * the error after adding the found effect relative to the error of the TRUE model refitted (the
   achievable floor: the stand's rotor vibration is in the synthetic noise and no model explains it)
   and to the white-noise floor - target <= 1.2x;
@@ -148,12 +151,7 @@ NON_CATALOGUE: dict[str, list[tuple[type, dict[str, float], tuple[str, ...], tup
                 (ThrustImmersion, {"a": 0.3}, ("L_I",), ("thrust_near_water",))],
 }
 N_TRIALS = {"thrust": 3, "impact": 6, "takeoff": 3}
-#: the thrust matrix holds t0 at its nominal value: with t0 free a dead time (and a deadband, which
-#: delays a step exactly like one) is absorbed by t0 and no data can call it missing
-FIT = {"thrust": ["T_ss", "tau"], "impact": ["C_B", "C_V"], "takeoff": []}
-#: the stand logs carry the command time in their sidecars: with a free command time per log, any
-#: global delay is absorbed by the three command times and cannot be called missing
-VARIATION: dict[str, dict[str, Any]] = {"thrust": {"write_t_command": True}, "impact": {}, "takeoff": {}}
+EXPLAINED = 1.2  #: a discovered term counts when the error after it is at most this x the noise floor
 
 
 @dataclass
@@ -163,7 +161,7 @@ class Case:
     hidden: Any
     truth: dict[str, float] = field(default_factory=dict)
     expect: str | None = None        # catalogue name, or None for clean
-    expect_signal: tuple[str, ...] = ()  # for non-catalogue effects: accepted depends_on substrings
+    expect_signal: tuple[str, ...] = ()  # non-empty for non-catalogue effects (the signal they act on)
     expect_names: tuple[str, ...] = ()   # ... and catalogue effects of the same signature
     seed: int = 0
 
@@ -194,25 +192,27 @@ def run_case(case: Case, workdir: Path) -> dict[str, Any]:
     from suwave_analysis.compare.diagnose.core import diagnose, fit_hypothesis
     from suwave_analysis.compare.diagnose.adapters import comparison_builder
     from suwave_analysis.ingest.campaign import load_trials
+    from suwave_analysis.kinds.registry import get_kind
     from suwave_analysis.synth import make_campaign
 
     d = workdir / f"{case.kind}_{case.label}_{case.seed}"
-    make_campaign(d, case.kind, N_TRIALS[case.kind], hidden_effect=case.hidden, seed=case.seed,
-                  **VARIATION[case.kind])
+    make_campaign(d, case.kind, N_TRIALS[case.kind], hidden_effect=case.hidden, seed=case.seed)
     trials = load_trials([d])
     t0 = time.perf_counter()
-    rep = diagnose(trials, case.kind, fit=FIT[case.kind])
+    rep = diagnose(trials, case.kind)
     seconds = time.perf_counter() - t0
     dd = rep.to_dict()
     verdict = dd["verdict"]["missing_effect"]
-    named = {verdict, *dd["verdict"]["tied_with"]} - {None}
     top = dd["discovered"][0]["depends_on"] if dd["discovered"] else None
+    best = dd["ladder"][-1]["effects"] if dd["ladder"] else []
+    remaining = dd.get("remaining_over_noise")
     if case.expect_signal:
-        right = (top is not None and any(sig in top for sig in case.expect_signal)) or bool(named & set(case.expect_names))
+        discovered = any(str(e).startswith("discovered:") for e in best)
+        right = verdict in case.expect_names or (discovered and remaining is not None and remaining <= EXPLAINED)
     elif case.expect is None:
-        right = verdict is None
+        right = dd["status"] == "clean"
     else:
-        right = case.expect in named
+        right = verdict == case.expect
     after = dd["ladder"][-1]["rmse"]
     # the achievable floor: the true model (hidden effect at its truth, catalogue or test-only) refitted
     # with the nuisance parameters
@@ -221,10 +221,11 @@ def run_case(case: Case, workdir: Path) -> dict[str, Any]:
         from suwave_analysis.synth.campaign import resolve_effect
 
         eff = resolve_effect(case.hidden, case.kind)
-        build, *_ = comparison_builder(trials, case.kind, fit=FIT[case.kind])
+        fitted = list(get_kind(case.kind).fitted)
+        build, *_ = comparison_builder(trials, case.kind, fit=fitted)
         prob = build((eff,))
         spec = {k: p for k, p in prob.params.items()}
-        free = [k for k, p in spec.items() if p.vary and k in FIT[case.kind] or ":" in k and p.vary]
+        free = [k for k, p in spec.items() if p.vary and k in fitted or ":" in k and p.vary]
         floor = fit_hypothesis(prob, "truth", free=free).rmse
     return {"kind": case.kind, "label": case.label, "seed": case.seed, "truth": case.truth, "verdict": verdict,
             "tied_with": dd["verdict"]["tied_with"], "discovered": top, "right": bool(right),
