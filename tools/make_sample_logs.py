@@ -7,14 +7,16 @@
                                                 # sample_logs/ (exit 1 on any difference beyond the tolerance)
 
 The campaign (seed :data:`SEED`, realistic noise) holds 3 takeoff trials under motion capture (Vicon Nexus
-CSV, 200 Hz), 8 drops (512 Hz accelerometer CSV, 2-10 m/s) and 3 stand logs (two plain 1 kHz logs and one
-RCbenchmark export), each with a sidecar, plus ``campaign.toml``. The data come from docs/model.md's models with
-ONE hidden effect on the takeoffs, :data:`HIDDEN` (wing aerodynamics, docs/model.md §5 ``wing_aero``): the base
+CSV, 200 Hz), 8 drops (512 Hz accelerometer CSV, 2-10 m/s), 3 stand logs (two plain 1 kHz logs and one
+RCbenchmark export) and 2 righting trials (Vicon, 200 Hz, docs/model.md §8), each with a sidecar, plus
+``campaign.toml``. The data come from docs/model.md's models with
+ONE hidden effect on the vehicle, :data:`HIDDEN` (wing aerodynamics, docs/model.md §5 ``wing_aero``): the base
 takeoff model flies in a vacuum, so a comparison shows it failing after the latch, and the diagnosis should
-name ``wing_aero`` and show the error falling to the noise floor once it is added. Drops and stand logs are
-clean: there the diagnosis must report no missing effect. ``README.md`` (written by this script) documents
-the truth; ``sha256.json`` lists the committed files and their checksums (a test checks that the files on
-disk are the ones listed).
+name ``wing_aero`` and show the error falling to the noise floor once it is added. The righting trials are
+the same vehicle, so they carry the same wing aerodynamics (the righting model accepts takeoff effects):
+their diagnosis should find ``wing_aero`` independently. Drops and stand logs are clean: there the diagnosis
+must report no missing effect. ``README.md`` (written by this script) documents the truth; ``sha256.json``
+lists the committed files and their checksums (a test checks that the files on disk are the ones listed).
 
 ``--check`` compares a fresh regeneration with the committed files *to a tolerance*, never byte for byte:
 the last digit of a full-precision float differs between builds of numpy and scipy (libm, SIMD paths), so
@@ -26,6 +28,7 @@ not a number (headers, names, units, separators, the count of rows and columns) 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import hashlib
 import json
 import math
@@ -38,16 +41,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from suwave_analysis.synth import make_campaign  # noqa: E402
+from suwave_analysis.synth import make_campaign, make_righting_campaign  # noqa: E402
+from suwave_analysis.synth.campaign import relative_manifest  # noqa: E402
 
 SEED = 2017  #: the campaign seed (the paper's year)
 COUNTS = {"takeoff": 3, "impact": 8, "thrust": 3}
+N_RIGHTING = 2  #: righting trials (docs/model.md §8): the same vehicle, so the same hidden wing aerodynamics
 #: the one hidden effect: catalogue name and its true parameters (docs/model.md §5 typical values)
 HIDDEN = {"takeoff": ("wing_aero", {"A_W": 0.12, "L_AC": 0.17, "C_m0": 0.0})}
 RTOL = 1e-9  #: relative tolerance of a regenerated number against the committed one (a build differs by ~1e-16)
 ATOL = 1e-12  #: absolute tolerance, for numbers that are zero up to rounding
 SUMS = "sha256.json"  #: {relative path: sha256} of every generated file (a .json, so the loader skips it)
-GENERATED = ("campaign.toml", "manifest.json", "README.md", SUMS, "takeoff", "impact", "thrust")
+GENERATED = ("campaign.toml", "manifest.json", "README.md", SUMS, "takeoff", "impact", "thrust", "righting")
 
 
 def build(out: Path) -> list[Path]:
@@ -59,7 +64,14 @@ def build(out: Path) -> list[Path]:
             shutil.rmtree(p)
         elif p.exists():
             p.unlink()
+    # righting first: its writer also writes a campaign.toml, which make_campaign then replaces
+    rig = make_righting_campaign(out, N_RIGHTING, hidden_effect=HIDDEN["takeoff"], seed=SEED, noise="realistic",
+                                 name="sample_logs", write_manifest=False)
     man = make_campaign(out, COUNTS, hidden_effect=HIDDEN, seed=SEED, noise="realistic", name="sample_logs")
+    man = dataclasses.replace(man, trials=[*man.trials, *rig.trials],
+                              hidden_effect={**man.hidden_effect, **rig.hidden_effect})
+    (out / "manifest.json").write_text(json.dumps(relative_manifest(man.to_dict(), out), indent=1,
+                                                  sort_keys=True) + "\n", encoding="utf-8")
     (out / "README.md").write_text(_readme(man), encoding="utf-8")
     files = sorted(p for p in out.rglob("*") if p.is_file() and p.name != SUMS)
     sums = {p.relative_to(out).as_posix(): _sha(p) for p in files}
@@ -133,9 +145,12 @@ def _readme(man) -> str:
         "The base model has no aerodynamics (the paper: the simulation 'diverges after one second'), so a",
         "comparison with the base model fails mostly after the latch, and a diagnosis should name",
         f"`{eff['name']}` and show the error falling to the motion-capture noise floor (0.5 mm) once it is",
-        "added. The **drops** and **stand logs** were simulated with the base impact and thrust models only:",
-        "there the right verdict is *no missing effect*. Each sidecar repeats the truth in a",
-        "`[hidden_effect]` table (takeoffs only), which the analysis never reads.",
+        "added. The **righting** trials (docs/model.md §8) are the same vehicle, so they were simulated with",
+        f"the base righting model **plus the same `{eff['name']}`** (same parameters; the righting model accepts",
+        "takeoff effects): their diagnosis should find it independently, with its own before/after story.",
+        "The **drops** and **stand logs** were simulated with the base impact and thrust models only: there",
+        "the right verdict is *no missing effect*. Each sidecar repeats the truth in a `[hidden_effect]`",
+        "table (takeoffs and righting trials only), which the analysis never reads.",
         "",
         "## Files",
         "",
@@ -156,6 +171,12 @@ def _readme(man) -> str:
             what = "drop accelerometer CSV, 512 Hz, ±16 g, 16 bit, decel axis +x"
             truth = (f"entry {tr['v_impact_mps']:.3f} m/s at t = {tr['t_entry_s']:.4f} s, "
                      f"peak {tr['peak_decel_mps2']:.1f} m/s², depth {tr['max_depth_m']:.3f} m")
+        elif t.kind == "righting":
+            tr = t.truth
+            what = f"Vicon Nexus Trajectories CSV, {tr['rate_hz']:g} Hz, capsized ({tr['start']}) start"
+            truth = (f"qC = {tr['motor_angle_deg']:.3f} deg, command at t = {tr['t_command_s']:.6f} s, "
+                     f"{tr['outcome']}" + (f", upright at t = {tr['t_righted_s']:.4f} s"
+                                           if tr.get("t_righted_s") is not None else ""))
         else:
             tr = t.truth
             what = ("plain `t_s,command,thrust_N`, 1 kHz" if tr["format"] == "plain"

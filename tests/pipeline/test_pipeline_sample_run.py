@@ -35,15 +35,16 @@ def test_the_sample_run_writes_the_report_results_and_params(sample_run) -> None
     assert code == (1 if doc["failures"] or doc["summary"]["flags"] else 0)
     assert not doc["summary"]["flags"]  # the sample data is clean: no fitted value may be flagged on it
     kinds = {t["kind"] for t in doc["trials"]}
-    assert kinds == {"takeoff", "impact", "thrust"}
+    assert kinds == {"takeoff", "impact", "thrust", "righting"}
     n_files = sum(1 for p in SAMPLE.rglob("*") if p.is_file() and p.suffix in (".csv", ".mcap"))
     assert len(doc["trials"]) == n_files
     assert all(t["status"] == "ok" or t["error"] for t in doc["trials"])
     # every step the pipeline names produced an outcome for each trial / campaign
     steps = {(s["kind"], s["step"], s["scope"]) for s in doc["steps"]}
-    for kind, step in [("thrust", "fit"), ("impact", "fit"), ("takeoff", "compare"), ("impact", "compare")]:
+    for kind, step in [("thrust", "fit"), ("impact", "fit"), ("takeoff", "compare"), ("impact", "compare"),
+                       ("righting", "compare")]:
         assert (kind, step, "trial") in steps
-    for kind in ("thrust", "impact", "takeoff"):
+    for kind in ("thrust", "impact", "takeoff", "righting"):
         assert (kind, "diagnose", "pooled") in steps
     assert ("all", "validate", "pooled") in steps
     # provenance: every input file with its sha256
@@ -71,8 +72,30 @@ def test_the_sample_report_tells_the_takeoff_story(sample_run) -> None:
     assert verdict["missing_effect"] == "wing_aero"  # sample_logs/README.md: the hidden effect
     assert verdict["rmse_after"] < verdict["rmse_before"]
     # the drops and stand logs were simulated with the base models: nothing is missing there
-    others = {v["kind"]: v["missing_effect"] for v in doc["summary"]["missing_effects"] if v["kind"] != "takeoff"}
+    others = {v["kind"]: v["missing_effect"] for v in doc["summary"]["missing_effects"]
+              if v["kind"] not in ("takeoff", "righting")}
     assert others == {"impact": None, "thrust": None}, others
+
+
+def test_the_sample_righting_trials_are_compared_and_diagnosed(sample_run) -> None:
+    """sample_logs/README.md: two righting trials (docs/model.md §8) of the same vehicle, with its wing_aero."""
+    out, _ = sample_run
+    doc = json.loads((out / "results.json").read_text())
+    rig = sorted(t["name"] for t in doc["trials"] if t["kind"] == "righting")
+    assert rig == ["righting_01", "righting_02"]
+    assert all(t["status"] == "ok" and t["steps"] == {"compare": "ok"} for t in doc["trials"] if t["kind"] == "righting")
+    cmp = {s["trials"][0]: s for s in doc["steps"] if s["kind"] == "righting" and s["step"] == "compare"}
+    assert sorted(cmp) == rig and all(s["status"] == "ok" for s in cmp.values())
+    diag = [s for s in doc["steps"] if s["kind"] == "righting" and s["step"] == "diagnose"]
+    assert len(diag) == 1 and diag[0]["status"] == "ok" and sorted(diag[0]["trials"]) == rig
+    verdict = [v for v in doc["summary"]["missing_effects"] if v["kind"] == "righting"][0]
+    assert verdict["missing_effect"] == "wing_aero" and sorted(verdict["trials"]) == rig
+    assert verdict["rmse_after"] < verdict["rmse_before"]
+    page = (out / "index.html").read_text(encoding="utf-8")
+    sec = page.index('id="righting"')
+    assert sec < page.index('id="story-righting"') < page.index('class="bkfig" data-fig="righting-story-')
+    assert page.index('data-fig="righting-story-') < page.index("The 2 trials and their steps", sec)
+    assert 'data-fig="righting-compare-righting_01"' in page and 'data-fig="righting-compare-righting_02"' in page
 
 
 def test_a_rerun_comes_from_the_cache(sample_run, tmp_path: Path) -> None:

@@ -42,14 +42,27 @@ def test_campaign_content():
     trials = load_trials([SAMPLE])
     kinds = [t.kind for t in trials]
     assert kinds.count("takeoff") == 3 and 6 <= kinds.count("impact") <= 9 and kinds.count("thrust") == 3
+    assert kinds.count("righting") == 2
     man = json.loads((SAMPLE / "manifest.json").read_text())
-    assert man["hidden_effect"]["takeoff"]["name"] == "wing_aero" and set(man["hidden_effect"]) == {"takeoff"}
+    # one hidden effect, the wing's aerodynamics: on the takeoffs and on the righting trials (the same vehicle)
+    assert set(man["hidden_effect"]) == {"takeoff", "righting"}
+    assert {h["name"] for h in man["hidden_effect"].values()} == {"wing_aero"}
+    assert man["hidden_effect"]["righting"]["params"] == man["hidden_effect"]["takeoff"]["params"]
     for t in trials:
         side = tomllib.loads(t.path.with_suffix(".toml").read_text())
-        assert ("hidden_effect" in side) == (t.kind == "takeoff")
+        assert ("hidden_effect" in side) == (t.kind in ("takeoff", "righting"))
     v = sorted(t.get("impact_velocity_mps") for t in trials if t.kind == "impact")
     assert v[0] < 2.5 and v[-1] > 9.0
     assert "wing_aero" in (SAMPLE / "README.md").read_text()
+    # the righting trials carry the same wing_aero parameters and all right themselves
+    rig = [t for t in man["trials"] if t["kind"] == "righting"]
+    take = [t for t in man["trials"] if t["kind"] == "takeoff"][0]["params"]
+    assert len(rig) == 2
+    for t in rig:
+        aero = {k: v for k, v in t["params"].items() if k.startswith("wing_aero.")}
+        assert aero and aero == {k: v for k, v in take.items() if k.startswith("wing_aero.")}
+    assert [t["truth"]["outcome"] for t in rig] == ["righted", "righted"]
+    assert "plus the same `wing_aero`" in (SAMPLE / "README.md").read_text()
 
 
 def test_script_reproduces_sample_logs(tmp_path):
