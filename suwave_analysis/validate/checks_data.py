@@ -14,11 +14,13 @@ from ..kinds.registry import kind_names
 from ..kinds.thrust import COMMAND_COLUMNS
 from ..units import to_si
 from .checks import Emit, register_check
+from .submerged import marker_gaps
 from .target import Target
 
 __all__: list[str] = []
 
 G0 = to_si(1.0, "g")[0]  #: standard gravity: what a sensor range "16 g" means [m/s^2]
+MOCAP_KINDS = ("takeoff", "righting")  #: kinds recorded by motion capture (docs/model.md §6, §8)
 _TIME_WORDS = ("monoton", "increas", "duplicate", "decreas", "out of order", "backwards")
 
 
@@ -29,7 +31,7 @@ def _primary_tables(t: Target) -> list[Table]:
         return [tab for tab in rec if tab.meta.get("sensor") == "accel"] or list(rec)
     if t.kind == "thrust":
         return [tab for tab in rec if "thrust" in tab.columns] or list(rec)
-    if t.kind == "takeoff":
+    if t.kind in MOCAP_KINDS:
         return [rec.tables[n] for n in ("trajectories", "objects") if n in rec.tables] or list(rec)
     return list(rec)
 
@@ -165,9 +167,13 @@ def _rate(t: Target, s: Mapping[str, Any], e: Emit) -> None:
             value=jitter, limit=float(s["max_jitter"]), unit="1", channel=tab.name)
 
 
-@register_check("gaps", 1, kinds=kind_names(), needs="numeric channels")
+@register_check("gaps", 2, kinds=kind_names(), needs="numeric channels")
 def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
-    """Missing samples (NaN runs) and dropouts (time steps far longer than the median)."""
+    """Missing samples (NaN runs) and dropouts (time steps far longer than the median).
+
+    A marker frame missing while the marker is under water is no capture drop-out (Vicon cannot see
+    through water, docs/model.md §6): such frames (:mod:`.submerged`) are reported apart and not counted.
+    """
     for tab in _primary_tables(t):
         if len(tab) < 3:
             continue
@@ -182,21 +188,50 @@ def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         else:
             e.ok(f"table {tab.name}: no dropouts", value=float(drops.size), limit=float(s["max_dropouts"]),
                  channel=tab.name)
-        worst, worst_col = 0.0, None
-        for col, arr in _numeric(tab).items():
-            frac = float(np.mean(~np.isfinite(arr)))
-            if frac > worst:
-                worst, worst_col = frac, col
-        if worst_col is not None and worst > s["max_missing_fraction"]:
-            first = int(np.flatnonzero(~np.isfinite(_numeric(tab)[worst_col]))[0])
-            e.fail(f"{tab.name}/{worst_col}: {100 * worst:.1f} % of samples missing", value=worst,
-                   limit=float(s["max_missing_fraction"]), unit="1", channel=f"{tab.name}/{worst_col}",
-                   **_loc(t, tab, first))
-        else:
-            e.ok(f"table {tab.name}: at most {100 * worst:.1f} % missing per channel", value=worst,
-                 limit=float(s["max_missing_fraction"]), unit="1", channel=tab.name)
-        if t.kind == "takeoff" and "min_visible_before_command" in s:
+        _missing(t, tab, s, e)
+        if "min_visible_before_command" in s:
             _visible_before(t, tab, s, e)
+
+
+def _missing(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> None:
+    """The channel missing most samples that the water does not explain, against ``max_missing_fraction``."""
+    cols = _numeric(tab)
+    water = _submerged_columns(t, tab, cols)
+    worst, worst_col, first = 0.0, None, 0
+    for col, arr in cols.items():
+        gone = ~np.isfinite(arr)
+        if col in water:
+            gone &= ~water[col]
+        frac = float(np.mean(gone))
+        if frac > worst:
+            worst, worst_col, first = frac, col, int(np.flatnonzero(gone)[0])
+    under = {col.rsplit(".", 1)[0]: float(np.mean(m)) for col, m in water.items()
+             if col.endswith(".x") and m.any()}
+    details = {"submerged_fraction": under} if under else None
+    note = ("; under water, not counted: " + ", ".join(f"{m} {100 * f:.1f} %" for m, f in sorted(under.items()))
+            if under else "")
+    lim = float(s["max_missing_fraction"])
+    if worst_col is not None and worst > lim:
+        e.fail(f"{tab.name}/{worst_col}: {100 * worst:.1f} % of samples missing" +
+               (" above the water" if worst_col in water else "") + note, value=worst, limit=lim, unit="1",
+               channel=f"{tab.name}/{worst_col}", details=details, **_loc(t, tab, first))
+    else:
+        e.ok(f"table {tab.name}: at most {100 * worst:.1f} % missing per channel{note}", value=worst, limit=lim,
+             unit="1", channel=tab.name, details=details)
+
+
+def _submerged_columns(t: Target, tab: Table, cols: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Marker columns (``<subject>:<marker>.x/.y/.z``) -> frames where the marker is missing under water."""
+    if t.kind not in MOCAP_KINDS:
+        return {}
+    subject = str(t.config.get("subject", "SUWAVE") or "SUWAVE")
+    names = {c[len(subject) + 1:].rsplit(".", 1)[0] for c in cols if c.startswith(subject + ":")}
+    pos = {m: np.column_stack([cols[f"{subject}:{m}.{a}"] for a in "xyz"]) for m in sorted(names)
+           if all(f"{subject}:{m}.{a}" in cols for a in "xyz")}
+    if not pos:
+        return {}
+    gaps = marker_gaps(pos, t.config.get("markers"), float(t.config.get("water_level_mm", 0.0) or 0.0) * 1e-3)
+    return {f"{subject}:{m}.{a}": g.submerged for m, g in gaps.items() for a in "xyz"}
 
 
 def _visible_before(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> None:

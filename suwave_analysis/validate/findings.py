@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, Mapping
 
 __all__ = ["Status", "Finding", "ValidationReport"]
 
@@ -36,6 +36,9 @@ class Finding:
         Any other place: ``"byte 4096"``, ``"t = 1.250 s"``, ``"table IMU[0]"``.
     channel : str, optional
         ``"table/column"`` concerned.
+    details : mapping, optional
+        Further named figures of the check (JSON-ready: numbers, strings, or a mapping of them), e.g. the
+        fraction of each marker's frames under water for ``gaps``.
     """
 
     file: str
@@ -49,6 +52,7 @@ class Finding:
     line: int | None = None
     location: str | None = None
     channel: str | None = None
+    details: Mapping[str, Any] | None = None
 
     @property
     def check_id(self) -> str:
@@ -57,8 +61,11 @@ class Finding:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form of the finding."""
-        return {k: getattr(self, k) for k in ("file", "check", "version", "status", "message", "value",
-                                               "limit", "unit", "line", "location", "channel")}
+        out = {k: getattr(self, k) for k in ("file", "check", "version", "status", "message", "value",
+                                              "limit", "unit", "line", "location", "channel")}
+        if self.details:
+            out["details"] = dict(self.details)
+        return out
 
 
 @dataclass

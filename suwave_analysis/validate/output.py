@@ -60,6 +60,8 @@ def _case(suite: ET.Element, f: Finding) -> None:
     props = {"value": f.value, "limit": f.limit, "unit": f.unit or None, "channel": f.channel,
              "location": f.location, "status": f.status}
     present = {k: v for k, v in props.items() if v is not None}
+    for key, val in (f.details or {}).items():  # nested figures flattened: submerged_fraction.SUWAVE:B2
+        present.update({f"{key}.{k}": v for k, v in val.items()} if isinstance(val, dict) else {key: val})
     if present:
         pe = ET.SubElement(case, "properties")
         for k, v in present.items():
