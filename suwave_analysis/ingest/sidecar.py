@@ -118,13 +118,14 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
 TABLE_KEYS = {
     "vehicle": "model-parameter overrides by docs/model.md symbol: SI numbers or strings with a unit, checked "
                "against the parameter's dimension (T_ss = 8.3, L_WS = \"340 mm\")",
-    "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm",
+    "markers": "marker positions in body frames: [markers.NAME] body = 'W'|'B', u_mm, v_mm, z_mm (radius_mm optional)",
     "hidden_effect": "truth written by the synthetic generator (never read by the analysis)",
     "channels": "flight logs: analysed channel sources, e.g. accel_x = 'IMU[0].AccX', accel_axes = 'x,-y,-z'",
 }
 #: extra keys a campaign.toml may carry
 CAMPAIGN_KEYS = {"name": (_string, "campaign name"), "description": (_string, "campaign description")}
-_MARKER_KEYS = {"body": _choice("W", "B"), "u_mm": _number, "v_mm": _number, "z_mm": _number}
+_MARKER_KEYS = {"body": _choice("W", "B"), "u_mm": _number, "v_mm": _number, "z_mm": _number,
+                "radius_mm": _positive}  # radius: optional, for validate's under-water test (docs/validate.md)
 
 
 def _expected(check: Callable[[Any], Any]) -> str:
@@ -218,7 +219,7 @@ def _markers(value: Any, path: str | Path) -> dict[str, dict[str, Any]]:
         for k, v in spec.items():
             if k not in _MARKER_KEYS:
                 raise SchemaError(path, f"key 'markers.{name}.{k}'", problem="unknown key",
-                                  expected="one of body, u_mm, v_mm, z_mm")
+                                  expected="one of body, u_mm, v_mm, z_mm, radius_mm")
             try:
                 entry[k] = _MARKER_KEYS[k](v)
             except (TypeError, ValueError):
