@@ -65,11 +65,13 @@ class CrossCorrelation:
 
     @property
     def max_abs_r(self) -> float:
-        return float(np.nanmax(np.abs(self.r))) if self.r.size else float("nan")
+        """Largest |r| over the lags; NaN when no lag has a correlation (e.g. a constant signal)."""
+        return float(np.max(np.abs(self.r[np.isfinite(self.r)]))) if np.isfinite(self.r).any() else float("nan")
 
     @property
     def lag_of_max(self) -> int:
-        return int(self.lags[int(np.nanargmax(np.abs(self.r)))]) if self.r.size else 0
+        """The lag of the largest |r| (0 when no lag has a correlation)."""
+        return int(self.lags[int(np.nanargmax(np.abs(self.r)))]) if np.isfinite(self.r).any() else 0
 
     @property
     def fraction_outside(self) -> float:

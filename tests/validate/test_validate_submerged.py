@@ -106,3 +106,16 @@ def test_validate_passes_a_marker_hidden_only_under_water_and_fails_one_dropped_
     assert "SUWAVE:B3" in bad.message and "above the water" in bad.message
     assert bad.value == pytest.approx(0.10, abs=0.02) and bad.limit == 0.05
     assert bad.details["submerged_fraction"]["SUWAVE:B3"] == pytest.approx(len(hidden) / len(data), abs=0.02)
+
+
+def test_a_declared_marker_radius_lets_the_water_hide_a_marker_whose_centre_is_just_above() -> None:
+    rng = np.random.default_rng(5)
+    n = 40
+    th = math.radians(20.0)  # B3 (u = -120, v = 30 mm) at 0.019 - 0.120 sin(th) + 0.030 cos(th) = +6.2 mm
+    pos, truth = _capture(np.zeros(n), np.full(n, 0.019), np.zeros(n), np.full(n, th), rng, hide_underwater=False)
+    assert 0.004 < truth["B3"][0, 1] < 0.008
+    pos["B3"][:] = np.nan
+    assert not marker_gaps(pos)["B3"].submerged.any()  # the centre is above the surface: a drop-out
+    g = marker_gaps(pos, {"B3": {"radius_mm": 15.0}})
+    assert g["B3"].submerged.all()  # a 15 mm marker with its centre 6 mm up dips into the water
+    assert not marker_gaps(pos, {"B3": {"radius_mm": 1.0}})["B3"].submerged.any()
