@@ -98,6 +98,21 @@ def test_the_sample_righting_trials_are_compared_and_diagnosed(sample_run) -> No
     assert 'data-fig="righting-compare-righting_01"' in page and 'data-fig="righting-compare-righting_02"' in page
 
 
+def test_the_sample_campaign_passes_validation_with_its_markers_under_water(sample_run) -> None:
+    """The clean sample run exits 0 and validate passes it: the submerged markers are gaps by design."""
+    out, code = sample_run
+    doc = json.loads((out / "results.json").read_text())
+    assert code == 0
+    (val,) = [s for s in doc["steps"] if s["step"] == "validate"]
+    assert val["status"] == "ok" and val["result"]["passed"], [f for f in val["result"]["findings"]
+                                                                if f["status"] == "fail"]
+    gaps = {f["file"].rsplit("/", 1)[-1]: f for f in val["result"]["findings"]
+            if f["check"] == "gaps" and f.get("details")}
+    for name in ("righting_01.csv", "righting_02.csv"):  # B2 is under water for ~2/3 of each righting trial
+        assert gaps[name]["status"] == "pass" and gaps[name]["value"] < 0.05
+        assert gaps[name]["details"]["submerged_fraction"]["SUWAVE:B2"] > 0.5
+
+
 def test_a_rerun_comes_from_the_cache(sample_run, tmp_path: Path) -> None:
     out, _ = sample_run
     code = main(["run", str(ROOT / "pipelines" / "default.toml"), "--out", str(out), "--workers", "1",
