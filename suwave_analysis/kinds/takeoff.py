@@ -33,7 +33,8 @@ from ..models.takeoff import TakeoffModel
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
 
-__all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "latch_time", "DEFAULT_MARKERS_MM"]
+__all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "latch_time", "DEFAULT_MARKERS_MM",
+           "YAW_BOUND"]
 
 CONFIG_PARAMS = {"motor_angle_deg": ("qC", math.radians)}  #: sidecar key -> (model parameter, to SI)
 AFTER_LATCH_S = 0.2  #: the comparison window ends this long after the latch [s]
@@ -42,6 +43,7 @@ T_MAX_S = 1.2  #: docs/model.md §2.9 integration end [s from the command]
 GRID_S = 1e-3  #: simulation output grid [s]
 REST_ANGLE_TOL = math.radians(2.0)  #: the body's angle at rest is fitted within this of its still-frame value [rad]
 THRUST_LEVEL_TOL = 0.05  #: a trial's thrust level (battery state) is fitted within ±5 % of T_ss
+YAW_BOUND = 0.2  #: the capture frame's yaw about the vertical is fitted within ±0.2 rad of the lab X axis
 
 
 def marker_set(config_markers: Mapping[str, Any] | None) -> dict[str, tuple[str, float, float, float]]:
@@ -203,7 +205,7 @@ class TakeoffMeasurement(Measurement):
                            "still-frame mean")
         self._add_nuisance("X0", X0, X0 - 0.1, X0 + 0.1, "m", "capture-frame origin, lab X", "still-frame mean")
         self._add_nuisance("Y0", Y0, Y0 - 0.1, Y0 + 0.1, "m", "capture-frame origin, lab Y", "still-frame mean")
-        self._add_nuisance("yaw", 0.0, -0.2, 0.2, "rad", "capture-frame yaw about the vertical", "zero")
+        self._add_nuisance("yaw", 0.0, -YAW_BOUND, YAW_BOUND, "rad", "capture-frame yaw about the vertical", "zero")
         self.command_known = known
         self.window = (t_cmd, t_cmd + end_rel)
         sel = (t >= t_cmd - LEAD_S) & (t <= self.window[1])

@@ -4,7 +4,8 @@ Vicon cannot see through water, so a marker under the surface is a gap by design
 Whether a missing marker is under water is decided per frame from the geometry of docs/model.md §2.1 and §6,
 with no threshold: both bodies are rigid, move in the vertical plane of the lab's X and Z axes (§6: X along
 x̂N, Z up, Y = −ẑN out of the plane) and hinge at the pivot Wo, the origin of every marker's body
-coordinates (u, v). The waterline is the model's y = 0, at the lab height ``water_level_mm`` (§6).
+coordinates (u, v). The waterline is the model's y = 0, at the lab height ``water_level_mm`` (§6). The
+capture frame's yaw about the vertical is estimated from the data (:func:`capture_yaw`), as the kinds fit it.
 
 For each frame and body:
 
@@ -28,9 +29,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..kinds.takeoff import body_angle, marker_set
+from ..kinds.takeoff import YAW_BOUND, body_angle, marker_set
 
-__all__ = ["MarkerGaps", "marker_gaps"]
+__all__ = ["MarkerGaps", "marker_gaps", "capture_yaw"]
 
 
 @dataclass(frozen=True)
@@ -84,7 +85,10 @@ def marker_gaps(pos: Mapping[str, np.ndarray], config_markers: Mapping[str, Any]
     if not mset:
         return {}
     n = next(iter(pos.values())).shape[0]
-    plane = {m: np.column_stack([pos[m][:, 0], pos[m][:, 2] - water_level_m]) for m in mset}  # (x, y) of §2.1
+    yaw = capture_yaw(pos)
+    c, s = np.cos(yaw), np.sin(yaw)
+    plane = {m: np.column_stack([c * pos[m][:, 0] + s * pos[m][:, 1], pos[m][:, 2] - water_level_m])
+             for m in mset}  # (x, y) of §2.1, up to a constant horizontal offset
     bodies = sorted({spec[0] for spec in mset.values()})
     names = {b: [m for m in mset if mset[m][0] == b] for b in bodies}
     uv = {b: np.array([mset[m][1:3] for m in names[b]]) for b in bodies}
@@ -118,6 +122,33 @@ def marker_gaps(pos: Mapping[str, np.ndarray], config_markers: Mapping[str, Any]
             h = np.where(missing, heights[:, k], np.nan)
             out[m] = MarkerGaps(m, missing, missing & (below | can_sink), h)
     return out
+
+
+def capture_yaw(pos: Mapping[str, np.ndarray]) -> float:
+    """The capture frame's yaw ψ [rad] about the vertical, from the markers' horizontal tracks.
+
+    In the plane of motion a marker's out-of-plane coordinate ``sin ψ X − cos ψ Y`` is constant (its body
+    offset z plus the frame offset), so ψ minimises its variance over time, pooled over the markers: a
+    sinusoid in 2ψ, minimised exactly within the kinds' bound ±:data:`~suwave_analysis.kinds.takeoff.YAW_BOUND`
+    (without horizontal motion it is flat, and any ψ in the bound is as good).
+    """
+    sxx = sxy = syy = 0.0
+    for p in pos.values():
+        ok = np.isfinite(p[:, :2]).all(axis=1)
+        if ok.sum() < 2:
+            continue
+        d = p[ok, :2] - p[ok, :2].mean(axis=0)
+        sxx, sxy, syy = sxx + d[:, 0] @ d[:, 0], sxy + d[:, 0] @ d[:, 1], syy + d[:, 1] @ d[:, 1]
+    # J(ψ) = sxx sin²ψ − 2 sxy sinψ cosψ + syy cos²ψ = (sxx + syy)/2 − ((sxx − syy) cos 2ψ + 2 sxy sin 2ψ)/2:
+    # least at 2ψ = atan2(2 sxy, sxx − syy) (mod 2π); within the bound, there or at an end of it
+    best = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
+    cands = [-YAW_BOUND, YAW_BOUND, best, best - np.pi, best + np.pi]
+    inside = [float(q) for q in cands if abs(q) <= YAW_BOUND]
+
+    def cost(q: float) -> float:
+        return sxx * np.sin(q) ** 2 - 2.0 * sxy * np.sin(q) * np.cos(q) + syy * np.cos(q) ** 2
+
+    return min(inside, key=lambda q: (cost(q), abs(q)))
 
 
 def _origin(uv: np.ndarray, pts: np.ndarray, theta: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ from suwave_analysis.kinds.takeoff import marker_set, marker_tracks
 from suwave_analysis.synth import make_campaign
 from suwave_analysis.synth.sensors import Noise, vicon_from_newtonian
 from suwave_analysis.validate import validate
-from suwave_analysis.validate.submerged import marker_gaps
+from suwave_analysis.validate.submerged import capture_yaw, marker_gaps
 
 
 def _capture(x, y, qW, qB, rng, hide_underwater=True):
@@ -119,3 +119,18 @@ def test_a_declared_marker_radius_lets_the_water_hide_a_marker_whose_centre_is_j
     g = marker_gaps(pos, {"B3": {"radius_mm": 15.0}})
     assert g["B3"].submerged.all()  # a 15 mm marker with its centre 6 mm up dips into the water
     assert not marker_gaps(pos, {"B3": {"radius_mm": 1.0}})["B3"].submerged.any()
+
+
+def test_a_yawed_capture_frame_is_found_and_changes_nothing() -> None:
+    rng = np.random.default_rng(3)
+    t, x, y, qW, qB = _rocking()
+    pos, _ = _capture(x, y, qW, qB, rng)
+    assert abs(capture_yaw(pos)) < 0.01
+    psi = 0.15  # the kinds' lab axes turned about the vertical: X = c x + s z, Y = s x - c z
+    c, s = math.cos(psi), math.sin(psi)
+    turned = {m: np.column_stack([c * p[:, 0] - s * p[:, 1], s * p[:, 0] + c * p[:, 1], p[:, 2]])
+              for m, p in pos.items()}
+    assert capture_yaw(turned) == pytest.approx(psi, abs=0.01)
+    a, b = marker_gaps(pos), marker_gaps(turned)
+    for m in a:
+        assert np.array_equal(a[m].submerged, b[m].submerged), m
