@@ -82,3 +82,16 @@ def test_spectral_peaks_find_mains_hum_and_a_resonance_above_the_noise_floor() -
 def test_spectral_peaks_degenerate_inputs() -> None:
     assert spectral_peaks(np.zeros(5), 100.0, 1.0)[0] == []
     assert spectral_peaks(np.ones(100), 100.0, 0.0)[0] == []
+
+
+def test_a_correlation_undefined_at_every_lag_is_nan_without_a_warning() -> None:
+    """A constant signal has no correlation with the residual: no lag to report, and nothing printed."""
+    import warnings
+
+    from suwave_analysis.compare.residuals import CrossCorrelation
+
+    xc = CrossCorrelation("T", np.arange(-3, 4), np.full(7, np.nan), 0.1, 100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(xc.max_abs_r) and xc.lag_of_max == 0
+    assert CrossCorrelation("T", np.arange(-1, 2), np.array([np.nan, -0.4, 0.2]), 0.1, 100).lag_of_max == 0
