@@ -189,14 +189,14 @@ def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
             e.ok(f"table {tab.name}: no dropouts", value=float(drops.size), limit=float(s["max_dropouts"]),
                  channel=tab.name)
         _missing(t, tab, s, e)
-        if "min_visible_before_command" in s:
+        if t.kind in MOCAP_KINDS and "min_visible_before_command" in s:
             _visible_before(t, tab, s, e)
 
 
 def _missing(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> None:
     """The channel missing most samples that the water does not explain, against ``max_missing_fraction``."""
     cols = _numeric(tab)
-    water = _submerged_columns(t, tab, cols)
+    water = _submerged_columns(t, cols)
     worst, worst_col, first = 0.0, None, 0
     for col, arr in cols.items():
         gone = ~np.isfinite(arr)
@@ -220,7 +220,7 @@ def _missing(t: Target, tab: Table, s: Mapping[str, Any], e: Emit) -> None:
              unit="1", channel=tab.name, details=details)
 
 
-def _submerged_columns(t: Target, tab: Table, cols: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+def _submerged_columns(t: Target, cols: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Marker columns (``<subject>:<marker>.x/.y/.z``) -> frames where the marker is missing under water."""
     if t.kind not in MOCAP_KINDS:
         return {}
