@@ -58,7 +58,7 @@ def test_a_wing_entirely_under_water_is_explained_only_if_it_can_be() -> None:
     """No wing marker seen: the pivot (from the body) decides whether the whole wing can be below the surface."""
     rng = np.random.default_rng(4)
     n = 50
-    t, x = np.linspace(0, 0.25, n), np.zeros(n)
+    x = np.zeros(n)
     qW, qB = np.full(n, math.pi), np.full(n, -math.radians(90.0))  # capsized: the wing upside down
     for pivot_y, expected in [(0.01, True), (0.5, False)]:
         pos, _ = _capture(x, np.full(n, pivot_y), qW, qB, rng, hide_underwater=False)
