@@ -12,6 +12,7 @@ from suwave_analysis.kinds.takeoff import marker_set, marker_tracks
 from suwave_analysis.synth import make_campaign
 from suwave_analysis.synth.sensors import Noise, vicon_from_newtonian
 from suwave_analysis.validate import validate
+from suwave_analysis.validate.output import write_junit
 from suwave_analysis.validate.submerged import capture_yaw, marker_gaps
 
 
@@ -94,6 +95,8 @@ def test_validate_passes_a_marker_hidden_only_under_water_and_fails_one_dropped_
     (ok,) = [x for x in rep.findings if x.check == "gaps" and "missing per channel" in x.message]
     assert ok.details["submerged_fraction"]["SUWAVE:B3"] == pytest.approx(len(hidden) / len(data), abs=0.02)
     assert ok.value < 0.05
+    junit = write_junit(rep, tmp_path / "junit.xml").read_text()
+    assert 'name="submerged_fraction.SUWAVE:B3"' in junit  # the details are JUnit properties too
     # the cameras lose B3 for 10 % of the record while it is in the air (after it came out of the water)
     seen = [i for i in data if lines[i].split(",")[col] != ""]
     for i in seen[-len(data) // 10:]:
