@@ -39,6 +39,7 @@ import hashlib
 import io
 import math
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -52,7 +53,7 @@ from ._flight_common import check_newline_conversion, check_not_empty, collapse_
 from .registry import register
 
 __all__ = ["ARDUPILOT_UNITS", "LEGACY_UNITS", "LEGACY_FORMATS", "LEGACY_TIME_FIELDS", "DataFlashIngester",
-           "read_dataflash", "decode", "decode_pymavlink"]
+           "read_dataflash", "decode", "decode_pymavlink", "build_recording", "log_defects"]
 
 _D = math.pi / 180.0
 #: ArduPilot UNIT label -> (factor to SI, SI unit)
@@ -197,8 +198,9 @@ def _text_losses(path: Path, out: col.DataFlashColumns) -> None:
 _SKIPPED = re.compile(r"Skipped (\d+) bad bytes in log at offset (\d+)")
 
 
-def _times(dec: col.DataFlashColumns) -> dict[str, np.ndarray]:
-    """``t_s`` per type, forward-filled in file order for types without a time column."""
+def _times(dec: col.DataFlashColumns, t_before: float | None = None) -> dict[str, np.ndarray]:
+    """``t_s`` per type, forward-filled in file order for types without a time column (records before
+    the first time stamp take ``t_before``, the time of the record before the buffer, when given)."""
     stamps = {}
     for name, cols in dec.columns.items():
         if "TimeUS" in cols:
@@ -220,10 +222,10 @@ def _times(dec: col.DataFlashColumns) -> dict[str, np.ndarray]:
     if good.any():
         idx = np.where(good, np.arange(t_sorted.size), -1)
         idx = np.maximum.accumulate(idx)
-        first = t_sorted[np.argmax(good)]
+        first = t_sorted[np.argmax(good)] if t_before is None else t_before
         filled = np.where(idx >= 0, t_sorted[np.maximum(idx, 0)], first)
     else:
-        filled = np.zeros(t_sorted.size)
+        filled = np.full(t_sorted.size, 0.0 if t_before is None else t_before)
     t_back = np.empty_like(filled)
     t_back[order] = filled
     out, pos = {}, 0
@@ -266,18 +268,18 @@ def _column_si(dec: col.DataFlashColumns, name: str) -> dict[str, tuple[float, s
 
 
 def build_recording(path: Path, dec: col.DataFlashColumns, *, fmt_name: str, decoder: str,
-                    sha256: str | None = None) -> Recording:
-    """Tables in SI units, counts, spans and defects from a decoded log."""
+                    sha256: str | None = None, t_before: float | None = None) -> Recording:
+    """Tables in SI units, counts, spans and defects from a decoded log (or a piece of one: ``t_before``
+    is the time of the record before it, for its leading records without a time field)."""
     if not dec.offsets or not any(o.size for o in dec.offsets.values()):
         raise FormatError(path, "byte 0", found="no DataFlash records",
                           expected="records with 0xA3 0x95 headers defined by FMT records")
-    times = _times(dec)
+    times = _times(dec, t_before)
     params = {}
     if "PARM" in dec.columns and {"Name", "Value"} <= set(dec.columns["PARM"]):
         params = dict(zip(dec.columns["PARM"]["Name"].tolist(), dec.columns["PARM"]["Value"].tolist()))
     texts = [str(s) for s in dec.columns.get("MSG", {}).get("Message", np.zeros(0)).tolist()[:20]]
     tables: dict[str, Table] = {}
-    defects: list[Defect] = []
     for name in list(dec.columns):
         cols = dec.columns.pop(name)  # the raw columns go as their table is made (peak memory)
         d = dec.types[name]
@@ -306,12 +308,26 @@ def build_recording(path: Path, dec: col.DataFlashColumns, *, fmt_name: str, dec
                                       {**meta, "instance_field": inst, "instance": u.item()})
         else:
             tables[name] = Table(name, t, conv, units, meta)
+    backward = {}
     for tname, tab in tables.items():
         nback = int(np.count_nonzero(np.diff(tab.t_s) < 0))
         if nback:
-            k = int(np.argmax(np.diff(tab.t_s) < 0))
-            defects.append(Defect("non_monotonic", f"{nback} backward time steps", channel=tname,
-                                  t_start_s=float(tab.t_s[k]), count=nback))
+            backward[tname] = (nback, float(tab.t_s[int(np.argmax(np.diff(tab.t_s) < 0))]))
+    meta: dict[str, Any] = {
+        "decoder": decoder, "params": params, "spans": spans(tables),
+        "skipped_bytes": int(sum(n for _, n in dec.skipped)),
+    }
+    if texts:
+        meta["messages_text"] = texts
+    return Recording(path=path, format=fmt_name, tables=tables, sha256=sha256 or sha256_file(path), meta=meta,
+                     defects=tuple(collapse_defects(log_defects(backward, dec))), messages=dec.counts)
+
+
+def log_defects(backward: dict[str, tuple[int, float]], dec: col.DataFlashColumns) -> list[Defect]:
+    """The defects of a decoded log: backward time steps (table -> (count, time of the first)), skipped
+    bytes, undecodable types, text lines not read and a cut last record."""
+    defects = [Defect("non_monotonic", f"{n} backward time steps", channel=tname, t_start_s=t, count=n)
+               for tname, (n, t) in backward.items()]
     for off, nbytes in dec.skipped:
         defects.append(Defect("bad_data", f"{nbytes} bytes skipped (no record of a defined type starts there)",
                               location=f"byte {off}", count=int(nbytes)))
@@ -325,14 +341,7 @@ def build_recording(path: Path, dec: col.DataFlashColumns, *, fmt_name: str, dec
     if dec.truncated_at is not None:
         defects.append(Defect("truncated", "last record cut short by the end of the file",
                               location=f"byte {dec.truncated_at}", count=1))
-    meta: dict[str, Any] = {
-        "decoder": decoder, "params": params, "spans": spans(tables),
-        "skipped_bytes": int(sum(n for _, n in dec.skipped)),
-    }
-    if texts:
-        meta["messages_text"] = texts
-    return Recording(path=path, format=fmt_name, tables=tables, sha256=sha256 or sha256_file(path), meta=meta,
-                     defects=tuple(collapse_defects(defects)), messages=dec.counts)
+    return defects
 
 
 _TEXT_FMT = re.compile(rb"(?:^|\n)\s*FMT,\s*\d+,\s*\d+,")
@@ -428,6 +437,25 @@ class DataFlashIngester:
     def read(self, path: Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
         return read_dataflash(path, engine=engine, tables=tables)
+
+    def read_chunked(self, path: Path, *, tables: Callable[[str], bool] | None = None,
+                     reduce: Callable[[str, Table | None, Table], Table] | None = None) -> Recording:
+        """A binary log read chunk by chunk, each table merged by ``reduce`` (see
+        :func:`.dataflash_stream.read_dataflash_chunked`); a text log, or a binary one the chunked reader
+        cannot follow (a type redefined mid-log), is read whole and each table reduced once."""
+        from .dataflash_stream import read_dataflash_chunked
+
+        path = Path(path)
+        with open(path, "rb") as fh:
+            head = fh.read(65536)
+        if b"\xa3\x95\x80" in head and not _is_text(head):
+            try:
+                return read_dataflash_chunked(path, tables=tables, reduce=reduce)
+            except col.ColumnarUnsupported:
+                pass
+        rec = read_dataflash(path, tables=tables)
+        return replace(rec, tables={n: reduce(n, None, tb) if reduce else tb for n, tb in rec.tables.items()},
+                       meta={**rec.meta, "rates_hz": {n: tb.rate_hz for n, tb in rec.tables.items()}})
 
 
 register(DataFlashIngester())

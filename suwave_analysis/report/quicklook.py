@@ -27,8 +27,8 @@ from ..errors import ChannelNotFoundError
 from .html_parts import CSP, CSS, HEAD_SCRIPT, SORT_SCRIPT, fmt, sortable, table
 from .specs import figure_spec, panel, series
 
-__all__ = ["PlotDef", "PLOTS", "resolve_channel", "plot_specs", "summary_html", "quicklook_html", "wanted_tables",
-           "write_quicklook"]
+__all__ = ["PlotDef", "PLOTS", "EVENTS", "resolve_channel", "plot_specs", "summary_html", "quicklook_html",
+           "wanted_tables", "display_keys", "write_quicklook"]
 
 Source = tuple[str, str]  # (table regex, column regex), both full matches
 
@@ -157,10 +157,15 @@ def resolve_channel(rec: Recording, spec: str) -> tuple[str, str]:
                                + (f", e.g. {', '.join(close)}" if close else f" (tables: {', '.join(list(rec.tables)[:12])})"))
 
 
+def _rows(rec: Recording, name: str) -> int:
+    """Rows of a table as read (a decimated table knows them from ``meta["spans"]``)."""
+    return int((rec.meta.get("spans") or {}).get(name, {}).get("n", len(rec.tables[name])))
+
+
 def _fallback(rec: Recording, label: str, t0: float, n: int = 3) -> list[dict[str, Any]]:
     """The largest tables' numeric columns, for files no standard panel fits."""
     out = []
-    for name in sorted(rec.tables, key=lambda k: -len(rec.tables[k]))[:n]:
+    for name in sorted(rec.tables, key=lambda k: -_rows(rec, k))[:n]:
         tb = rec.tables[name]
         cols = [c for c, v in tb.columns.items() if _numeric(np.asarray(v))][:6]
         if cols and len(tb) > 1:
@@ -195,11 +200,17 @@ def plot_specs(recs: Sequence[Recording], channels: Sequence[str] = (),
     return figure_spec("quicklook", ", ".join(labels), panels, x_label="time since the start of the file")
 
 
+#: (table, column, what) of modes, events and text messages; these tables are never decimated
+EVENTS: tuple[tuple[str, str, str], ...] = (
+    ("MODE", "Mode", "mode"), ("EV", "Id", "event"), ("MSG", "Message", "message"),
+    ("STATUSTEXT", "text", "message"), ("vehicle_status", "nav_state", "nav state"),
+    ("HEARTBEAT", "custom_mode", "mode"))
+
+
 def _events(rec: Recording, t0: float) -> list[tuple[float | None, str, str]]:
     """Modes, events and text messages with their time (s since the start), when the format has them."""
     out: list[tuple[float | None, str, str]] = []
-    for name, col, what in (("MODE", "Mode", "mode"), ("EV", "Id", "event"), ("MSG", "Message", "message"),
-                            ("STATUSTEXT", "text", "message"), ("vehicle_status", "nav_state", "nav state")):
+    for name, col, what in EVENTS[:-1]:
         tb = rec.tables.get(name)
         if tb is None or col not in tb.columns:
             continue
@@ -229,17 +240,21 @@ def summary_html(rec: Recording) -> str:
     ends = [float(tb.t_s[-1]) for tb in rec.tables.values() if len(tb) and np.isfinite(tb.t_s[-1])]
     duration = max(ends) - t0 if ends else 0.0
     size = Path(rec.path).stat().st_size if Path(rec.path).exists() else None
-    counts = {name: int(rec.messages.get(name, len(tb))) for name, tb in rec.tables.items()}
+    counts = {name: int(rec.messages.get(name, _rows(rec, name))) for name in rec.tables}
+    rates = rec.meta.get("rates_hz") or {}
+    rows = [[n, c, rates[n] if n in rates else rec.tables[n].rate_hz, len(rec.tables[n].columns)]
+            for n, c in counts.items()]
+    shown = {str(tb.meta.get("message", n)) for n, tb in rec.tables.items()}
+    rows += [[n, int(c), None, "not decoded"] for n, c in rec.messages.items() if n not in shown and n not in counts]
+    rows.sort(key=lambda r: -r[1])
     out = [f'<h2 id="{e(Path(rec.path).name)}">{e(Path(rec.path).name)}</h2>',
            table(["", ""], [["format", f"{rec.format}" + (f" ({rec.meta['decoder']})" if rec.meta.get("decoder") else "")],
                             ["file size", f"{size / 1e6:.2f} MB" if size is not None else ""],
-                            ["duration", f"{fmt(duration)} s"], ["message types / tables", len(rec.tables)],
-                            ["messages", sum(counts.values())], ["defects", len(rec.defects)],
+                            ["duration", f"{fmt(duration)} s"], ["message types / tables", len(rows)],
+                            ["messages", sum(r[1] for r in rows)], ["defects", len(rec.defects)],
                             ["sha256", rec.sha256[:16] + "…"]])]
-    out.append(f"<details><summary>Messages per type ({len(counts)})</summary>")
-    out.append(sortable(["type", "messages", "rate [Hz]", "columns"],
-                        ([n, c, rec.tables[n].rate_hz, len(rec.tables[n].columns)] for n, c in
-                         sorted(counts.items(), key=lambda kv: -kv[1])), [False, True, True, True]))
+    out.append(f"<details><summary>Messages per type ({len(rows)})</summary>")
+    out.append(sortable(["type", "messages", "rate [Hz]", "columns"], rows, [False, True, True, True]))
     out.append("</details>")
     if rec.defects:
         out.append(f"<details open><summary>Defects ({len(rec.defects)})</summary>")
@@ -297,13 +312,44 @@ def wanted_tables(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS
     return wanted
 
 
+def display_keys(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS) -> Any:
+    """``keys(table_name, table) -> columns`` the panels and ``channels`` draw from that table (the
+    columns :class:`~.decimate.BucketExtremes` keeps the extremes of); none for the event tables."""
+    pats = [(re.compile(t), re.compile(c)) for pd in plots for t, c in pd.sources]
+    events = {name for name, _, _ in EVENTS}
+
+    def keys(name: str, tab: Any) -> list[str]:
+        if name in events:
+            return []
+        out = [c for c, v in tab.columns.items() if _numeric(np.asarray(v))
+               and any(tre.fullmatch(name) and cre.fullmatch(c) for tre, cre in pats)]
+        out += [spec[len(name) + 1:] for spec in channels if spec[:len(name)] == name and spec[len(name):][:1]
+                in (".", "/") and spec[len(name) + 1:] in tab.columns]
+        return out
+
+    return keys
+
+
+def _every_numeric(name: str, tab: Any) -> list[str]:
+    """Keys for the fallback panels: every numeric column of a table that is not a mode or event table."""
+    return [] if name in {n for n, _, _ in EVENTS} else [c for c, v in tab.columns.items() if _numeric(np.asarray(v))]
+
+
 def _read(path: Path, format: str | None, channels: Sequence[str]) -> Recording:
-    """Read a file; formats whose reader takes ``tables`` (DataFlash) decode only what the panels use."""
+    """Read a file; formats whose reader takes ``tables`` (DataFlash) decode only what the panels use, and
+    those with a chunked reader (binary DataFlash) keep only what is drawn (:mod:`.decimate`)."""
     import inspect
 
     from ..ingest import registry
+    from .decimate import BucketExtremes
 
     ing = registry.get(format) if format else registry.detect(path)
+    chunked = getattr(ing, "read_chunked", None)
+    if chunked is not None:
+        rec = chunked(path, tables=wanted_tables(channels), reduce=BucketExtremes(display_keys(channels)))
+        if any(_find(rec, pd) for pd in PLOTS) or channels:
+            return rec
+        return chunked(path, reduce=BucketExtremes(_every_numeric))
     if "tables" in inspect.signature(ing.read).parameters:
         rec = ing.read(path, tables=wanted_tables(channels))
         if any(_find(rec, pd) for pd in PLOTS) or channels:
