@@ -5,9 +5,11 @@ reference libraries, in the same run.
   quick look (read, panels, Bokeh page written) vs pymavlink's ``recv_match`` loop over the same file
   (just reading it). Target: the page in <= 3 s, i.e. ratio (pymavlink / ours) >= pymavlink's time / 3 s;
   both figures are printed.
-* A ~100 MB DataFlash log (the same log 61 times): peak Python/numpy allocations (tracemalloc) and peak RSS
-  of a fresh process making the page, against the RSS of a process that only imports the same modules.
-  Target: < 300 MB allocated.
+* A ~100 MB DataFlash log (the same log 61 times): the peak RSS (``ru_maxrss``: everything resident,
+  interpreter, libraries, numpy, file pages) of a fresh process making the page, against the peak RSS of a
+  fresh process running pymavlink's ``recv_match`` loop over the same file (ratio = pymavlink's / ours)
+  and of one that only imports our modules. Target: <= 300 MB. The peak of Python/numpy allocations
+  (tracemalloc, a third process) is printed too.
 * ULog ``pyulog_sample_log_small.ulg``: the quick look vs ``pyulog.ULog`` reading it.
 
 Best of 3 wall times after one warm-up run. Absent logs are skipped. Run: ``python benchmarks/bench_plot.py``.
@@ -32,20 +34,30 @@ LOGS = Path(os.environ.get("SUWAVE_REAL_LOGS", ROOT.parent / "shared" / "real_lo
 _MEM = r'''
 import json, resource, sys, tracemalloc
 sys.path.insert(0, sys.argv[3])
+sys.path.insert(0, sys.argv[3] + "/benchmarks")
+mode = sys.argv[4]
+if mode == "pymavlink":
+    from bench_ingest_flight import pymavlink_loop
+    n = pymavlink_loop(sys.argv[1])
+    print(json.dumps({"rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "messages": n}))
+    raise SystemExit(0)
 from suwave_analysis.report.quicklook import write_quicklook
 import bokeh.embed, bokeh.plotting, tsdownsample  # imports outside the measurement
-if sys.argv[2] == "imports":
+if mode == "imports":
     print(json.dumps({"rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
     raise SystemExit(0)
-tracemalloc.start()
+if mode == "tracemalloc":
+    tracemalloc.start()
 write_quicklook([sys.argv[1]], sys.argv[2])
-peak = tracemalloc.get_traced_memory()[1]
+peak = tracemalloc.get_traced_memory()[1] if mode == "tracemalloc" else None
 print(json.dumps({"peak": peak, "rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
 '''
 
 
-def _mem(path: Path, out: Path | str) -> dict[str, float]:
-    res = subprocess.run([sys.executable, "-c", _MEM, str(path), str(out), str(ROOT)], capture_output=True,
+def _mem(path: Path, out: Path | str, mode: str = "rss") -> dict[str, float]:
+    """What the child process ``mode`` (``rss``: the page; ``tracemalloc``: the page, allocations traced;
+    ``imports``; ``pymavlink``: its loop over the file) reports, with its own peak RSS [kB]."""
+    res = subprocess.run([sys.executable, "-c", _MEM, str(path), str(out), str(ROOT), mode], capture_output=True,
                          text=True, check=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
@@ -81,12 +93,15 @@ def main() -> None:
             buf = src.read_bytes()
             for _ in range(int(100e6 // len(buf)) + 1):
                 fh.write(buf)
-        base = _mem(big, "imports")
-        m = _mem(big, Path(tmp) / "big.html")
-        print(f"DataFlash {big.stat().st_size / 1e6:.0f} MB: peak allocations {m['peak'] / 1e6:6.1f} MB "
-              f"(target < 300 MB: {'met' if m['peak'] < 300e6 else 'NOT met'}); peak RSS {m['rss_kb'] / 1e3:6.1f} MB "
-              f"of which {base['rss_kb'] / 1e3:.1f} MB is the interpreter and libraries (a process that only "
-              "imports them) and up to the file size is the read-only map of the log (page cache)")
+        base = _mem(big, "-", "imports")
+        m = _mem(big, Path(tmp) / "big.html", "rss")
+        traced = _mem(big, Path(tmp) / "big.html", "tracemalloc")
+        ref = _mem(big, "-", "pymavlink")
+        rss = m["rss_kb"] / 1e3
+        print(f"DataFlash {big.stat().st_size / 1e6:.0f} MB: suwave plot peak RSS {rss:6.1f} MB (target <= 300 MB: "
+              f"{'met' if rss <= 300 else 'NOT met'})   pymavlink recv_match peak RSS {ref['rss_kb'] / 1e3:6.1f} MB "
+              f"   ratio {ref['rss_kb'] / m['rss_kb']:5.2f}x   (a process that only imports our modules: "
+              f"{base['rss_kb'] / 1e3:.1f} MB; peak Python/numpy allocations {traced['peak'] / 1e6:.1f} MB)")
     ulg = LOGS / "ulog" / "pyulog_sample_log_small.ulg"
     if ulg.is_file():
         from pyulog import ULog

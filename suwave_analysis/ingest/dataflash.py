@@ -39,7 +39,6 @@ import hashlib
 import io
 import math
 import re
-from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -53,7 +52,7 @@ from ._flight_common import check_newline_conversion, check_not_empty, collapse_
 from .registry import register
 
 __all__ = ["ARDUPILOT_UNITS", "LEGACY_UNITS", "LEGACY_FORMATS", "LEGACY_TIME_FIELDS", "DataFlashIngester",
-           "read_dataflash", "decode", "decode_pymavlink", "build_recording", "log_defects"]
+           "read_dataflash", "decode", "decode_pymavlink", "build_recording", "log_defects", "record_times", "is_text_log"]
 
 _D = math.pi / 180.0
 #: ArduPilot UNIT label -> (factor to SI, SI unit)
@@ -198,7 +197,7 @@ def _text_losses(path: Path, out: col.DataFlashColumns) -> None:
 _SKIPPED = re.compile(r"Skipped (\d+) bad bytes in log at offset (\d+)")
 
 
-def _times(dec: col.DataFlashColumns, t_before: float | None = None) -> dict[str, np.ndarray]:
+def record_times(dec: col.DataFlashColumns, t_before: float | None = None) -> dict[str, np.ndarray]:
     """``t_s`` per type, forward-filled in file order for types without a time column (records before
     the first time stamp take ``t_before``, the time of the record before the buffer, when given)."""
     stamps = {}
@@ -274,7 +273,7 @@ def build_recording(path: Path, dec: col.DataFlashColumns, *, fmt_name: str, dec
     if not dec.offsets or not any(o.size for o in dec.offsets.values()):
         raise FormatError(path, "byte 0", found="no DataFlash records",
                           expected="records with 0xA3 0x95 headers defined by FMT records")
-    times = _times(dec, t_before)
+    times = record_times(dec, t_before)
     params = {}
     if "PARM" in dec.columns and {"Name", "Value"} <= set(dec.columns["PARM"]):
         params = dict(zip(dec.columns["PARM"]["Name"].tolist(), dec.columns["PARM"]["Value"].tolist()))
@@ -347,7 +346,8 @@ def log_defects(backward: dict[str, tuple[int, float]], dec: col.DataFlashColumn
 _TEXT_FMT = re.compile(rb"(?:^|\n)\s*FMT,\s*\d+,\s*\d+,")
 
 
-def _is_text(head: bytes) -> bool:
+def is_text_log(head: bytes) -> bool:
+    """Whether the first bytes of a file are a DataFlash text log (FMT lines, almost only printable)."""
     if not _TEXT_FMT.search(head):
         return False
     sample = head[:4096]
@@ -393,7 +393,7 @@ def _read_buffer(path: Path, buf: Any, engine: str, tables: Callable[[str], bool
     """:func:`read_dataflash` on the file's content (``bytes`` or a read-only ``mmap``)."""
     check_not_empty(path, len(buf), "a DataFlash log")
     sha = hashlib.sha256(buf).hexdigest()
-    if _is_text(buf[:65536]):
+    if is_text_log(buf[:65536]):
         try:
             dec = decode_pymavlink(path, text=True)
         except Exception as exc:  # pymavlink's text reader raises whatever a bad line provokes
@@ -427,7 +427,7 @@ class DataFlashIngester:
     def sniff(self, head: bytes, path: Path) -> float:
         if head[:3] == b"\xa3\x95\x80":
             return 1.0
-        if _is_text(head):
+        if is_text_log(head):
             return 0.9
         n = head.count(b"\xa3\x95")
         if n >= 8 and b"\xa3\x95\x80" in head:
@@ -437,25 +437,6 @@ class DataFlashIngester:
     def read(self, path: Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
         return read_dataflash(path, engine=engine, tables=tables)
-
-    def read_chunked(self, path: Path, *, tables: Callable[[str], bool] | None = None,
-                     reduce: Callable[[str, Table | None, Table], Table] | None = None) -> Recording:
-        """A binary log read chunk by chunk, each table merged by ``reduce`` (see
-        :func:`.dataflash_stream.read_dataflash_chunked`); a text log, or a binary one the chunked reader
-        cannot follow (a type redefined mid-log), is read whole and each table reduced once."""
-        from .dataflash_stream import read_dataflash_chunked
-
-        path = Path(path)
-        with open(path, "rb") as fh:
-            head = fh.read(65536)
-        if b"\xa3\x95\x80" in head and not _is_text(head):
-            try:
-                return read_dataflash_chunked(path, tables=tables, reduce=reduce)
-            except col.ColumnarUnsupported:
-                pass
-        rec = read_dataflash(path, tables=tables)
-        return replace(rec, tables={n: reduce(n, None, tb) if reduce else tb for n, tb in rec.tables.items()},
-                       meta={**rec.meta, "rates_hz": {n: tb.rate_hz for n, tb in rec.tables.items()}})
 
 
 register(DataFlashIngester())

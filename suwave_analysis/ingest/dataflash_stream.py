@@ -23,6 +23,7 @@ raises :class:`~._dataflash_columnar.ColumnarUnsupported`; callers then read the
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
@@ -32,8 +33,9 @@ from ..data import Recording, Table
 from ..errors import FormatError
 from . import _dataflash_columnar as col
 from ._flight_common import check_newline_conversion, check_not_empty, collapse_defects
+from .dataflash import is_text_log, build_recording, log_defects, read_dataflash, record_times
 
-__all__ = ["read_dataflash_chunked", "concat_tables", "CHUNK_BYTES"]
+__all__ = ["read_dataflash_chunked", "read_chunked", "concat_tables", "CHUNK_BYTES"]
 
 CHUNK_BYTES = 16 << 20  #: bytes read and decoded at a time
 _DEF_TYPES = ("FMT", "FMTU", "UNIT", "MULT")  # definitions: copied in front of every later chunk
@@ -181,11 +183,9 @@ def _drop_prefix(dec: col.DataFlashColumns, n_prefix: int, shift: int) -> None:
 
 def _last_time(dec: col.DataFlashColumns, t_before: float | None) -> float | None:
     """The time of the chunk's last record (its own, or forward-filled), for the next chunk's leading records."""
-    from .dataflash import _times
-
     if not dec.offsets:
         return t_before
-    times = _times(dec, float('nan') if t_before is None else t_before)  # NaN: no time stamp so far
+    times = record_times(dec, float('nan') if t_before is None else t_before)  # NaN: no time stamp so far
     last = max((n for n in times if times[n].size), key=lambda n: int(dec.offsets[n][-1]), default=None)
     if last is None:
         return t_before
@@ -274,8 +274,6 @@ def _merge_chunks(path: Path, tables: Callable[[str], bool] | None, reduce: Redu
                   final: _Units | None) -> tuple[_Merger, str, int, _Units, bool]:
     """One pass: the merged chunks, the sha256, the chunk count, the units state at the end and whether
     every type was decoded with the units the whole log ends with (with ``final`` given, by construction)."""
-    from .dataflash import build_recording
-
     merge, sha, units, chunks, used = _Merger(reduce), hashlib.sha256(), _Units(), 0, set()
     for dec, t_before in _chunks(path, tables, chunk_bytes, sha):
         chunks += 1
@@ -323,8 +321,6 @@ def read_dataflash_chunked(path: str | Path, *, tables: Callable[[str], bool] | 
     ColumnarUnsupported
         A message type redefined with another format, or two type ids sharing a name.
     """
-    from .dataflash import log_defects
-
     path = Path(path)
     merge, sha, chunks, units, exact = _merge_chunks(path, tables, reduce or concat_tables, chunk_bytes, None)
     if not exact:  # a unit defined after records it applies to, in a later chunk: again, with the final units
@@ -351,3 +347,21 @@ def read_dataflash_chunked(path: str | Path, *, tables: Callable[[str], bool] | 
     backward = {n: merge.backward[n] for n in order if n in merge.backward}
     return Recording(path=path, format="dataflash", tables=out_tables, sha256=sha, meta=meta,
                      defects=tuple(collapse_defects(log_defects(backward, merge.gaps))), messages=messages)
+
+
+def read_chunked(path: str | Path, *, tables: Callable[[str], bool] | None = None, reduce: Reduce | None = None
+                 ) -> Recording:
+    """A binary log through :func:`read_dataflash_chunked`; a text log, or a binary one the chunked reader
+    cannot follow (a type redefined mid-log), read whole and each table reduced once. Either way
+    ``meta["rates_hz"]`` holds the tables' median rates as logged."""
+    path = Path(path)
+    with open(path, "rb") as fh:
+        head = fh.read(65536)
+    if b"\xa3\x95\x80" in head and not is_text_log(head):
+        try:
+            return read_dataflash_chunked(path, tables=tables, reduce=reduce)
+        except col.ColumnarUnsupported:
+            pass
+    rec = read_dataflash(path, tables=tables)
+    return replace(rec, tables={n: reduce(n, None, tb) if reduce else tb for n, tb in rec.tables.items()},
+                   meta={**rec.meta, "rates_hz": {n: tb.rate_hz for n, tb in rec.tables.items()}})

@@ -344,8 +344,9 @@ def _read(path: Path, format: str | None, channels: Sequence[str]) -> Recording:
     from .decimate import BucketExtremes
 
     ing = registry.get(format) if format else registry.detect(path)
-    chunked = getattr(ing, "read_chunked", None)
-    if chunked is not None:
+    if ing.name == "dataflash":
+        from ..ingest.dataflash_stream import read_chunked as chunked
+
         rec = chunked(path, tables=wanted_tables(channels), reduce=BucketExtremes(display_keys(channels)))
         if any(_find(rec, pd) for pd in PLOTS) or channels:
             return rec

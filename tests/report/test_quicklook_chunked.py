@@ -10,7 +10,8 @@ import pytest
 from realdata import REAL_LOGS, ROOT
 
 from suwave_analysis.data import Table
-from suwave_analysis.ingest.dataflash import DataFlashIngester, read_dataflash
+from suwave_analysis.ingest.dataflash import read_dataflash
+from suwave_analysis.ingest.dataflash_stream import read_chunked
 from suwave_analysis.report.decimate import BucketExtremes, bucket_extremes
 from suwave_analysis.report.quicklook import display_keys, plot_specs, summary_html, wanted_tables
 
@@ -69,8 +70,8 @@ def test_small_tables_and_tables_without_keys_are_kept_whole() -> None:
 
 def _compare_quicklook(path: Path, channels: tuple[str, ...] = ()) -> None:
     whole = read_dataflash(path, tables=wanted_tables(channels))
-    part = DataFlashIngester().read_chunked(path, tables=wanted_tables(channels),
-                                            reduce=BucketExtremes(display_keys(channels), buckets=200, min_rows=500))
+    part = read_chunked(path, tables=wanted_tables(channels),
+                        reduce=BucketExtremes(display_keys(channels), buckets=200, min_rows=500))
     assert summary_html(part) == summary_html(whole)  # duration, messages per type, rates, defects, events
     sw, sp = plot_specs([whole], channels), plot_specs([part], channels)
     assert [p["title"] for p in sp["panels"]] == [p["title"] for p in sw["panels"]]

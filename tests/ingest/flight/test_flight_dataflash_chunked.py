@@ -16,8 +16,8 @@ from flight_test_helpers import DATA
 from realdata import REAL_LOGS
 from suwave_analysis.data import Recording
 from suwave_analysis.ingest import _dataflash_columnar as col
-from suwave_analysis.ingest.dataflash import DataFlashIngester, read_dataflash
-from suwave_analysis.ingest.dataflash_stream import read_dataflash_chunked
+from suwave_analysis.ingest.dataflash import read_dataflash
+from suwave_analysis.ingest.dataflash_stream import read_chunked, read_dataflash_chunked
 
 BINS = sorted((REAL_LOGS / "dataflash_bin").glob("*.BIN")) if (REAL_LOGS / "dataflash_bin").is_dir() else []
 
@@ -95,7 +95,7 @@ def test_a_type_redefined_mid_log_is_left_to_the_whole_file_read() -> None:
     path = DATA / "tiny_redef.bin"
     with pytest.raises(col.ColumnarUnsupported, match="redefined"):
         read_dataflash_chunked(path, chunk_bytes=1000)
-    rec = DataFlashIngester().read_chunked(path)  # the ingester reads it whole instead
+    rec = read_chunked(path)  # read whole instead
     assert_same(read_dataflash(path), rec)
 
 
