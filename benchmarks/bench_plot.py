@@ -5,7 +5,7 @@ reference libraries, in the same run.
   quick look (read, panels, Bokeh page written) vs pymavlink's ``recv_match`` loop over the same file
   (just reading it). Target: the page in <= 3 s, i.e. ratio (pymavlink / ours) >= pymavlink's time / 3 s;
   both figures are printed.
-* A ~100 MB DataFlash log (the same log 61 times): the peak RSS (``ru_maxrss``: everything resident,
+* A ~100 MB DataFlash log (the same log 61 times): the peak RSS (``VmHWM``: everything resident,
   interpreter, libraries, numpy, file pages) of a fresh process making the page, against the peak RSS of a
   fresh process running pymavlink's ``recv_match`` loop over the same file (ratio = pymavlink's / ours)
   and of one that only imports our modules. Target: <= 300 MB. The peak of Python/numpy allocations
@@ -36,21 +36,28 @@ import json, resource, sys, tracemalloc
 sys.path.insert(0, sys.argv[3])
 sys.path.insert(0, sys.argv[3] + "/benchmarks")
 mode = sys.argv[4]
+def peak_kb():
+    # the peak RSS of this process's own image: VmHWM (ru_maxrss can carry the parent's peak over an exec)
+    try:
+        with open("/proc/self/status") as fh:
+            return int(next(line.split()[1] for line in fh if line.startswith("VmHWM:")))
+    except (OSError, StopIteration):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 if mode == "pymavlink":
     from bench_ingest_flight import pymavlink_loop
     n = pymavlink_loop(sys.argv[1])
-    print(json.dumps({"rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "messages": n}))
+    print(json.dumps({"rss_kb": peak_kb(), "messages": n}))
     raise SystemExit(0)
 from suwave_analysis.report.quicklook import write_quicklook
 import bokeh.embed, bokeh.plotting, tsdownsample  # imports outside the measurement
 if mode == "imports":
-    print(json.dumps({"rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+    print(json.dumps({"rss_kb": peak_kb()}))
     raise SystemExit(0)
 if mode == "tracemalloc":
     tracemalloc.start()
 write_quicklook([sys.argv[1]], sys.argv[2])
 peak = tracemalloc.get_traced_memory()[1] if mode == "tracemalloc" else None
-print(json.dumps({"peak": peak, "rss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+print(json.dumps({"peak": peak, "rss_kb": peak_kb()}))
 '''
 
 

@@ -317,15 +317,19 @@ def display_keys(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS)
     columns :class:`~.decimate.BucketExtremes` keeps the extremes of); none for the event tables."""
     pats = [(re.compile(t), re.compile(c)) for pd in plots for t, c in pd.sources]
     events = {name for name, _, _ in EVENTS}
+    known: dict[tuple[str, tuple[str, ...]], list[str]] = {}  # asked again for every chunk of a table
 
     def keys(name: str, tab: Any) -> list[str]:
+        key = (name, tuple(tab.columns))
         if name in events:
             return []
-        out = [c for c, v in tab.columns.items() if _numeric(np.asarray(v))
-               and any(tre.fullmatch(name) and cre.fullmatch(c) for tre, cre in pats)]
-        out += [spec[len(name) + 1:] for spec in channels if spec[:len(name)] == name and spec[len(name):][:1]
-                in (".", "/") and spec[len(name) + 1:] in tab.columns]
-        return out
+        if key not in known:
+            out = [c for c, v in tab.columns.items() if _numeric(np.asarray(v))
+                   and any(tre.fullmatch(name) and cre.fullmatch(c) for tre, cre in pats)]
+            out += [spec[len(name) + 1:] for spec in channels if spec[:len(name)] == name
+                    and spec[len(name):][:1] in (".", "/") and spec[len(name) + 1:] in tab.columns]
+            known[key] = out
+        return known[key]
 
     return keys
 
