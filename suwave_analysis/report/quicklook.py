@@ -5,8 +5,9 @@ events, text messages), then the standard panels, each built by one function fro
 list :data:`PLOTS` (attitude, rates, accelerations, vibration, battery, outputs, position), plus any
 channel asked for. Every panel of every file shares one time axis (time since the start of each
 file), so zooming one zooms all and several files stack for comparison. Series are decimated for
-display (MinMaxLTTB, :mod:`.specs`); nothing is computed beyond unit scaling and, for a quaternion
-attitude, the Euler angles.
+display (MinMaxLTTB, :mod:`.specs`); a binary DataFlash log is read chunk by chunk and each table keeps
+only its per-bucket extremes as it comes in (:mod:`.decimate`), so a 100 MB log stays well under 300 MB
+of memory. Nothing is computed beyond unit scaling and, for a quaternion attitude, the Euler angles.
 
 >>> # html = quicklook_html([read("flight.BIN")], channels=["IMU[0].AccX"])
 """
