@@ -6,10 +6,13 @@ whole). Each chunk is decoded by the columnar decoder with copies of the definit
 so every record of the file is decoded exactly once, with its file offset. A chunk ends at the last
 complete record (a record cut by the chunk's end, or bytes after the last record, start the next chunk),
 so the record chain is the one of the whole-file walk. Records without a time field take the time of the
-record before them across chunk boundaries too; message counts, parameters, text messages, spans, the
-median rates and the defects (backward time steps also across boundaries, skipped bytes with file
-offsets, undecodable types, a cut last record) are those of :func:`~.dataflash.read_dataflash` (tests
-compare them on every real log).
+record before them across chunk boundaries too (records before the log's first time stamp wait for it,
+so a log without any is held whole). Units are those the log ends with, as the whole-file decode applies
+them: when an ``FMTU``/``UNIT``/``MULT`` record in a later chunk changes the units of a type already
+decoded, the file is read a second time with the final units. Message counts, parameters, text
+messages, spans, the median rates and the defects (backward time steps also across boundaries, skipped
+bytes with file offsets, undecodable types, a cut last record) are those of
+:func:`~.dataflash.read_dataflash` (tests compare them on every real log and on damaged fixtures).
 
 Each table's rows are merged chunk by chunk by ``reduce(name, kept, new) -> Table``: by default they are
 concatenated (the whole-file tables); a caller that needs less, such as the quick look
@@ -33,7 +36,7 @@ from ..data import Recording, Table
 from ..errors import FormatError
 from . import _dataflash_columnar as col
 from ._flight_common import check_newline_conversion, check_not_empty, collapse_defects
-from .dataflash import is_text_log, build_recording, log_defects, read_dataflash, record_times
+from .dataflash import build_recording, is_text_log, log_defects, read_dataflash, record_times
 
 __all__ = ["read_dataflash_chunked", "read_chunked", "concat_tables", "CHUNK_BYTES"]
 
@@ -185,7 +188,7 @@ def _last_time(dec: col.DataFlashColumns, t_before: float | None) -> float | Non
     """The time of the chunk's last record (its own, or forward-filled), for the next chunk's leading records."""
     if not dec.offsets:
         return t_before
-    times = record_times(dec, float('nan') if t_before is None else t_before)  # NaN: no time stamp so far
+    times = record_times(dec, float("nan") if t_before is None else t_before)  # NaN: no time stamp so far
     last = max((n for n in times if times[n].size), key=lambda n: int(dec.offsets[n][-1]), default=None)
     if last is None:
         return t_before
