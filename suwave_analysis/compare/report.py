@@ -71,6 +71,7 @@ class TrialComparison:
     t_ref_s: float = 0.0
     model: str = ""
     model_values: dict[str, dict[str, Any]] = field(default_factory=dict)
+    clocks: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
     def significant(self) -> list[Finding]:
@@ -85,7 +86,7 @@ class TrialComparison:
                 "events": self.events, "nuisance": self.nuisance,
                 "phases": [p.to_dict() for p in self.phases],
                 "findings": [f.to_dict() for f in self.findings],
-                "residual_tests": self.residual_tests}
+                "residual_tests": self.residual_tests, "clocks": self.clocks}
 
 
 @dataclass
@@ -201,6 +202,8 @@ class ComparisonReport:
                        for n, b in t.nuisance.items()]
             params += [block_entry(n, b, scope=t.name, path=f"{at}.model_values.{n}", trial=t.name, file=t.path,
                                    source="trial (sidecar or vehicle)") for n, b in t.model_values.items()]
+            params += [block_entry("clock_offset", b, scope=t.name, path=f"{at}.clocks.[{n}]", trial=t.name,
+                                   file=t.path) for n, b in t.clocks.items()]
             for c, m in t.channels.items():
                 errors += [error_entry("rmse", m.rmse, m.unit, scope=t.name, path=f"{at}.channels.{c}.rmse",
                                        trial=t.name, file=t.path, channel=c),
@@ -297,7 +300,22 @@ def analyse(problem: ComparisonProblem, values: Mapping[str, float] | None = Non
         out.append(TrialComparison(m.name, str(m.trial.path), (float(m.window[0]), float(m.window[1])), chans,
                                    m.events(mv, nv), nuis[m.name], phases, findings, tests,
                                    float(np.sqrt(np.mean(wr ** 2))) if wr.size else float("nan"),
-                                   float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m)))
+                                   float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m),
+                                   clock_blocks(getattr(m.trial, "clocks", ()))))
+    return out
+
+
+def clock_blocks(clocks: Sequence[Any]) -> dict[str, dict[str, Any]]:
+    """``{companion: {"value", "unit", "stderr", "ci95", "source", "reference", "correlation"}}`` of a trial's
+    clock offsets (``t_trial = t_companion + value``; ``stderr`` None for a declared ``clock_offset_s``)."""
+    out = {}
+    for c in clocks:
+        se = float(c.stderr_s) if np.isfinite(c.stderr_s) else None
+        ci = [c.offset_s - 1.96 * se, c.offset_s + 1.96 * se] if se is not None else None
+        out[str(c.source)] = {"value": float(c.offset_s), "unit": "s", "stderr": se, "ci95": ci,
+                              "source": str(c.method), "reference": str(c.reference),
+                              "correlation": float(c.correlation) if np.isfinite(c.correlation) else None,
+                              "vary": se is not None}
     return out
 
 

@@ -260,6 +260,10 @@ class Trial:
     segment : Segment, optional
         For a trial cut from a flight log: its segment (kind, number, time window); ``name`` is then
         ``"<log>#<kind><n>"`` and ``recording`` holds the standard tables over the window only.
+    clocks : tuple
+        The clock offsets of the trial's ``companions`` onto its clock
+        (:class:`~suwave_analysis.signals.clock.ClockOffset`, set by
+        :func:`~suwave_analysis.kinds.clocks.align_trial`); empty until aligned.
     """
 
     path: Path
@@ -271,6 +275,7 @@ class Trial:
     notes: str = ""
     sources: Mapping[str, str] = field(default_factory=dict)
     segment: Any = None
+    clocks: tuple = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "path", Path(self.path))
@@ -285,7 +290,7 @@ class Trial:
 
     def __reduce__(self):  # mapping proxies do not pickle (process pools): rebuild from plain dicts
         return (Trial, (self.path, self.name, self.kind, self.recording, _plain(self.config), dict(self.vehicle),
-                        self.notes, dict(self.sources), self.segment))
+                        self.notes, dict(self.sources), self.segment, tuple(self.clocks)))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly summary: the recording summary plus name, kind, config, sources, vehicle."""
@@ -294,6 +299,8 @@ class Trial:
                    vehicle=dict(self.vehicle), notes=self.notes)
         if self.segment is not None:
             out["segment"] = self.segment.to_dict()
+        if self.clocks:
+            out["clocks"] = [c.to_dict() for c in self.clocks]
         return out
 
 

@@ -84,6 +84,16 @@ def _positive(value: Any) -> float:
 
 
 _positive.expected = "a positive number"  # type: ignore[attr-defined]
+
+
+def _paths(value: Any) -> tuple[str, ...]:
+    items = [value] if isinstance(value, str) else value
+    if not isinstance(items, (list, tuple)) or not items or not all(isinstance(v, str) and v.strip() for v in items):
+        raise TypeError
+    return tuple(v.strip() for v in items)
+
+
+_paths.expected = "a file name or a list of file names"  # type: ignore[attr-defined]
 _number.expected = "a number"  # type: ignore[attr-defined]
 _string.expected = "a string"  # type: ignore[attr-defined]
 
@@ -94,6 +104,8 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "format": (_string, "ingester name, to force a format instead of detecting it"),
     "motor_angle_deg": (_number, "motor angle qC [deg] (default -5.12)"),
     "t_command_s": (_number, "time of the full-throttle step in the file's clock [s]"),
+    "t_command_stderr_s": (_positive, "uncertainty of t_command_s [s]: the comparison fits the command time within "
+                                      "± 3 of it (set from a companion's clock offset)"),
     "throttle_cut_s": (_positive, "righting: throttle cut t_c of the pulse, from the command [s] (default 0.30)"),
     "water_level_mm": (_number, "height of the water surface in the capture volume [mm] (default 0)"),
     "subject": (_string, "Vicon subject of the vehicle's markers (default 'SUWAVE')"),
@@ -113,6 +125,11 @@ SCHEMA: dict[str, tuple[Callable[[Any], Any], str]] = {
     "thrust_capacity_N": (_positive, "load-cell capacity [N] (clipping check)"),
     "clock_offset_s": (_number, "added to every time stamp of the file: its clock on the session's reference "
                                 "clock [s] (from suwave_analysis.signals.clock)"),
+    "companions": (_paths, "other recordings of the same trial on their own clocks (an autopilot log, a drop "
+                           "logger), relative to the trial file's directory: compare/diagnose align them "
+                           "(docs/flight_logs.md, Clocks)"),
+    "clock_marker": (_string, "Vicon marker (or pose topic) whose |p'' + g| is matched against a companion's "
+                              "accelerometer: the one nearest the autopilot (default: the marker seen longest)"),
     "segment": (_string, "flight logs: the segments to analyse, e.g. 'impact2', 'impact1-4,thrust', 'all'"),
 }
 TABLE_KEYS = {

@@ -13,7 +13,8 @@ bodies' origins, taken at the pivot Wo) and ``wing.pitch``, ``body.pitch`` [rad]
 uses up to 0.2 s of the still vehicle before the command (it pins the frame offsets).
 
 Nuisance parameters: ``t_cmd`` (free unless the sidecar gives ``t_command_s``; otherwise estimated from
-the motion onset and a grid search), ``dZ`` (water-level offset), ``X0``, ``Y0`` (capture-frame origin),
+the motion onset and a grid search; with ``t_command_stderr_s`` too -- a command time read from a companion
+log on an estimated clock -- fitted within ±3 of it), ``dZ`` (water-level offset), ``X0``, ``Y0`` (capture-frame origin),
 ``yaw`` (capture-frame yaw about the vertical).
 """
 
@@ -191,13 +192,17 @@ class TakeoffMeasurement(Measurement):
         self._t_end = min(T_MAX_S, end_rel + 0.15)
         # command time
         t_cmd = self._config_time("t_command_s")
-        known = t_cmd is not None
-        if known:
-            t_cmd, src = float(t_cmd), "sidecar"
+        se = trial.get("t_command_stderr_s")  # a command time known within an uncertainty (a companion's clock)
+        known = t_cmd is not None and se is None
+        half = 0.1
+        if t_cmd is not None:
+            t_cmd = float(t_cmd)
+            src = "sidecar" if se is None else f"{trial.sources.get('t_command_s', 'sidecar')} (fitted within ± 3σ)"
+            half = 0.1 if se is None else max(3.0 * float(se), 1e-3)
         else:
             t_cmd, src = self._estimate_command(base, end_rel), "estimated"
         X0, Y0, dZ = self._frame_offsets(base, t_cmd, 0.0, end_rel)
-        self._add_nuisance("t_cmd", t_cmd, t_cmd - 0.1, t_cmd + 0.1, "s", "command time in the file's clock", src,
+        self._add_nuisance("t_cmd", t_cmd, t_cmd - half, t_cmd + half, "s", "command time in the file's clock", src,
                            vary=not known)
         self._add_nuisance("dZ", dZ, dZ - 0.05, dZ + 0.05, "m", "water-level offset (added to water_level_mm)",
                            "still-frame mean")

@@ -31,7 +31,8 @@ def as_trials(trials: Iterable[Trial | str | PathLike] | Trial | str | PathLike,
         Trial records are used as they are; paths (files or campaign directories) are loaded with
         :func:`~suwave_analysis.ingest.campaign.load_trials` (``on_error="collect"``). A file whose kind
         is given nowhere (no sidecar, campaign or directory name) is read as ``kind``; files of another
-        kind found in a directory are skipped, named ones are failures.
+        kind found in a directory are skipped, named ones are failures. Trials with ``companions`` come
+        back aligned (:func:`~.clocks.align_trial`); one that cannot be is a failure.
     kind : str
         ``"thrust"`` or ``"impact"``; trials of another kind are failures.
     overrides : mapping, optional
@@ -74,7 +75,9 @@ def as_trials(trials: Iterable[Trial | str | PathLike] | Trial | str | PathLike,
                                                    trial=str(t.path))))
         else:
             kept.append(t)
-    return kept, failures
+    from .clocks import align_trials  # companions (other recordings of a trial) onto the trial's clock
+
+    return align_trials(kept, failures), failures
 
 
 def nothing_fitted_reason(kind: str, n_trials: int, failures: list[Any], skipped: list[tuple[str, str]]) -> str:

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..data import sampling_rate
 from .align import estimate_lag
 from .derivatives import savgol_derivative
 
@@ -42,6 +43,9 @@ __all__ = ["ClockOffset", "clock_offset", "align_imu_to_positions", "align_throt
            "system_time_offset", "specific_force_magnitude", "boot_to_log_offset"]
 
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
+TEMPLATE_RATIO = 0.8  #: a recording shorter than this fraction of the other is taken to lie within it
+TEMPLATE_MARGIN_S = 0.5  #: the refinement after template matching searches this far either side [s]
+SHOCK_S = 0.05  #: running-median window of the accelerometer magnitude against positions [s]
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,18 @@ def clock_offset(t_ref: np.ndarray, y_ref: np.ndarray, t_src: np.ndarray, y_src:
     base = float(t_ref[0] - t_src[0])
     ts = t_src + base  # both start together: the rest of the offset is a lag of any sign
     span = max(t_ref[-1] - t_ref[0], t_src[-1] - t_src[0])
+    short = min(t_ref[-1] - t_ref[0], t_src[-1] - t_src[0])
+    if max_lag_s is None and short <= TEMPLATE_RATIO * span:
+        # one recording within the other: find it by normalised template matching, then refine near there
+        rate = rate_hz or max(sampling_rate(t_ref), sampling_rate(ts))
+        coarse = _template_lag(t_ref, y_ref, ts, y_src, rate)
+        # the same stretch of both (a part of one that the other lacks biases the correlation)
+        keep = (ts - coarse >= t_ref[0]) & (ts - coarse <= t_ref[-1])
+        keep_r = (t_ref >= ts[0] - coarse) & (t_ref <= ts[-1] - coarse)
+        if keep.sum() >= 10 and keep_r.sum() >= 10:
+            ts, y_src, t_ref, y_ref = ts[keep], y_src[keep], t_ref[keep_r], y_ref[keep_r]
+            ts, base = ts - coarse, base - coarse  # the lag left is small
+            max_lag_s = max(TEMPLATE_MARGIN_S, 10.0 / rate)
     lag = estimate_lag(t_ref, y_ref, ts, y_src, max_lag_s=float(max_lag_s or span), rate_hz=rate_hz)
     offset = base - lag.lag_s
     # jackknife: drop one block of the overlap at a time and correlate again near the estimate
@@ -149,6 +165,33 @@ def clock_offset(t_ref: np.ndarray, y_ref: np.ndarray, t_src: np.ndarray, y_src:
                        float(lag.correlation), method, float(lag.resolution_s))
 
 
+def _template_lag(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: np.ndarray, rate: float) -> float:
+    """Lag of ``b`` against ``a`` (as :func:`~.align.estimate_lag`) where the shorter lies within the longer:
+    the maximum of the normalised cross-correlation of the shorter over every window of the longer (each
+    window's own mean and energy, so stretches of the longer that the shorter does not cover do not count)."""
+    ga = np.arange(t_a[0], t_a[-1], 1.0 / rate)
+    gb = np.arange(t_b[0], t_b[-1], 1.0 / rate)
+    ya, yb = np.interp(ga, t_a, a), np.interp(gb, t_b, b)
+    a_is_short = ga.size <= gb.size
+    tpl, lng = (ya, yb) if a_is_short else (yb, ya)
+    n, m = tpl.size, lng.size
+    tz = tpl - tpl.mean()
+    nfft = 1 << int(np.ceil(np.log2(n + m)))
+    num = np.fft.irfft(np.fft.rfft(lng, nfft) * np.conj(np.fft.rfft(tz, nfft)), nfft)[:m - n + 1]
+    c1 = np.concatenate([[0.0], np.cumsum(lng)])
+    c2 = np.concatenate([[0.0], np.cumsum(lng * lng)])
+    s1, s2 = c1[n:] - c1[:-n], c2[n:] - c2[:-n]
+    var = np.maximum(s2 - s1 * s1 / n, 1e-12 * max(float(s2.max()), 1e-300))
+    r = num / (np.sqrt(var) * max(float(np.linalg.norm(tz)), 1e-300))
+    k = int(np.argmax(r))
+    if 0 < k < r.size - 1:  # parabolic refinement between grid points
+        den = r[k - 1] - 2.0 * r[k] + r[k + 1]
+        k = k + (0.5 * (r[k - 1] - r[k + 1]) / den if den < 0 else 0.0)
+    if a_is_short:  # b's time gb[0] + k dt shows a's start
+        return float(gb[0] + k / rate - ga[0])
+    return float(gb[0] - (ga[0] + k / rate))
+
+
 def specific_force_magnitude(t_s: np.ndarray, p_m: np.ndarray, *, window_s: float = 0.2, g: float = G_N,
                              up_axis: int = 2) -> np.ndarray:
     """``|p'' + g ẑ|`` [m/s^2] of positions ``p_m`` (n, 3) in axes with ``up_axis`` pointing up.
@@ -163,16 +206,23 @@ def specific_force_magnitude(t_s: np.ndarray, p_m: np.ndarray, *, window_s: floa
 
 def align_imu_to_positions(t_pos: np.ndarray, p_m: np.ndarray, t_imu: np.ndarray, a_mps2: np.ndarray, *,
                            window_s: float = 0.2, source: str = "autopilot", reference: str = "motion capture",
-                           up_axis: int = 2) -> ClockOffset:
+                           up_axis: int = 2, median_s: float = SHOCK_S) -> ClockOffset:
     """Offset of an IMU's clock onto a motion-capture clock: ``|f|`` against ``|p'' + g ẑ|``.
 
-    The accelerometer magnitude is smoothed over the same window (a Savitzky-Golay filter of order 3), so
-    both signals have the same bandwidth.
+    The accelerometer magnitude goes through a running median over ``median_s`` (a shock shorter than
+    about half of it -- a latch closing, a water slap -- is felt by the accelerometer but is a mere kink in
+    the positions, and would pull the correlation), then is smoothed over the same window as the positions
+    (a Savitzky-Golay filter of order 3), so both signals have the same bandwidth.
     """
-    t_imu = np.asarray(t_imu, float)
-    mag = np.linalg.norm(np.asarray(a_mps2, float), axis=1)
+    from scipy.ndimage import median_filter
+
     from .derivatives import savgol_smooth
 
+    t_imu = np.asarray(t_imu, float)
+    mag = np.linalg.norm(np.asarray(a_mps2, float), axis=1)
+    if median_s > 0 and t_imu.size > 2:
+        k = int(round(median_s / float(np.median(np.diff(t_imu))))) | 1
+        mag = median_filter(mag, size=k, mode="nearest") if k > 1 else mag
     mag_s = savgol_smooth(t_imu, mag, window_s=window_s)
     ref = specific_force_magnitude(t_pos, p_m, window_s=window_s, up_axis=up_axis)
     return clock_offset(t_pos, ref, t_imu, mag_s, source=source, reference=reference,

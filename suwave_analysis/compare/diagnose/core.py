@@ -445,8 +445,10 @@ def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequen
     -------
     DiagnosisReport
     """
+    from ...kinds.clocks import align_trials
     from .adapters import comparison_builder
 
+    trials = align_trials(list(trials))  # companions onto each trial's clock (kept when already aligned)
     if fit is None:
         fit = list(get_kind(model).fitted)
     build, discover_fn, findings_fn, unit, names = comparison_builder(trials, model, effects=effects, fit=fit)

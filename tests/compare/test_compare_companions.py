@@ -1,0 +1,58 @@
+"""A Vicon takeoff with its autopilot's DataFlash log (companion) on an unknown clock: compare aligns them.
+
+Without any offset given, the comparison must reach the result it reaches with the true offset declared
+(``clock_offset_s`` in the log's sidecar), the estimated offset must be within one capture frame of the truth
+and within its reported uncertainty, and the offset must be reported as a typed record (unit s, source).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from suwave_analysis.compare import compare
+from suwave_analysis.errors import InputError, ParameterError
+from suwave_analysis.ingest.campaign import load_trials
+from suwave_analysis.kinds.clocks import align_trial
+from suwave_analysis.synth.companions import make_takeoff_with_log
+from suwave_analysis.synth.writers import write_sidecar
+
+VICON_FRAME_S = 0.01  #: the capture's frame period (100 Hz)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_companion_offset_unknown_equals_declared(tmp_path, seed):
+    truth = make_takeoff_with_log(tmp_path / "auto", seed=seed)
+    rep = compare([truth["vicon"]], model="takeoff")
+    t = rep.trials[0]
+    clk = t.clocks[truth["log"].name]
+    err = clk["value"] - truth["clock_offset_s"]
+    assert abs(err) < VICON_FRAME_S, clk
+    assert clk["unit"] == "s" and 0 < clk["stderr"] and abs(err) < 2.5 * clk["stderr"] + 1e-3
+    assert "|p'' + g|" in clk["source"] and "SUWAVE:B1" in clk["source"]
+    rec = [p for p in rep.to_dict()["records"]["parameters"] if p["name"] == "clock_offset"]
+    assert len(rec) == 1 and rec[0]["unit"] == "s" and rec[0]["stderr"] == clk["stderr"]
+    # the same trial with the true offset declared in the log's sidecar
+    decl = make_takeoff_with_log(tmp_path / "declared", seed=seed)
+    write_sidecar(decl["log"], {"clock_offset_s": truth["clock_offset_s"]})
+    rep_d = compare([decl["vicon"]], model="takeoff")
+    td = rep_d.trials[0]
+    assert td.clocks[decl["log"].name]["stderr"] is None  # declared: no uncertainty known
+    tc, tc_d = t.nuisance["t_cmd"]["value"], td.nuisance["t_cmd"]["value"]
+    assert abs(tc_d - truth["t_command_s"]) < 1e-6  # the log's throttle step on the declared clock
+    assert abs(tc - tc_d) < 1e-3  # fitted within the clock's uncertainty: the comparison refines it
+    assert "fitted within" in t.nuisance["t_cmd"]["source"]
+    assert t.weighted_rmse == pytest.approx(td.weighted_rmse, rel=0.15)
+    for c in t.channels:
+        assert t.channels[c].rmse == pytest.approx(td.channels[c].rmse, rel=0.2, abs=1e-3)
+
+
+def test_companion_without_a_shared_signal_is_refused(tmp_path):
+    truth = make_takeoff_with_log(tmp_path, seed=4)
+    write_sidecar(truth["vicon"], {"kind": "takeoff", "companions": ["takeoff.csv"]})  # itself: no accelerometer
+    trial = load_trials([truth["vicon"]])[0]
+    with pytest.raises(ParameterError, match="no shared signal"):
+        align_trial(trial)
+    write_sidecar(truth["vicon"], {"kind": "takeoff", "companions": ["missing.bin"]})
+    with pytest.raises(InputError, match="companion not found"):
+        align_trial(load_trials([truth["vicon"]])[0])
