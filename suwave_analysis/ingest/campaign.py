@@ -32,8 +32,8 @@ from .channels import FLIGHT_FORMATS, map_channels
 from .sidecar import DEFAULT_MARKERS, DEFAULTS, KINDS, load_toml, validate
 
 __all__ = ["Trial", "ResolvedConfig", "load_trials", "resolve_config", "iter_data_files", "is_data_file",
-           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "log_trials", "split_selector",
-           "crop_segment"]
+           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "find_log_segments", "log_trials",
+           "split_selector", "crop_segment"]
 
 CAMPAIGN_FILE = "campaign.toml"
 #: suffixes that are never measurement files
@@ -353,8 +353,36 @@ def split_selector(path: str | PathLike[str]) -> tuple[Path, str | None]:
     return Path(base), sel or None
 
 
+def find_log_segments(path: Path, overrides: Mapping[str, Any] | None = None, name: str | None = None
+                      ) -> tuple[ResolvedConfig, Recording, list[Any]]:
+    """A flight log's resolved keys, its recording (standard tables) and every segment found in it.
+
+    Raises
+    ------
+    InputError
+        The file is not a flight log.
+    """
+    from . import segments as seg
+
+    res = resolve_config(path, overrides, require_kind=False)
+    if _streamable(path, res.config):
+        from .segments_stream import stream_segments
+
+        found, rec = stream_segments(path, name or path.stem, res.config.get("channels"),
+                                     where=_channels_where(res.config, res.sources),
+                                     accel_range_g=res.config.get("accel_range_g"),
+                                     clock_offset_s=float(res.config.get("clock_offset_s") or 0.0))
+        return res, rec, found
+    rec = read_recording(path, res.config, sources=res.sources)
+    if rec.format not in FLIGHT_FORMATS:
+        raise InputError(path, problem=f"not a flight log (format {rec.format})",
+                         expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
+    return res, rec, seg.find_segments(rec, name or path.stem)
+
+
 def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | None = None,
-                   selector: str | None = None, name: str | None = None) -> list[Trial]:
+                   selector: str | None = None, name: str | None = None,
+                   loaded: tuple[ResolvedConfig, Recording, list[Any]] | None = None) -> list[Trial]:
     """The trials cut from one flight log: one per segment, ``<log>#<kind><n>`` (see :mod:`.segments`).
 
     Parameters
@@ -368,6 +396,8 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
         Segment selector; wins over the ``segment`` key.
     name : str, optional
         Prefix of the trial names (default: the log's stem).
+    loaded : tuple, optional
+        :func:`find_log_segments` of this log, when already read.
 
     Raises
     ------
@@ -377,20 +407,7 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
     from . import segments as seg
 
     path, sel_in_path = split_selector(path)
-    res = resolve_config(path, overrides, require_kind=False)
-    if _streamable(path, res.config):
-        from .segments_stream import stream_segments
-
-        found, rec = stream_segments(path, name or path.stem, res.config.get("channels"),
-                                     where=_channels_where(res.config, res.sources),
-                                     accel_range_g=res.config.get("accel_range_g"),
-                                     clock_offset_s=float(res.config.get("clock_offset_s") or 0.0))
-    else:
-        rec = read_recording(path, res.config, sources=res.sources)
-        if rec.format not in FLIGHT_FORMATS:
-            raise InputError(path, problem=f"not a flight log (format {rec.format})",
-                             expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
-        found = seg.find_segments(rec, name or path.stem)
+    res, rec, found = loaded or find_log_segments(path, overrides, name)
     if not found:
         raise InputError(path, problem="refused: no segment", found=seg.refusal(rec),
                          expected="dives (free fall + entry) or throttle steps")

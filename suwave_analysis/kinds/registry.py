@@ -25,7 +25,7 @@ from ..errors import UnknownKindError
 __all__ = ["TrialKind", "kind_names", "report_order", "get_kind", "kind_of", "make_model"]
 
 #: modules of this package that are infrastructure, not kinds
-_INFRASTRUCTURE = frozenset({"base", "basis", "registry", "trials", "config"})
+_INFRASTRUCTURE = frozenset({"base", "basis", "registry", "trials", "config", "clocks"})
 
 
 @dataclass(frozen=True)

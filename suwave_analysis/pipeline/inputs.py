@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from ..errors import SuwaveError
-from ..ingest.campaign import is_flight_log, iter_data_files, segment_trials, split_selector
+from ..ingest.campaign import find_log_segments, is_flight_log, iter_data_files, segment_trials, split_selector
 
 __all__ = ["discover", "sidecars_of", "campaign_of", "relname"]
 
@@ -74,17 +74,34 @@ def campaign_of(path: Path, root: Path) -> Path:
     return root
 
 
-def segment_units(path: Path, overrides: Mapping[str, Any]) -> list[tuple[Path, str | None]]:
+def segment_units(path: Path, overrides: Mapping[str, Any], logs: dict[Path, dict[str, Any]] | None = None
+                  ) -> list[tuple[Path, str | None]]:
     """``[(path, None)]`` for a lab file; for a flight log ``[(LOG#<kind><n>, "<kind><n>"), ...]``, one per
     segment its selector (``inputs.paths = ["flight.bin#impact1-4"]``, or a ``segment`` key) chooses.
 
-    A log without segments stays one unit (its load fails with the reason).
+    A log without segments stays one unit (its load fails with the reason). With ``logs``, each flight log
+    read gets its :func:`~.timeline.log_entry` there (the report's timeline).
     """
+    from ..ingest import segments as seg
+    from .timeline import log_entry
+
     base, sel = split_selector(path)
     if sel is None and not is_flight_log(base):
         return [(path, None)]
+    ov = dict(overrides) or None
     try:
-        trials = segment_trials(base, dict(overrides) or None, sel)
+        loaded = find_log_segments(base, ov)
     except SuwaveError:
+        return [(path, None)]
+    res, rec, found = loaded
+    selector = sel or res.config.get("segment")
+    try:
+        trials = segment_trials(base, ov, sel, loaded=loaded)
+    except SuwaveError:
+        trials = []
+    if logs is not None:
+        logs[base] = log_entry(base, rec, found, [t.segment.label for t in trials], selector, res.kind,
+                               None if found else seg.refusal(rec))
+    if not trials:
         return [(path, None)]
     return [(Path(f"{base}#{t.segment.label}"), t.segment.label) for t in trials]

@@ -42,6 +42,7 @@ from .fingerprint import code_fingerprint
 from .inputs import campaign_of, discover, relname, segment_units, sidecars_of
 from ..ingest.campaign import split_selector
 from .tasks import load_task, step_task, trial_task, validate_task
+from .timeline import timeline_figures, timeline_results
 from .schema import PipelineSpec, StepConfig, load_pipeline
 from .steps import Step, registered_steps
 
@@ -135,8 +136,10 @@ def _default_out(spec: PipelineSpec) -> Path:
     return spec.out if spec.out is not None else Path.cwd() / "reports" / spec.name
 
 
-def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple[list[dict[str, Any]], list[dict]]:
-    """One unit per data file (path, root, campaign, hashes, trial name, cache key), and the inputs' provenance."""
+def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str, logs: dict[Path, dict[str, Any]]
+           ) -> tuple[list[dict[str, Any]], list[dict]]:
+    """One unit per data file (path, root, campaign, hashes, trial name, cache key), and the inputs' provenance;
+    ``logs`` receives every flight log's timeline entry (:mod:`.timeline`)."""
     units = []  # one per data file
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
@@ -144,7 +147,7 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
         sha = sha256_file(base)
         sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
         campaign = campaign_of(base, root)
-        for p, seg in segment_units(path, overrides):  # a flight log: one unit per segment
+        for p, seg in segment_units(path, overrides, logs):  # a flight log: one unit per segment
             units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
                           "segment": seg})
         provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
@@ -209,7 +212,8 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
     code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
-    units, provenance_inputs = _units(spec, overrides, code)
+    logs: dict[Path, dict[str, Any]] = {}
+    units, provenance_inputs = _units(spec, overrides, code, logs)
 
     outcomes: list[dict[str, Any]] = []
     bar = _Progress(progress)
@@ -288,7 +292,19 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     failures = _failures(trials, outcomes)
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi)
+    named = {_log_name(units, b): lg for b, lg in logs.items()}
+    results["logs"] = timeline_results(named, trials)
+    timelines = timeline_figures(named, results["logs"]) if figs_on else []
+    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi,
+                          timelines)
+
+
+def _log_name(units: list[dict[str, Any]], base: Path) -> str:
+    """A log's name in the run: the prefix of its trials' names (its stem, or its path when stems repeat)."""
+    for u in units:
+        if split_selector(u["path"])[0] == base:
+            return str(u["name"]).split("#", 1)[0]
+    return base.stem
 
 
 def _store(outcome: dict[str, Any], cache: Cache, outcomes: list[dict[str, Any]]) -> int:
@@ -394,7 +410,8 @@ def _sort_outcomes(outcomes: list[dict[str, Any]]) -> None:
 
 def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict[str, Any],
                    outcomes: list[dict[str, Any]], steps_reg: Mapping[Any, Step], catalogue: Any, run_id: str,
-                   started: datetime, static: bool | str | None, dpi: int) -> "RunResult":
+                   started: datetime, static: bool | str | None, dpi: int, timelines: list[dict[str, Any]] = ()
+                   ) -> "RunResult":
     """``results.json``, ``params.csv``, the catalogue rows, then ``index.html`` (last, atomically)."""
     rows = []
     for o in outcomes:
@@ -412,6 +429,7 @@ def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
                for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    figures += list(timelines)
     seen: dict[str, int] = {}
     for f in figures:  # one id per figure (two campaigns, two steps): file names and page anchors stay unique
         n = seen[f["id"]] = seen.get(f["id"], 0) + 1

@@ -62,9 +62,11 @@ class _Figures:
         self.used.add(uid)
         height = sum(int(p.get("height", 220)) + 30 for p in spec["panels"])
         notes = "".join(f'<p class="note">{e(n)}</p>' for n in spec.get("notes", []))
+        tab = spec.get("table")
+        rows = table(tab["headers"], tab["rows"]) if tab else ""
         return (f'<figure class="ifig"><div class="ftitle">{e(spec["title"])}</div>'
                 f"{embed_html(uid, self.items[id(spec)], height)}"
-                f"<figcaption>{e(spec.get('caption', ''))}</figcaption>{notes}</figure>")
+                f"<figcaption>{e(spec.get('caption', ''))}</figcaption>{notes}{rows}</figure>")
 
 
 def _fitted_rows(results: Mapping[str, Any], pooled_only: bool) -> list[dict[str, Any]]:
@@ -290,6 +292,21 @@ def _kind_section(kind: str, results: Mapping[str, Any], figs: _Figures) -> str:
     return "".join(out)
 
 
+def _logs(results: Mapping[str, Any], figs: _Figures) -> str:
+    """Every segmented flight log: its timeline with each segment, used or refused (with the reason)."""
+    specs = [s for s in figs.specs if s.get("step") == "segments"]
+    if not specs and not results.get("logs"):
+        return ""
+    out = ['<h2 id="logs">Flight logs</h2>']
+    for lg in results.get("logs", []):
+        n_used = sum(1 for s in lg.get("segments", []) if s.get("status") == "used")
+        out.append(f"<p>{e(lg.get('log'))} ({e(str(lg.get('file', '')).rsplit('/', 1)[-1])}): "
+                   f"{len(lg.get('segments', []))} segment(s), {n_used} used"
+                   + (f"; refused: {e(lg['refusal'])}" if lg.get("refusal") else "") + "</p>")
+    out.extend(figs.html(s) for s in specs)
+    return "".join(out)
+
+
 def _validation(results: Mapping[str, Any]) -> str:
     steps = [o for o in results.get("steps", []) if o.get("step") == "validate"]
     if not steps:
@@ -356,9 +373,11 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
     pipe, run = results.get("pipeline", {}), results.get("run", {})
     figs = _Figures(figures)
     title = pipe.get("title") or pipe.get("name") or "suwave report"
-    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in ("summary", *report_order(), "validation", "failures",
-                                                                "provenance"))
-    body = [_summary(results), *(_kind_section(k, results, figs) for k in report_order()), _validation(results),
+    sections = ("summary", *report_order(), *(("logs",) if results.get("logs") else ()), "validation", "failures",
+                "provenance")
+    nav = " · ".join(f'<a href="#{k}">{k}</a>' for k in sections)
+    body = [_summary(results), *(_kind_section(k, results, figs) for k in report_order()), _logs(results, figs),
+            _validation(results),
             _failures(results), _provenance(results)]
     js = bokeh_js() if figs.specs else ""
     parts = [

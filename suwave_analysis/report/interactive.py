@@ -53,6 +53,7 @@ def _plot(spec: Mapping[str, Any], p: Mapping[str, Any], x_range: Any, last: boo
     for s in p.get("spans", []):
         fig.add_layout(BoxAnnotation(left=s["x0"] * fx, right=s["x1"] * fx, fill_color=s.get("color") or "#d62728",
                                      fill_alpha=float(s.get("alpha", 0.12)), line_alpha=0.0))
+    _hover_spans(fig, p.get("spans", []), fx)
     for b in p.get("bands", []):
         fig.add_layout(BoxAnnotation(bottom=b["y0"] * fy, top=b["y1"] * fy, fill_color="#888888", fill_alpha=0.18,
                                      line_alpha=0.0))
@@ -91,6 +92,25 @@ def _plot(spec: Mapping[str, Any], p: Mapping[str, Any], x_range: Any, last: boo
         fig.legend.spacing = 0
         fig.legend.padding = 4
     return fig
+
+
+def _hover_spans(fig: Any, spans: Sequence[Mapping[str, Any]], fx: float) -> None:
+    """Labelled spans (a log's segments): a label on top of each, and its ``hover`` text under the mouse."""
+    from bokeh.models import ColumnDataSource, HoverTool, Label, Range1d
+
+    spans = [s for s in spans if s.get("label")]
+    if not spans:
+        return
+    fig.extra_y_ranges = {**fig.extra_y_ranges, "spans": Range1d(0, 1)}  # the full height, whatever the data
+    for s in spans:
+        fig.add_layout(Label(x=0.5 * (s["x0"] + s["x1"]) * fx, y=2, y_units="screen", text=str(s["label"]),
+                             text_font_size="8pt", text_align="center", text_color=s.get("color") or "#555555"))
+    src = ColumnDataSource({"left": [s["x0"] * fx for s in spans], "right": [s["x1"] * fx for s in spans],
+                            "hover": [str(s.get("hover", s["label"])) for s in spans],
+                            "color": [s.get("color") or "#d62728" for s in spans]})
+    r = fig.quad(left="left", right="right", bottom=0, top=1, source=src, fill_alpha=0.0, line_alpha=0.0,
+                 color="color", y_range_name="spans")
+    fig.add_tools(HoverTool(renderers=[r], tooltips=[("segment", "@hover")]))
 
 
 def bokeh_layout(spec: Mapping[str, Any]) -> Any:

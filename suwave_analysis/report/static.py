@@ -44,6 +44,10 @@ def static_figure(spec: Mapping[str, Any]) -> Any:
             for s in p.get("spans", []):
                 ax.axvspan(s["x0"] * fx, s["x1"] * fx, color=s.get("color") or "tab:red",
                            alpha=float(s.get("alpha", 0.12)), lw=0)
+                if s.get("label") and ax is axes[0]:  # labelled spans (a log's segments): named once, on top
+                    ax.annotate(s["label"], (0.5 * (s["x0"] + s["x1"]) * fx, 1.0), xycoords=("data", "axes fraction"),
+                                ha="center", va="bottom", fontsize=6, rotation=90 if len(p["spans"]) > 6 else 0,
+                                color=s.get("color") or "tab:red")
             for b in p.get("bands", []):
                 ax.axhspan(b["y0"] * fy, b["y1"] * fy, color="0.6", alpha=0.3, lw=0, label=b.get("label"))
             for v in p.get("vlines", []):
