@@ -136,11 +136,12 @@ def _default_out(spec: PipelineSpec) -> Path:
     return spec.out if spec.out is not None else Path.cwd() / "reports" / spec.name
 
 
-def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str, logs: dict[Path, dict[str, Any]]
-           ) -> tuple[list[dict[str, Any]], list[dict]]:
-    """One unit per data file (path, root, campaign, hashes, trial name, cache key), and the inputs' provenance;
-    ``logs`` receives every flight log's timeline entry (:mod:`.timeline`)."""
+def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str
+           ) -> tuple[list[dict[str, Any]], list[dict], dict[Path, dict[str, Any]]]:
+    """One unit per data file (path, root, campaign, hashes, trial name, cache key), the inputs' provenance, and
+    every flight log's timeline entry (:mod:`.timeline`)."""
     units = []  # one per data file
+    logs: dict[Path, dict[str, Any]] = {}
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
         base = split_selector(path)[0]
@@ -169,7 +170,7 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str, logs: di
     seen_p: set[str] = set()
     provenance_inputs = [p for p in provenance_inputs if not (p["path"] in seen_p or seen_p.add(p["path"]))]
 
-    return units, provenance_inputs
+    return units, provenance_inputs, logs
 
 
 def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | os.PathLike[str] | None = None,
@@ -212,8 +213,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
     code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
-    logs: dict[Path, dict[str, Any]] = {}
-    units, provenance_inputs = _units(spec, overrides, code, logs)
+    units, provenance_inputs, logs = _units(spec, overrides, code)
 
     outcomes: list[dict[str, Any]] = []
     bar = _Progress(progress)
@@ -292,19 +292,20 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     failures = _failures(trials, outcomes)
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    named = {_log_name(units, b): lg for b, lg in logs.items()}
-    results["logs"] = timeline_results(named, trials)
-    timelines = timeline_figures(named, results["logs"]) if figs_on else []
+    timelines = _timelines(results, units, logs, trials, figs_on)
     return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi,
                           timelines)
 
 
-def _log_name(units: list[dict[str, Any]], base: Path) -> str:
-    """A log's name in the run: the prefix of its trials' names (its stem, or its path when stems repeat)."""
-    for u in units:
-        if split_selector(u["path"])[0] == base:
-            return str(u["name"]).split("#", 1)[0]
-    return base.stem
+def _timelines(results: dict[str, Any], units: list[dict[str, Any]], logs: Mapping[Path, dict[str, Any]],
+               trials: list[dict[str, Any]], figs_on: bool) -> list[dict[str, Any]]:
+    """``results["logs"]`` (each segmented log's segments, used or refused) and its timeline figure specs."""
+    named = {}
+    for base, lg in logs.items():  # a log's name: the prefix of its trials' names (stem, or path if stems repeat)
+        names = [str(u["name"]).split("#", 1)[0] for u in units if split_selector(u["path"])[0] == base]
+        named[names[0] if names else base.stem] = lg
+    results["logs"] = timeline_results(named, trials)
+    return timeline_figures(named, results["logs"]) if figs_on else []
 
 
 def _store(outcome: dict[str, Any], cache: Cache, outcomes: list[dict[str, Any]]) -> int:

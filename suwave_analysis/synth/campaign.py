@@ -33,7 +33,7 @@ from . import sensors, writers, writers_mcap
 from .sensors import Noise
 
 __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", "effect_truth",
-           "DEFAULT_MARKERS", "KINDS"]
+           "DEFAULT_MARKERS", "KINDS", "marker_positions_of"]
 
 KINDS = ("takeoff", "impact", "thrust")
 _KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
@@ -472,7 +472,7 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
 
 
 # ---------------------------------------------------------------------------------------------------------- takeoff
-def _marker_positions(result: Any, marker_set: Mapping[str, Mapping[str, Any]], t: np.ndarray) -> dict[str, np.ndarray]:
+def marker_positions_of(result: Any, marker_set: Mapping[str, Mapping[str, Any]], t: np.ndarray) -> dict[str, np.ndarray]:
     """``{name: (n, 3)}`` N-frame positions [m] from the takeoff result's ``marker_positions``."""
     pos = result.marker_positions(marker_set, t)
     out: dict[str, np.ndarray] = {}
@@ -514,7 +514,7 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     keep = t_model <= t_sim[-1] + 1e-12  # a run that stops early (sunk, over-rotated) ends the capture
     t_file, t_model = t_file[keep], t_model[keep]
     idx = np.clip(np.searchsorted(t_sim, t_model - 1e-12), 0, t_sim.size - 1)
-    pos_u = _marker_positions(res, markers, t_sim)
+    pos_u = marker_positions_of(res, markers, t_sim)
     pos = {f"{subject}:{m}": p[idx][::sub] for m, p in pos_u.items()}
     seen = sensors.capture_markers(pos, rate_hz=rate, water_level_m=water, noise=noise, rng=rng)
     doc = sidecar_common("takeoff", hidden, var, f"synthetic takeoff {i + 1} of {n}, qC = {qc_deg:.3f} deg")
@@ -552,7 +552,7 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
              "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
              "_Bx": {"body": "B", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
              "_IMU": {"body": "B", "u_mm": 15.0, "v_mm": 0.0, "z_mm": 0.0}}
-    pr = {k: v[idx] for k, v in _marker_positions(res, probe, t_sim).items()}
+    pr = {k: v[idx] for k, v in marker_positions_of(res, probe, t_sim).items()}
     q_w = np.arctan2(pr["_Wx"][:, 1] - pr["_Wo"][:, 1], pr["_Wx"][:, 0] - pr["_Wo"][:, 0])
     th_b = np.unwrap(np.arctan2(pr["_Bx"][:, 1] - pr["_Wo"][:, 1], pr["_Bx"][:, 0] - pr["_Wo"][:, 0]))
     th_b_cap = th_b[::sub]

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..markers import DEFAULT_MARKERS
 from . import sensors, writers
-from .campaign import _marker_positions, kind_model
+from .campaign import marker_positions_of, kind_model
 from .flight_writers import DataflashStream, write_dataflash
 from .sensors import Noise
 
@@ -87,7 +87,7 @@ def make_takeoff_with_log(folder: str | PathLike[str], name: str = "takeoff", *,
     t_sim = np.asarray(res.t_s, float)
     keep = t_model <= t_sim[-1] + 1e-12
     t_frames, t_model = t_frames[keep], t_model[keep]
-    pos = _marker_positions(res, markers, t_sim)
+    pos = marker_positions_of(res, markers, t_sim)
     idx = np.clip(np.searchsorted(t_sim, t_model - 1e-12), 0, t_sim.size - 1)
     hand_p, _ = _handling(t_frames, t_cmd - 0.5, np.random.default_rng(seed + 1))
     seen = sensors.capture_markers({f"SUWAVE:{m}": p[idx] + hand_p for m, p in pos.items()}, rate_hz=vicon_rate_hz,
