@@ -288,13 +288,11 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
 
     elapsed, finished = time.perf_counter() - t_start, datetime.now(timezone.utc)
     trials = _trial_table(units, metas, outcomes)
-    _sort_outcomes(outcomes)
-    failures = _failures(trials, outcomes)
+    failures = _failures(trials, outcomes)  # outcomes sorted into report order first
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    timelines = _timelines(results, units, logs, trials, figs_on)
     return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi,
-                          timelines)
+                          _timelines(results, units, logs, trials, figs_on))
 
 
 def _timelines(results: dict[str, Any], units: list[dict[str, Any]], logs: Mapping[Path, dict[str, Any]],
@@ -470,7 +468,9 @@ def _results(spec: PipelineSpec, run: dict[str, Any], trials: list[dict[str, Any
 
 
 def _failures(trials: list[dict[str, Any]], outcomes: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The run's failures: trials that could not be loaded, failed steps, and partial results' skipped records."""
+    """The run's failures: trials that could not be loaded, failed steps, and partial results' skipped records
+    (``outcomes`` is sorted into report order first, :func:`_sort_outcomes`)."""
+    _sort_outcomes(outcomes)
     failures = [{"kind": t["kind"], "step": "load", "file": t["file"], "trial": t["name"], "error": t["error"]}
                 for t in trials if t["status"] == "failed" and t.get("load_failed")]
     failures += [{"kind": o["kind"], "step": o["step"], "scope": o["scope"], "file": ", ".join(o["files"]),
