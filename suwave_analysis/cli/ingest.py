@@ -47,7 +47,9 @@ def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any]
 
                 plot_dir.mkdir(parents=True, exist_ok=True)
                 fig_path = plot_dir / f"{path.stem}_segments.png"
-                segment_timeline_figure(rec, chosen).savefig(fig_path, dpi=100)
+                why = f"not chosen by the selector {segment or res.config.get('segment')!r}"
+                status = {s.name: ("" if s in chosen else why) for s in found}
+                segment_timeline_figure(rec, found, status=status).savefig(fig_path, dpi=100)
                 out["figure"] = str(fig_path)
     out["kind"] = res.kind or rec.kind
     config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in res.config.items()}

@@ -156,7 +156,7 @@ def test_segment_timeline_figure(dive_logs, tmp_path):
     fig = segment_timeline_figure(rec, segs, max_points=500)
     ax = fig.axes[0]
     assert len(ax.patches) == len(segs) == 3
-    assert [t.get_text() for t in ax.texts] == ["impact1", "impact2", "impact3"]
+    assert [t.get_text() for t in ax.texts] == ["d#impact1", "d#impact2", "d#impact3"]
     assert len(ax.lines[0].get_xdata()) <= 500
     assert main(["ingest", dive_logs["dataflash"]["path"], "--plot", str(tmp_path / "figs")]) == 0
     assert (tmp_path / "figs" / "d_segments.png").stat().st_size > 1000
