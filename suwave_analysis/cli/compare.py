@@ -80,6 +80,11 @@ def _print(report: Any) -> None:
         nu = ", ".join(f"{k}={_g(v['value'], 6)} {v['unit']} ({v.get('label') or v['source']})"
                        for k, v in t["nuisance"].items())
         click.echo(f"  nuisance: {nu}")
+        for comp, c in (t.get("clocks") or {}).items():
+            se = "declared" if c["stderr"] is None else f"± {_g(c['stderr'], 3)} s"
+            ref = c.get("refined")
+            more = f"; refined by the fitted command: {_g(ref['value'], 10)} ± {_g(ref['stderr'], 3)} s" if ref else ""
+            click.echo(f"  clock: {comp} -> {t['name']}: {_g(c['value'], 10)} s ({se}, {c['source']}){more}")
         for c, m in t["channels"].items():
             extra = ""
             if t["name"] in before and c in before[t["name"]]["channels"]:

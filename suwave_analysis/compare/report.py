@@ -204,6 +204,9 @@ class ComparisonReport:
                                    source="trial (sidecar or vehicle)") for n, b in t.model_values.items()]
             params += [block_entry("clock_offset", b, scope=t.name, path=f"{at}.clocks.[{n}]", trial=t.name,
                                    file=t.path) for n, b in t.clocks.items()]
+            params += [block_entry("clock_offset_refined", b["refined"], scope=t.name,
+                                   path=f"{at}.clocks.[{n}].refined", trial=t.name, file=t.path)
+                       for n, b in t.clocks.items() if b.get("refined")]
             for c, m in t.channels.items():
                 errors += [error_entry("rmse", m.rmse, m.unit, scope=t.name, path=f"{at}.channels.{c}.rmse",
                                        trial=t.name, file=t.path, channel=c),
@@ -301,21 +304,32 @@ def analyse(problem: ComparisonProblem, values: Mapping[str, float] | None = Non
                                    m.events(mv, nv), nuis[m.name], phases, findings, tests,
                                    float(np.sqrt(np.mean(wr ** 2))) if wr.size else float("nan"),
                                    float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m),
-                                   clock_blocks(getattr(m.trial, "clocks", ()))))
+                                   clock_blocks(m, nuis[m.name])))
     return out
 
 
-def clock_blocks(clocks: Sequence[Any]) -> dict[str, dict[str, Any]]:
-    """``{companion: {"value", "unit", "stderr", "ci95", "source", "reference", "correlation"}}`` of a trial's
-    clock offsets (``t_trial = t_companion + value``; ``stderr`` None for a declared ``clock_offset_s``)."""
+def clock_blocks(m: Any, nuisance: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """``{companion: {"value", "unit", "stderr", "ci95", "source", "reference", "correlation", "refined"}}`` of
+    a trial's clock offsets (``t_trial = t_companion + value``; ``stderr`` None for a declared
+    ``clock_offset_s``). ``refined``: when the command time came from that companion's throttle step and was
+    fitted, the offset the fitted command time gives (its stderr the fit's), else None."""
     out = {}
-    for c in clocks:
+    trial = m.trial
+    tc = nuisance.get("t_cmd", {})
+    for c in getattr(trial, "clocks", ()):
         se = float(c.stderr_s) if np.isfinite(c.stderr_s) else None
         ci = [c.offset_s - 1.96 * se, c.offset_s + 1.96 * se] if se is not None else None
+        refined = None
+        if (str(trial.sources.get("t_command_s", "")).startswith(f"companion {c.source},") and tc.get("free")
+                and tc.get("stderr") is not None):
+            t_fit = float(tc["value"]) + float(getattr(m, "t_ref_s", 0.0))  # the fitted command, file clock
+            value = c.offset_s + t_fit - float(trial.get("t_command_s"))
+            refined = {"value": value, "unit": "s", "stderr": float(tc["stderr"]),
+                       "source": "the fitted command time against the companion's throttle step"}
         out[str(c.source)] = {"value": float(c.offset_s), "unit": "s", "stderr": se, "ci95": ci,
                               "source": str(c.method), "reference": str(c.reference),
                               "correlation": float(c.correlation) if np.isfinite(c.correlation) else None,
-                              "vary": se is not None}
+                              "vary": se is not None, "refined": refined}
     return out
 
 

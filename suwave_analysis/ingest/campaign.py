@@ -33,7 +33,7 @@ from .sidecar import DEFAULT_MARKERS, DEFAULTS, KINDS, load_toml, validate
 
 __all__ = ["Trial", "ResolvedConfig", "load_trials", "resolve_config", "iter_data_files", "is_data_file",
            "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "find_log_segments", "log_trials",
-           "split_selector", "crop_segment"]
+           "split_selector", "crop_segment", "companion_files"]
 
 CAMPAIGN_FILE = "campaign.toml"
 #: suffixes that are never measurement files
@@ -87,6 +87,21 @@ def iter_data_files(paths: Iterable[str | PathLike[str]] | str | PathLike[str]) 
             if key not in seen:
                 seen.add(key)
                 out.append(f)
+    return out
+
+
+def companion_files(files: Iterable[Path]) -> set[Path]:
+    """The files (resolved) that a file of ``files`` names in its ``companions`` key: recordings of another
+    file's trial, aligned onto it by the comparison, not trials of their own."""
+    out: set[Path] = set()
+    for f in files:
+        base = split_selector(f)[0]
+        try:
+            names = resolve_config(base, require_kind=False).config.get("companions") or ()
+        except SuwaveError:
+            continue
+        named = {(p if p.is_absolute() else base.parent / p).resolve() for p in map(Path, names)}
+        out.update(named - {base.resolve()})
     return out
 
 
@@ -507,7 +522,7 @@ def load_trials(paths: Any, overrides: Mapping[str, Any] | None = None, *,
 
 
 def load_trials(paths, overrides=None, *, on_error="raise"):
-    """Load every trial under ``paths``.
+    """Load every trial under ``paths`` (a file another one names in ``companions`` is not a trial of its own).
 
     Parameters
     ----------
@@ -527,6 +542,8 @@ def load_trials(paths, overrides=None, *, on_error="raise"):
     if on_error not in ("raise", "collect"):
         raise ValueError(f"on_error must be 'raise' or 'collect', got {on_error!r}")
     files = iter_data_files(paths)
+    comps = companion_files(files)
+    files = [f for f in files if f.resolve() not in comps]  # another trial's companion is not a trial
     stems: dict[str, int] = {}
     for f in files:
         stem = split_selector(f)[0].stem

@@ -7,16 +7,18 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from ..errors import SuwaveError
-from ..ingest.campaign import find_log_segments, is_flight_log, iter_data_files, segment_trials, split_selector
+from ..ingest.campaign import (companion_files, find_log_segments, is_flight_log, iter_data_files, segment_trials,
+                               split_selector)
 
-__all__ = ["discover", "sidecars_of", "campaign_of", "relname"]
+__all__ = ["discover", "sidecars_of", "campaign_of", "relname", "companions_of"]
 
 
 def discover(inputs: Sequence[Path], exclude: Sequence[str] = ()) -> list[tuple[Path, Path]]:
     """Data files under ``inputs`` as ``(file, input_root)``, in sorted order per input.
 
     The rules are the campaign loader's (:func:`suwave_analysis.ingest.campaign.iter_data_files`):
-    directories are recursed; sidecars, ``campaign.toml``, README/notes and hidden files are not data.
+    directories are recursed; sidecars, ``campaign.toml``, README/notes and hidden files are not data, nor
+    are the files another file names in ``companions``.
     ``exclude`` globs are matched against the path relative to its input and against the file name.
     """
     out: list[tuple[Path, Path]] = []
@@ -24,7 +26,11 @@ def discover(inputs: Sequence[Path], exclude: Sequence[str] = ()) -> list[tuple[
     for root in inputs:
         root = Path(root)
         base = root if root.is_dir() else root.parent
-        for f in iter_data_files([root]):
+        files = iter_data_files([root])
+        comps = companion_files(files)  # another trial's companion is not a trial
+        for f in files:
+            if f.resolve() in comps:
+                continue
             f = f.resolve()
             rel = str(f.relative_to(base)) if base in f.parents else f.name
             if f in seen or any(fnmatch(rel, pat) or fnmatch(f.name, pat) for pat in exclude):
@@ -60,6 +66,19 @@ def sidecars_of(path: Path, root: Path) -> list[Path]:
             break
         d = d.parent
     return found
+
+
+def companions_of(path: Path) -> list[Path]:
+    """The ``companions`` of a data file that exist (other recordings of its trial: their content is part of
+    the trial's cache key, since the comparison aligns them)."""
+    from ..ingest.campaign import resolve_config
+
+    try:
+        names = resolve_config(path, require_kind=False).config.get("companions") or ()
+    except SuwaveError:
+        return []
+    found = [p if p.is_absolute() else path.parent / p for p in map(Path, names)]
+    return [p for p in found if p.is_file()]
 
 
 def campaign_of(path: Path, root: Path) -> Path:

@@ -39,7 +39,7 @@ from ..report.html import render_report
 from ..report.summary import param_rows, summarize
 from .cache import Cache, atomic_write, dumps, hash_key
 from .fingerprint import code_fingerprint
-from .inputs import campaign_of, discover, relname, segment_units, sidecars_of
+from .inputs import campaign_of, companions_of, discover, relname, segment_units, sidecars_of
 from ..ingest.campaign import split_selector
 from .tasks import load_task, step_task, trial_task, validate_task
 from .timeline import timeline_figures, timeline_results
@@ -146,13 +146,14 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str
     for path, root in discover(spec.inputs, spec.exclude):
         base = split_selector(path)[0]
         sha = sha256_file(base)
-        sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
+        sides = [(s, sha256_file(s)) for s in (*sidecars_of(base, root), *companions_of(base))]
         campaign = campaign_of(base, root)
         for p, seg in segment_units(path, overrides, logs):  # a flight log: one unit per segment
             units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
                           "segment": seg})
         provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
-        provenance_inputs.extend({"path": str(s), "sha256": h, "role": "sidecar"} for s, h in sides)
+        provenance_inputs.extend({"path": str(s), "sha256": h,
+                                  "role": "sidecar" if s.suffix == ".toml" else "companion"} for s, h in sides)
     stems: dict[str, int] = {}
     for b in {split_selector(u["path"])[0] for u in units}:  # trial names as load_trials gives them: the stem,
         stems[b.stem] = stems.get(b.stem, 0) + 1  # or the path when stems repeat (a log's segments share one)

@@ -102,8 +102,8 @@ def segment_timeline_spec(log: str, overview: Mapping[str, Any], segments: Seque
         a, b = float(seg["t0_s"]) - t0, float(seg["t1_s"]) - t0
         hover = (f"{seg['name']}: {seg['kind']}, {seg['t0_s']:.3f}..{seg['t1_s']:.3f} s"
                  + (" (used)" if used else f" (refused: {reason})"))
-        spans.append({"x0": a, "x1": b, "color": colour, "alpha": 0.22 if used else 0.12,
-                      "label": f"{log}#{seg['kind']}{seg['n']}", "hover": hover, "status": "used" if used else "refused"})
+        spans.append({"x0": a, "x1": b, "color": colour, "alpha": 0.22 if used else 0.12, "hover": hover,
+                      "label": f"{log}#{seg['kind']}{seg['n']}", "status": "used" if used else "refused"})
         rows.append([f"{log}#{seg['kind']}{seg['n']}", seg["kind"], f"{seg['t0_s']:.3f}", f"{seg['t1_s']:.3f}",
                      "used" if used else "refused", reason])
     panels = []

@@ -23,7 +23,8 @@ VICON_FRAME_S = 0.01  #: the capture's frame period (100 Hz)
 @pytest.mark.parametrize("seed", [1, 2])
 def test_companion_offset_unknown_equals_declared(tmp_path, seed):
     truth = make_takeoff_with_log(tmp_path / "auto", seed=seed)
-    rep = compare([truth["vicon"]], model="takeoff")
+    rep = compare([tmp_path / "auto"], model="takeoff")  # the directory: the log is the capture's companion
+    assert [t.name for t in rep.trials] == ["takeoff"] and rep.failures == []
     t = rep.trials[0]
     clk = t.clocks[truth["log"].name]
     err = clk["value"] - truth["clock_offset_s"]
@@ -42,6 +43,11 @@ def test_companion_offset_unknown_equals_declared(tmp_path, seed):
     assert abs(tc_d - truth["t_command_s"]) < 1e-6  # the log's throttle step on the declared clock
     assert abs(tc - tc_d) < 1e-3  # fitted within the clock's uncertainty: the comparison refines it
     assert "fitted within" in t.nuisance["t_cmd"]["source"]
+    # the fitted command time against the log's throttle step refines the offset: within one IMU sample
+    ref = clk["refined"]
+    assert abs(ref["value"] - truth["clock_offset_s"]) < truth["imu_period_s"], ref
+    assert 0 < ref["stderr"] < truth["imu_period_s"]
+    assert any(p["name"] == "clock_offset_refined" for p in rep.to_dict()["records"]["parameters"])
     assert t.weighted_rmse == pytest.approx(td.weighted_rmse, rel=0.15)
     for c in t.channels:
         assert t.channels[c].rmse == pytest.approx(td.channels[c].rmse, rel=0.2, abs=1e-3)
