@@ -62,3 +62,33 @@ def test_companion_without_a_shared_signal_is_refused(tmp_path):
     write_sidecar(truth["vicon"], {"kind": "takeoff", "companions": ["missing.bin"]})
     with pytest.raises(InputError, match="companion not found"):
         align_trial(load_trials([truth["vicon"]])[0])
+
+
+def test_drop_logger_with_the_autopilot_log_gets_its_entry_speed(tmp_path):
+    """A 512 Hz drop logger and the autopilot's DataFlash log of the same dive: accelerometer against
+    accelerometer gives the offset, the log's EKF velocity the entry speed."""
+    from suwave_analysis.ingest.campaign import read_recording
+    from suwave_analysis.synth.flight import make_dive_log
+    from suwave_analysis.synth.writers import write_accel_csv
+
+    truth = make_dive_log(tmp_path / "ap.bin", "dataflash", 1, seed=5)
+    dive = truth["dives"][0]
+    acc = read_recording(tmp_path / "ap.bin", {}).tables["accel"]
+    t0 = dive["t_release_s"] - 1.5 + 0.37e-3  # the logger's clock starts here (log clock), off the IMU grid
+    rng = np.random.default_rng(3)
+    t_file = np.arange(0.0, 2.8, 1.0 / 512.0)
+    a = np.stack([np.interp(t_file + t0, acc.t_s, -np.asarray(acc.columns[c])) for c in ("a_x", "a_y", "a_z")], 1)
+    write_accel_csv(tmp_path / "drop.csv", t_file, a + rng.normal(0.0, 0.1, a.shape), sample_rate_hz=512.0)
+    write_sidecar(tmp_path / "drop.csv", {"kind": "impact", "companions": ["ap.bin"]})
+    (trial,) = load_trials([tmp_path])  # the log is the drop's companion, not a trial of its own
+    aligned = align_trial(trial)
+    (off,) = aligned.clocks
+    assert abs(off.offset_s - (-t0)) < 1.0 / truth["rate_hz"], off
+    assert "both accelerometers" in off.method and abs(off.offset_s + t0) < off.stderr_s  # conservative
+    from suwave_analysis.ingest.segments import find_segments
+
+    # the log's own state at the entry, as its own segment reads it (ingest.segments.entry_speed)
+    own = find_segments(read_recording(tmp_path / "ap.bin", {}), "ap")[0].info["entry_speed_mps"]
+    assert aligned.config["impact_velocity_mps"] == pytest.approx(own, rel=0.01)
+    assert aligned.config["impact_velocity_mps"] == pytest.approx(dive["v_impact_mps"], rel=0.08)
+    assert aligned.sources["impact_velocity_mps"].startswith("companion ap.bin, clock offset")
