@@ -92,3 +92,25 @@ def test_drop_logger_with_the_autopilot_log_gets_its_entry_speed(tmp_path):
     assert aligned.config["impact_velocity_mps"] == pytest.approx(own, rel=0.01)
     assert aligned.config["impact_velocity_mps"] == pytest.approx(dive["v_impact_mps"], rel=0.08)
     assert aligned.sources["impact_velocity_mps"].startswith("companion ap.bin, clock offset")
+
+
+def test_a_boot_clock_log_beside_a_tlog_is_aligned_by_system_time(tmp_path):
+    """A stand streaming over MAVLink (tlog with SYSTEM_TIME) and the autopilot's DataFlash log (boot clock):
+    the tlog's own boot times give the offset, no correlation needed."""
+    from suwave_analysis.ingest.campaign import read_recording
+    from suwave_analysis.kinds.clocks import companion_offset
+    from suwave_analysis.signals.clock import boot_to_log_offset
+    from suwave_analysis.synth.flight import make_thrust_log
+    from suwave_analysis.synth.flight_writers import DataflashStream, write_dataflash
+
+    truth = make_thrust_log(tmp_path / "stand.tlog", 2, seed=1)
+    t_rc = np.arange(0.0, 10.0, 0.02)
+    c3 = np.where(np.any([(t_rc >= s) & (t_rc < s + 2.0) for s in truth["t_steps_s"]], axis=0), 2000.0, 1000.0)
+    write_dataflash(tmp_path / "ap.bin", [DataflashStream("RCOU", t_rc, {"C1": 1500, "C3": c3})])
+    stand = read_recording(tmp_path / "stand.tlog", {})
+    ap = read_recording(tmp_path / "ap.bin", {})
+    off = companion_offset(stand, {}, ap, ("ap.bin", "stand"))
+    boot = boot_to_log_offset(stand)
+    assert off.offset_s == boot.offset_s and off.stderr_s == boot.stderr_s and "SYSTEM_TIME" in off.method
+    back = companion_offset(ap, {}, stand, ("stand.tlog", "ap"))  # the other way round
+    assert back.offset_s == -boot.offset_s
