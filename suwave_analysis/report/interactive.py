@@ -102,9 +102,10 @@ def _hover_spans(fig: Any, spans: Sequence[Mapping[str, Any]], fx: float) -> Non
     if not spans:
         return
     fig.extra_y_ranges = {**fig.extra_y_ranges, "spans": Range1d(0, 1)}  # the full height, whatever the data
-    for s in spans:
-        fig.add_layout(Label(x=0.5 * (s["x0"] + s["x1"]) * fx, y=2, y_units="screen", text=str(s["label"]),
-                             text_font_size="8pt", text_align="center", text_color=s.get("color") or "#555555"))
+    for s in spans:  # on top of the span, whatever the data's range
+        fig.add_layout(Label(x=0.5 * (s["x0"] + s["x1"]) * fx, y=0.98, y_range_name="spans", text=str(s["label"]),
+                             text_font_size="8pt", text_align="center", text_baseline="top",
+                             text_color=s.get("color") or "#555555"))
     src = ColumnDataSource({"left": [s["x0"] * fx for s in spans], "right": [s["x1"] * fx for s in spans],
                             "hover": [str(s.get("hover", s["label"])) for s in spans],
                             "color": [s.get("color") or "#d62728" for s in spans]})
