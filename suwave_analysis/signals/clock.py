@@ -79,9 +79,11 @@ class ClockOffset:
         return np.asarray(t_s, float) + self.offset_s
 
     def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly: non-finite numbers (a declared offset has no uncertainty) become None."""
+        num = lambda x: float(x) if math.isfinite(x) else None  # noqa: E731
         return {"source": self.source, "reference": self.reference, "offset_s": self.offset_s,
-                "stderr_s": self.stderr_s, "correlation": self.correlation, "method": self.method,
-                "resolution_s": self.resolution_s}
+                "stderr_s": num(self.stderr_s), "correlation": num(self.correlation), "method": self.method,
+                "resolution_s": num(self.resolution_s)}
 
 
 def _clean(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
