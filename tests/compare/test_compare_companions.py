@@ -114,3 +114,25 @@ def test_a_boot_clock_log_beside_a_tlog_is_aligned_by_system_time(tmp_path):
     assert off.offset_s == boot.offset_s and off.stderr_s == boot.stderr_s and "SYSTEM_TIME" in off.method
     back = companion_offset(ap, {}, stand, ("stand.tlog", "ap"))  # the other way round
     assert back.offset_s == -boot.offset_s
+
+
+def test_a_stand_and_the_autopilot_throttle_align_with_the_motor_delay(tmp_path):
+    """Throttle against thrust: the offset found includes the motor's response (and says so)."""
+    from suwave_analysis.ingest.campaign import read_recording
+    from suwave_analysis.kinds.clocks import companion_offset
+    from suwave_analysis.synth.flight_writers import DataflashStream, write_dataflash
+    from suwave_analysis.synth.writers import write_thrust_plain
+
+    t = np.arange(0.0, 16.0, 0.002)
+    cmd = ((t % 4.0) > 2.0).astype(float)
+    resp = np.zeros_like(t)
+    for k in range(1, t.size):  # first-order motor, 50 ms dead time, 0.1 s time constant
+        resp[k] = resp[k - 1] + (np.interp(t[k] - 0.05, t, cmd) - resp[k - 1]) * 0.002 / 0.1
+    write_thrust_plain(tmp_path / "stand.csv", t, np.zeros_like(t), 8.0 * resp)  # no command column in use
+    boot = 321.5  # the autopilot's clock at the stand's first sample
+    t_rc = np.arange(0.0, 16.0, 0.02)
+    write_dataflash(tmp_path / "ap.bin", [DataflashStream("RCOU", t_rc + boot,
+                                                          {"C1": 1500, "C3": 1000 + 1000 * ((t_rc % 4.0) > 2.0)})])
+    off = companion_offset(read_recording(tmp_path / "stand.csv", {"kind": "thrust"}), {},
+                           read_recording(tmp_path / "ap.bin", {}), ("ap.bin", "stand"))
+    assert -boot + 0.05 < off.offset_s < -boot + 0.2 and "response delay" in off.method
