@@ -71,3 +71,20 @@ def _renders(page_path: Path) -> None:
     with open_page(page_path) as (page, errors, _):
         state = embed_all(page)
         assert state["figuresLoaded"] == "true" and state["scriptErrors"] == "" and errors == [], state
+
+
+def test_a_pipeline_compares_a_takeoff_on_its_companion_log_clock(tmp_path: Path, client) -> None:
+    from suwave_analysis.synth.companions import make_takeoff_with_log
+
+    truth = make_takeoff_with_log(tmp_path / "data", seed=2)
+    pipe = tmp_path / "p.toml"
+    pipe.write_text('[pipeline]\nname = "pair"\n[inputs]\npaths = ["data"]\n[takeoff.compare]\n', encoding="utf-8")
+    res = run_pipeline(pipe, out=tmp_path / "out", client=client)
+    doc = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert [t["name"] for t in doc["trials"]] == ["takeoff"] and res.failures == []  # the log is no trial
+    roles = {Path(p["path"]).name: p["role"] for p in doc["provenance"]["inputs"]}
+    assert roles["takeoff_ap.bin"] == "companion"
+    (step,) = [o for o in doc["steps"] if o["step"] == "compare"]
+    clk = step["result"]["trials"][0]["clocks"]["takeoff_ap.bin"]
+    assert abs(clk["refined"]["value"] - truth["clock_offset_s"]) < truth["imu_period_s"]
+    assert any(r["name"] == "clock_offset" and r["unit"] == "s" for r in step["result"]["records"]["parameters"])
