@@ -32,8 +32,8 @@ from .channels import FLIGHT_FORMATS, map_channels
 from .sidecar import DEFAULT_MARKERS, DEFAULTS, KINDS, load_toml, validate
 
 __all__ = ["Trial", "ResolvedConfig", "load_trials", "resolve_config", "iter_data_files", "is_data_file",
-           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "log_trials", "split_selector",
-           "crop_segment"]
+           "find_campaign_file", "read_trial", "parse_overrides", "segment_trials", "find_log_segments", "log_trials",
+           "split_selector", "crop_segment", "companion_files"]
 
 CAMPAIGN_FILE = "campaign.toml"
 #: suffixes that are never measurement files
@@ -87,6 +87,21 @@ def iter_data_files(paths: Iterable[str | PathLike[str]] | str | PathLike[str]) 
             if key not in seen:
                 seen.add(key)
                 out.append(f)
+    return out
+
+
+def companion_files(files: Iterable[Path]) -> set[Path]:
+    """The files (resolved) that a file of ``files`` names in its ``companions`` key: recordings of another
+    file's trial, aligned onto it by the comparison, not trials of their own."""
+    out: set[Path] = set()
+    for f in files:
+        base = split_selector(f)[0]
+        try:
+            names = resolve_config(base, require_kind=False).config.get("companions") or ()
+        except SuwaveError:
+            continue
+        named = {(p if p.is_absolute() else base.parent / p).resolve() for p in map(Path, names)}
+        out.update(named - {base.resolve()})
     return out
 
 
@@ -260,6 +275,10 @@ class Trial:
     segment : Segment, optional
         For a trial cut from a flight log: its segment (kind, number, time window); ``name`` is then
         ``"<log>#<kind><n>"`` and ``recording`` holds the standard tables over the window only.
+    clocks : tuple
+        The clock offsets of the trial's ``companions`` onto its clock
+        (:class:`~suwave_analysis.signals.clock.ClockOffset`, set by
+        :func:`~suwave_analysis.kinds.clocks.align_trial`); empty until aligned.
     """
 
     path: Path
@@ -271,6 +290,7 @@ class Trial:
     notes: str = ""
     sources: Mapping[str, str] = field(default_factory=dict)
     segment: Any = None
+    clocks: tuple = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "path", Path(self.path))
@@ -285,7 +305,7 @@ class Trial:
 
     def __reduce__(self):  # mapping proxies do not pickle (process pools): rebuild from plain dicts
         return (Trial, (self.path, self.name, self.kind, self.recording, _plain(self.config), dict(self.vehicle),
-                        self.notes, dict(self.sources), self.segment))
+                        self.notes, dict(self.sources), self.segment, tuple(self.clocks)))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly summary: the recording summary plus name, kind, config, sources, vehicle."""
@@ -294,6 +314,8 @@ class Trial:
                    vehicle=dict(self.vehicle), notes=self.notes)
         if self.segment is not None:
             out["segment"] = self.segment.to_dict()
+        if self.clocks:
+            out["clocks"] = [c.to_dict() for c in self.clocks]
         return out
 
 
@@ -346,8 +368,36 @@ def split_selector(path: str | PathLike[str]) -> tuple[Path, str | None]:
     return Path(base), sel or None
 
 
+def find_log_segments(path: Path, overrides: Mapping[str, Any] | None = None, name: str | None = None
+                      ) -> tuple[ResolvedConfig, Recording, list[Any]]:
+    """A flight log's resolved keys, its recording (standard tables) and every segment found in it.
+
+    Raises
+    ------
+    InputError
+        The file is not a flight log.
+    """
+    from . import segments as seg
+
+    res = resolve_config(path, overrides, require_kind=False)
+    if _streamable(path, res.config):
+        from .segments_stream import stream_segments
+
+        found, rec = stream_segments(path, name or path.stem, res.config.get("channels"),
+                                     where=_channels_where(res.config, res.sources),
+                                     accel_range_g=res.config.get("accel_range_g"),
+                                     clock_offset_s=float(res.config.get("clock_offset_s") or 0.0))
+        return res, rec, found
+    rec = read_recording(path, res.config, sources=res.sources)
+    if rec.format not in FLIGHT_FORMATS:
+        raise InputError(path, problem=f"not a flight log (format {rec.format})",
+                         expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
+    return res, rec, seg.find_segments(rec, name or path.stem)
+
+
 def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | None = None,
-                   selector: str | None = None, name: str | None = None) -> list[Trial]:
+                   selector: str | None = None, name: str | None = None,
+                   loaded: tuple[ResolvedConfig, Recording, list[Any]] | None = None) -> list[Trial]:
     """The trials cut from one flight log: one per segment, ``<log>#<kind><n>`` (see :mod:`.segments`).
 
     Parameters
@@ -361,6 +411,8 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
         Segment selector; wins over the ``segment`` key.
     name : str, optional
         Prefix of the trial names (default: the log's stem).
+    loaded : tuple, optional
+        :func:`find_log_segments` of this log, when already read.
 
     Raises
     ------
@@ -370,20 +422,7 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
     from . import segments as seg
 
     path, sel_in_path = split_selector(path)
-    res = resolve_config(path, overrides, require_kind=False)
-    if _streamable(path, res.config):
-        from .segments_stream import stream_segments
-
-        found, rec = stream_segments(path, name or path.stem, res.config.get("channels"),
-                                     where=_channels_where(res.config, res.sources),
-                                     accel_range_g=res.config.get("accel_range_g"),
-                                     clock_offset_s=float(res.config.get("clock_offset_s") or 0.0))
-    else:
-        rec = read_recording(path, res.config, sources=res.sources)
-        if rec.format not in FLIGHT_FORMATS:
-            raise InputError(path, problem=f"not a flight log (format {rec.format})",
-                             expected="a DataFlash, tlog, MCAP or ULog file to cut into segments")
-        found = seg.find_segments(rec, name or path.stem)
+    res, rec, found = loaded or find_log_segments(path, overrides, name)
     if not found:
         raise InputError(path, problem="refused: no segment", found=seg.refusal(rec),
                          expected="dives (free fall + entry) or throttle steps")
@@ -483,7 +522,7 @@ def load_trials(paths: Any, overrides: Mapping[str, Any] | None = None, *,
 
 
 def load_trials(paths, overrides=None, *, on_error="raise"):
-    """Load every trial under ``paths``.
+    """Load every trial under ``paths`` (a file another one names in ``companions`` is not a trial of its own).
 
     Parameters
     ----------
@@ -503,6 +542,8 @@ def load_trials(paths, overrides=None, *, on_error="raise"):
     if on_error not in ("raise", "collect"):
         raise ValueError(f"on_error must be 'raise' or 'collect', got {on_error!r}")
     files = iter_data_files(paths)
+    comps = companion_files(files)
+    files = [f for f in files if f.resolve() not in comps]  # another trial's companion is not a trial
     stems: dict[str, int] = {}
     for f in files:
         stem = split_selector(f)[0].stem

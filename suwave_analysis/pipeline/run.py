@@ -39,9 +39,10 @@ from ..report.html import render_report
 from ..report.summary import param_rows, summarize
 from .cache import Cache, atomic_write, dumps, hash_key
 from .fingerprint import code_fingerprint
-from .inputs import campaign_of, discover, relname, segment_units, sidecars_of
+from .inputs import campaign_of, companions_of, discover, relname, segment_units, sidecars_of
 from ..ingest.campaign import split_selector
 from .tasks import load_task, step_task, trial_task, validate_task
+from .timeline import timeline_figures, timeline_results
 from .schema import PipelineSpec, StepConfig, load_pipeline
 from .steps import Step, registered_steps
 
@@ -135,20 +136,24 @@ def _default_out(spec: PipelineSpec) -> Path:
     return spec.out if spec.out is not None else Path.cwd() / "reports" / spec.name
 
 
-def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple[list[dict[str, Any]], list[dict]]:
-    """One unit per data file (path, root, campaign, hashes, trial name, cache key), and the inputs' provenance."""
+def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str
+           ) -> tuple[list[dict[str, Any]], list[dict], dict[Path, dict[str, Any]]]:
+    """One unit per data file (path, root, campaign, hashes, trial name, cache key), the inputs' provenance, and
+    every flight log's timeline entry (:mod:`.timeline`)."""
     units = []  # one per data file
+    logs: dict[Path, dict[str, Any]] = {}
     provenance_inputs = []
     for path, root in discover(spec.inputs, spec.exclude):
         base = split_selector(path)[0]
         sha = sha256_file(base)
-        sides = [(s, sha256_file(s)) for s in sidecars_of(base, root)]
+        sides = [(s, sha256_file(s)) for s in (*sidecars_of(base, root), *companions_of(base))]
         campaign = campaign_of(base, root)
-        for p, seg in segment_units(path, overrides):  # a flight log: one unit per segment
+        for p, seg in segment_units(path, overrides, logs):  # a flight log: one unit per segment
             units.append({"path": p, "root": root, "campaign": campaign, "sha256": sha, "sidecars": sides,
                           "segment": seg})
         provenance_inputs.append({"path": str(base), "sha256": sha, "role": "data"})
-        provenance_inputs.extend({"path": str(s), "sha256": h, "role": "sidecar"} for s, h in sides)
+        provenance_inputs.extend({"path": str(s), "sha256": h,
+                                  "role": "sidecar" if s.suffix == ".toml" else "companion"} for s, h in sides)
     stems: dict[str, int] = {}
     for b in {split_selector(u["path"])[0] for u in units}:  # trial names as load_trials gives them: the stem,
         stems[b.stem] = stems.get(b.stem, 0) + 1  # or the path when stems repeat (a log's segments share one)
@@ -166,7 +171,7 @@ def _units(spec: PipelineSpec, overrides: Mapping[str, Any], code: str) -> tuple
     seen_p: set[str] = set()
     provenance_inputs = [p for p in provenance_inputs if not (p["path"] in seen_p or seen_p.add(p["path"]))]
 
-    return units, provenance_inputs
+    return units, provenance_inputs, logs
 
 
 def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | os.PathLike[str] | None = None,
@@ -209,7 +214,7 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
     overrides = dict(spec.overrides)
     figs_on, dpi = bool(spec.report.get("figures", True)), int(spec.report.get("dpi", 90))
     code = code_fingerprint()  # cache keys follow the code itself (an editable install keeps its version)
-    units, provenance_inputs = _units(spec, overrides, code)
+    units, provenance_inputs, logs = _units(spec, overrides, code)
 
     outcomes: list[dict[str, Any]] = []
     bar = _Progress(progress)
@@ -284,11 +289,22 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
 
     elapsed, finished = time.perf_counter() - t_start, datetime.now(timezone.utc)
     trials = _trial_table(units, metas, outcomes)
-    _sort_outcomes(outcomes)
-    failures = _failures(trials, outcomes)
+    failures = _failures(trials, outcomes)  # outcomes sorted into report order first
     run = _run_info(run_id, started, finished, elapsed, n_workers, scheduler, force, hits, misses)
     results = _results(spec, run, trials, outcomes, failures, provenance_inputs, code, started)
-    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi)
+    return _write_outputs(spec, out_dir, index, results, outcomes, steps_reg, catalogue, run_id, started, static, dpi,
+                          _timelines(results, units, logs, trials, figs_on))
+
+
+def _timelines(results: dict[str, Any], units: list[dict[str, Any]], logs: Mapping[Path, dict[str, Any]],
+               trials: list[dict[str, Any]], figs_on: bool) -> list[dict[str, Any]]:
+    """``results["logs"]`` (each segmented log's segments, used or refused) and its timeline figure specs."""
+    named = {}
+    for base, lg in logs.items():  # a log's name: the prefix of its trials' names (stem, or path if stems repeat)
+        names = [str(u["name"]).split("#", 1)[0] for u in units if split_selector(u["path"])[0] == base]
+        named[names[0] if names else base.stem] = lg
+    results["logs"] = timeline_results(named, trials)
+    return timeline_figures(named, results["logs"]) if figs_on else []
 
 
 def _store(outcome: dict[str, Any], cache: Cache, outcomes: list[dict[str, Any]]) -> int:
@@ -394,7 +410,8 @@ def _sort_outcomes(outcomes: list[dict[str, Any]]) -> None:
 
 def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict[str, Any],
                    outcomes: list[dict[str, Any]], steps_reg: Mapping[Any, Step], catalogue: Any, run_id: str,
-                   started: datetime, static: bool | str | None, dpi: int) -> "RunResult":
+                   started: datetime, static: bool | str | None, dpi: int, timelines: list[dict[str, Any]] = ()
+                   ) -> "RunResult":
     """``results.json``, ``params.csv``, the catalogue rows, then ``index.html`` (last, atomically)."""
     rows = []
     for o in outcomes:
@@ -412,6 +429,7 @@ def _write_outputs(spec: PipelineSpec, out_dir: Path, index: Path, results: dict
                              pipeline_sha256=spec.sha256, package_version=__version__)
     figures = [dict(f, kind=o["kind"], step=o["step"], scope=o["scope"], trials=o["trials"])
                for o in outcomes for f in o.get("figures", []) if f.get("panels")]
+    figures += list(timelines)
     seen: dict[str, int] = {}
     for f in figures:  # one id per figure (two campaigns, two steps): file names and page anchors stay unique
         n = seen[f["id"]] = seen.get(f["id"], 0) + 1
@@ -451,7 +469,9 @@ def _results(spec: PipelineSpec, run: dict[str, Any], trials: list[dict[str, Any
 
 
 def _failures(trials: list[dict[str, Any]], outcomes: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The run's failures: trials that could not be loaded, failed steps, and partial results' skipped records."""
+    """The run's failures: trials that could not be loaded, failed steps, and partial results' skipped records
+    (``outcomes`` is sorted into report order first, :func:`_sort_outcomes`)."""
+    _sort_outcomes(outcomes)
     failures = [{"kind": t["kind"], "step": "load", "file": t["file"], "trial": t["name"], "error": t["error"]}
                 for t in trials if t["status"] == "failed" and t.get("load_failed")]
     failures += [{"kind": o["kind"], "step": o["step"], "scope": o["scope"], "file": ", ".join(o["files"]),
