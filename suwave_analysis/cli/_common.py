@@ -16,7 +16,8 @@ from ..units import Quantity, UnitError, parse_quantity, read_quantity
 
 __all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path", "set_option",
            "effect_option", "figure_option", "save_figure",
-           "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples", "DataPath"]
+           "plot_option", "MAX_OUTPUT_SAMPLES", "check_output_samples", "DataPath", "segment_option",
+           "with_segment"]
 
 
 class DataPath(click.Path):
@@ -29,6 +30,43 @@ class DataPath(click.Path):
             if base and sel and Path(base).is_file():
                 return Path(text) if self.type is Path else text
         return super().convert(value, param, ctx)
+
+
+def _check_selector(ctx: Any, param: Any, value: str | None) -> str | None:
+    """Click callback of ``--segment``: a selector of the ``LOG#SELECTOR`` grammar, checked before any file."""
+    if value is None:
+        return None
+    from ..errors import SchemaError
+    from ..ingest.segments import parse_selector
+
+    try:
+        parse_selector(value)
+    except SchemaError as exc:
+        raise click.BadParameter(str(exc), ctx=ctx, param=param) from None
+    return value
+
+
+SEGMENT_HELP = ("Flight logs: analyse only these segments, e.g. impact2, impact1-4,thrust, takeoff, all (the "
+                "grammar of LOG#SELECTOR; a path's own #SELECTOR wins for that path). Other files are unaffected.")
+
+
+def segment_option(extra_help: str = "") -> Any:
+    """The one ``--segment SELECTOR`` option of the commands that take flight logs (default None).
+
+    The value is checked by :func:`~suwave_analysis.ingest.segments.parse_selector` (a bad selector is a usage
+    error, exit 2); :func:`with_segment` hands it to the loader.
+    """
+    return click.option("--segment", "segment", metavar="SELECTOR", default=None, callback=_check_selector,
+                        help=SEGMENT_HELP + (" " + extra_help if extra_help else ""))
+
+
+def with_segment(overrides: dict[str, Any] | None, segment: str | None) -> dict[str, Any] | None:
+    """``overrides`` with a ``--segment`` selector as the sidecar key ``segment`` (a command-line key wins over
+    sidecars and campaign.toml; ``LOG#SELECTOR`` on a path wins over it, see
+    :func:`~suwave_analysis.ingest.campaign.segment_trials`)."""
+    if segment is None:
+        return overrides
+    return {**(overrides or {}), "segment": segment}
 
 
 def _default(obj: Any) -> Any:

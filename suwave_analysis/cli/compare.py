@@ -9,7 +9,7 @@ import click
 
 from ..errors import FitError, ParameterError
 from ..kinds.registry import kind_names
-from ._common import DataPath, json_option, set_overrides, write_json
+from ._common import DataPath, json_option, segment_option, set_overrides, with_segment, write_json
 
 
 def _split_names(values: tuple[str, ...]) -> list[str]:
@@ -118,9 +118,10 @@ def _print(report: Any) -> None:
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Write overlay and residual figures (PNG) per trial to DIR (a directory: a name with a "
                    "suffix such as figs.pdf is refused unless it is an existing directory).")
+@segment_option()
 @json_option
 def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: tuple[str, ...],
-            set_items: tuple[str, ...], plot_dir: Path | None, json_path: str | None) -> None:
+            set_items: tuple[str, ...], plot_dir: Path | None, segment: str | None, json_path: str | None) -> None:
     """Compare a model with measurements (files or campaign directories).
 
     Prints, per trial and channel, the RMSE, the fit % (MATLAB compare NRMSE), the noise floor
@@ -138,7 +139,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
     check_plot_dir(plot_dir)
     try:
         report = compare(list(data), model=model, effects=effects, fit=_split_names(fit),
-                         overrides=set_overrides(set_items, model))
+                         overrides=with_segment(set_overrides(set_items, model), segment))
     except FitError as exc:
         if not hasattr(exc, "failures"):
             raise

@@ -9,7 +9,7 @@ import click
 
 from .. import progress
 from ..kinds.registry import kind_names
-from ._common import DataPath, json_option, set_overrides, write_json
+from ._common import DataPath, json_option, segment_option, set_overrides, with_segment, write_json
 
 
 def _split(values: tuple[str, ...]) -> list[str]:
@@ -80,9 +80,10 @@ def _print(d: dict[str, Any]) -> None:
                    "drop_height_m=1.0, nose=cone, vehicle.T_ss=8.3.")
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Write the ladder and candidate figures (PNG) to DIR.")
+@segment_option()
 @json_option
 def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: tuple[str, ...],
-            candidates: tuple[str, ...], set_items: tuple[str, ...], plot_dir: Path | None,
+            candidates: tuple[str, ...], set_items: tuple[str, ...], plot_dir: Path | None, segment: str | None,
             json_path: str | None) -> None:
     """Find which physical effect a model is missing from measurements (files or campaign directories).
 
@@ -99,7 +100,7 @@ def command(data: tuple[Path, ...], model: str, effects: tuple[str, ...], fit: t
 
     skipped: list[tuple[str, str]] = []
     progress.status(f"diagnose {model}: reading the trials")
-    trials, failed = load_trials_for(list(data), model, set_overrides(set_items, model), on_error="collect",
+    trials, failed = load_trials_for(list(data), model, with_segment(set_overrides(set_items, model), segment), on_error="collect",
                                      skipped=skipped)
     for _, err in failed:
         click.echo(f"not diagnosed: {err}", err=True)

@@ -23,7 +23,7 @@ import click
 from .. import progress
 from ..errors import FitError
 from ..units import UnitError, parse_quantity
-from ._common import DataPath, QuantityType, json_option, plot_option, write_json
+from ._common import DataPath, QuantityType, json_option, plot_option, segment_option, with_segment, write_json
 
 
 
@@ -117,11 +117,12 @@ def command() -> None:
 @click.option("--bootstrap", "n_boot", default=0, show_default=True, type=click.IntRange(min=0),
               help="Trial-level bootstrap replicates of the pooled fit (0: none).")
 @click.option("--seed", default=0, show_default=True, type=int, help="Bootstrap seed.")
+@segment_option()
 @json_option
 @plot_option(help="Write the raw/filtered/fit figure (the paper's Fig. 4); the suffix picks the format.")
 def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed: float | None,
-           t_command: float | None, no_pooled: bool, n_boot: int, seed: int, json_path: str | None,
-           plot: str | None) -> None:
+           t_command: float | None, no_pooled: bool, n_boot: int, seed: int, segment: str | None,
+           json_path: str | None, plot: str | None) -> None:
     """Fit T_ss, tau and t0 of every throttle step in FILES or campaign directories.
 
     JSON: {"logs": [{"file", "T_ss_N": {"value", "stderr", "ci95"}, "tau_s", "t0_s", "rms_N", ...}],
@@ -130,7 +131,7 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
     from ..fit.thrust import fit_thrust
     from ..report.figures_fit import thrust_fit_figure
 
-    overrides = {"t_command_s": t_command} if t_command is not None else None
+    overrides = with_segment({"t_command_s": t_command} if t_command is not None else None, segment)
     progress.status(f"fit thrust: {len(paths)} path(s), every step and the pooled fit")
     with _one_line_warnings():
         report = fit_thrust(list(paths), filter_order=filter_order, cutoff_hz=cutoff_hz, t0_free=t0_fixed is None,
@@ -166,13 +167,14 @@ def thrust(paths: tuple[str, ...], filter_order: int, cutoff_hz: float, t0_fixed
 @click.option("--bootstrap", "n_boot", default=0, show_default=True, type=click.IntRange(min=0),
               help="Drop-level bootstrap replicates of the global fit (0: none).")
 @click.option("--seed", default=0, show_default=True, type=int, help="Bootstrap seed.")
+@segment_option()
 @json_option
 @plot_option(help="Write the paper's Figs. 13 and 14 (deceleration vs time, peaks vs speed); the suffix picks "
                   "the format.")
 def impact(paths: tuple[str, ...], mass: float | None, nose: str | None, radius: float | None,
            cone_half_angle: str | None, velocity: float | None, drop_height: float | None, max_depth: float | None,
            max_time: float | None, skip_time: float | None, despike: bool, fix_cb: bool, no_entry_offsets: bool,
-           n_boot: int, seed: int, json_path: str | None, plot: str | None) -> None:
+           n_boot: int, seed: int, segment: str | None, json_path: str | None, plot: str | None) -> None:
     """Identify C_B and C_V from drop accelerometer FILES or campaign directories.
 
     JSON: {"C_B": {"value", "stderr", "ci95"}, "C_V": {...}, "paper_procedure": {"C_B", "C_V"},
@@ -202,7 +204,7 @@ def impact(paths: tuple[str, ...], mass: float | None, nose: str | None, radius:
         overrides["drop_height_m"] = drop_height
     progress.status(f"fit impact: {len(paths)} path(s), every drop and the global fit")
     with _one_line_warnings():
-        report = fit_impact(list(paths), overrides=overrides or None, bootstrap=n_boot, seed=seed,
+        report = fit_impact(list(paths), overrides=with_segment(overrides or None, segment), bootstrap=n_boot, seed=seed,
                             max_depth_m=max_depth, fit_C_B=not fix_cb, entry_offsets=not no_entry_offsets,
                             max_time_s=max_time, despike=despike, skip_s=skip_time)
         _finish(report, json_path, plot, impact_fit_figure, "drop", "impact")

@@ -11,7 +11,7 @@ from ..errors import SuwaveError
 from ..ingest.campaign import iter_data_files, parse_overrides, read_recording, resolve_config, split_selector
 from ..ingest.channels import FLIGHT_FORMATS
 from ..ingest.segments import find_segments, refusal, select
-from ._common import json_option, write_json
+from ._common import json_option, segment_option, write_json
 
 _MAX_ROWS = 60  # channels/defects shown per file in the human output (JSON has them all)
 
@@ -30,7 +30,7 @@ def ingest_file(path: Path, format: str | None = None, overrides: dict[str, Any]
         The file (or its sidecar) cannot be read.
     """
     path, sel = split_selector(path)
-    segment = segment or sel
+    segment = sel or segment  # a path's own #SELECTOR wins, as in every command
     res = resolve_config(path, overrides, require_kind=False)
     rec = read_recording(path, res.config, format=format, sources=res.sources)
     out = rec.summary()
@@ -143,8 +143,7 @@ def _print_file(console: Any, rec: dict[str, Any]) -> None:
               help="Override a sidecar key for every file (repeatable): mass_kg=0.6, kind=impact, vehicle.T_ss=8.3.")
 @click.option("--segments", "list_segments", is_flag=True,
               help="Flight logs: list the trials cut from each log (<log>#<kind><n>, time window, entry speed).")
-@click.option("--segment", "segment", metavar="SELECTOR", default=None,
-              help="Flight logs: only these segments, e.g. impact2, impact1-4,thrust (implies --segments).")
+@segment_option("Implies --segments.")
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               metavar="DIR", help="Flight logs: save each log's segments on its timeline as DIR/<log>_segments.png.")
 @json_option

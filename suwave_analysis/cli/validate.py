@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from ._common import write_json
+from ._common import segment_option, write_json
 
 
 @click.command("validate")
@@ -19,9 +19,10 @@ from ._common import write_json
 @click.option("--baseline", type=click.Path(), default=None,
               help="results.json (suwave run) or `suwave fit --json` output: enables the model gates.")
 @click.option("--verbose", "-v", is_flag=True, help="Text format: list passing and skipped checks too.")
+@segment_option("Each chosen segment is checked as a trial of its kind instead of the log as a whole.")
 @click.pass_context
 def command(ctx: click.Context, paths: tuple[str, ...], rules_path: str | None, junit_path: str | None,
-            fmt: str, baseline: str | None, verbose: bool) -> None:
+            fmt: str, baseline: str | None, verbose: bool, segment: str | None) -> None:
     """Check data files and campaign directories before anyone analyses them.
 
     Exit codes: 0 all checks passed, 1 a check failed, 2 usage or tool error (bad rules file, missing path).
@@ -38,7 +39,7 @@ def command(ctx: click.Context, paths: tuple[str, ...], rules_path: str | None, 
         def progress(done: int, total: int, name: str) -> None:
             bar.update(task, completed=done, total=total, description=f"validating {name}")
 
-        report = validate(paths, rules=rules, baseline=baseline, progress=progress)
+        report = validate(paths, rules=rules, baseline=baseline, progress=progress, segment=segment)
     if junit_path:
         write_junit(report, junit_path)
     if fmt == "json":

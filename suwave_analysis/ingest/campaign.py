@@ -456,13 +456,14 @@ def read_trial(path: str | PathLike[str], overrides: Mapping[str, Any] | None = 
 def log_trials(path: Path, overrides: Mapping[str, Any] | None = None, selector: str | None = None,
                name: str | None = None) -> list[Trial]:
     """The trials of a flight log: its segments; a log without segments (of the kind its sidecar, campaign or
-    directory gives) is one trial of that kind, as before (a takeoff MCAP with ``wing_topic``/``body_topic``)."""
+    directory gives) is one trial of that kind, as before (a takeoff MCAP with ``wing_topic``/``body_topic``),
+    unless segments were asked for (a selector, or a ``segment`` key: ``--segment``): then the error stands."""
     try:
         return segment_trials(path, overrides, selector, name=name)
     except InputError as exc:
         if selector is None and exc.fields.get("problem") in ("refused: no segment", "no segment chosen"):
             res = resolve_config(path, overrides, require_kind=False)
-            if res.kind is not None:
+            if res.kind is not None and res.config.get("segment") is None:
                 return [_whole_trial(path, overrides, name)]
         raise
 

@@ -18,9 +18,15 @@ __all__ = ["validate"]
 Progress = Callable[[int, int, str], None]
 
 
+def _segment_label(t: Target) -> str | None:
+    seg = getattr(t.trial, "segment", None)
+    return None if seg is None else str(seg.label)
+
+
 def _duplicates(targets: list[Target], rules: Rules) -> list[Finding]:
-    """Same content hash twice in one run: the later files fail, naming the first."""
-    seen: dict[str, Target] = {}
+    """Same content hash twice in one run: the later files fail, naming the first (the segments of one log share
+    its hash: a segment repeats only as the same segment)."""
+    seen: dict[tuple[str, str | None], Target] = {}
     out = []
     dup = Check("duplicate", 1, ("any",), "file content", lambda *a: None, needs_recording=False)
     for t in targets:
@@ -31,10 +37,11 @@ def _duplicates(targets: list[Target], rules: Rules) -> list[Finding]:
         digest = t.recording.sha256 if t.recording is not None else None
         if digest is None:
             emit.skip("not applicable: the file could not be read")
-        elif digest in seen:
-            emit.fail(f"same content (sha256 {digest[:12]}…) as {seen[digest].display}", value=digest[:16])
+        elif (digest, _segment_label(t)) in seen:
+            emit.fail(f"same content (sha256 {digest[:12]}…) as {seen[digest, _segment_label(t)].display}",
+                      value=digest[:16])
         else:
-            seen[digest] = t
+            seen[digest, _segment_label(t)] = t
             emit.ok(f"unique content (sha256 {digest[:12]}…)")
         out += emit.findings
     return out
@@ -45,6 +52,7 @@ def validate(
     rules: Rules | str | PathLike[str] | None = None,
     baseline: str | PathLike[str] | None = None,
     progress: Progress | None = None,
+    segment: str | None = None,
 ) -> ValidationReport:
     """Validate files and campaign directories.
 
@@ -58,6 +66,9 @@ def validate(
         A ``results.json`` of ``suwave run`` or a ``suwave fit --json`` output: enables the model gates.
     progress : callable, optional
         ``progress(done, total, file)`` after each file.
+    segment : str, optional
+        Flight logs: validate these segments (``"impact2"``, ``"impact1-4,thrust"``), each as a trial of its kind,
+        instead of the log as a whole (``LOG#SELECTOR`` paths choose per log, and win).
 
     Returns
     -------
@@ -66,7 +77,7 @@ def validate(
     """
     t0 = time.perf_counter()
     rules = rules if isinstance(rules, Rules) else load_rules(rules)
-    targets = collect_targets(list(paths))
+    targets = collect_targets(list(paths), segment)
     report = ValidationReport(files=[t.display for t in targets])
     for i, target in enumerate(targets):
         for check in CHECKS.values():

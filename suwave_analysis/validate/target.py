@@ -81,46 +81,55 @@ def _first_data_line(path: Path) -> int | None:
     return None
 
 
-def _data_files(paths: Iterable[str | Path]) -> list[tuple[Path, str]]:
+def _data_files(paths: Iterable[str | Path]) -> list[tuple[Path, str, str | None]]:
+    """``(file, display, selector)`` of every data file under ``paths`` (``LOG#SELECTOR`` keeps its selector)."""
+    from ..ingest.campaign import split_selector
+
     out = []
-    for p in paths:
-        p = Path(p)
+    for raw in paths:
+        p, sel = split_selector(raw)
         if p.is_dir():
             for f in sorted(q for q in p.rglob("*") if q.is_file()):
                 if f.suffix.lower() in NOT_DATA or f.name.startswith(".") or f.name == "campaign.toml":
                     continue
-                out.append((f, str(f)))
+                out.append((f, str(f), None))
         else:
-            out.append((p, str(p)))
+            out.append((p, str(p), sel))
     return out
 
 
-def collect_targets(paths: Iterable[str | Path]) -> list[Target]:
+def collect_targets(paths: Iterable[str | Path], segment: str | None = None) -> list[Target]:
     """Read every data file under ``paths`` (files or campaign directories) as far as possible.
 
     Nothing here raises for a bad file: the problem is kept on the target for the checks to report.
-    Missing paths raise :class:`~suwave_analysis.errors.InputError` (a usage error, exit code 2).
+    Missing paths raise :class:`~suwave_analysis.errors.InputError` (a usage error, exit code 2). A flight
+    log is checked whole, unless segments are chosen (``LOG#SELECTOR`` or ``segment``, a path's own selector
+    winning): then each chosen segment is a target of its kind, shown as ``LOG#impact2``.
     """
     from ..errors import InputError
     from ..ingest import read
-    from ..ingest.campaign import load_trials
+    from ..ingest.campaign import load_trials, split_selector
 
     targets = []
     for p in paths:
-        if not Path(p).exists():
+        if not split_selector(p)[0].exists():
             raise InputError(p, problem="no such file or directory", expected="a data file or campaign directory")
     files = _data_files(paths)
     if not files:  # an empty campaign must not turn CI green
         raise InputError(", ".join(str(p) for p in paths), problem="no data files found",
                          expected="at least one recording (sidecars, campaign.toml and notes are not data)")
-    for path, display in files:
-        tgt = Target(path=path, display=display)
+    for path, display, sel in files:
+        chosen = sel or segment
         try:
-            trials, failures = load_trials([path], on_error="collect")
+            trials, failures = load_trials([f"{path}#{chosen}" if chosen else path], on_error="collect")
         except SuwaveError as exc:
             trials, failures = [], [(path, exc)]
         if trials and getattr(trials[0], "segment", None) is not None:
+            if chosen:  # the chosen segments, each a trial of its kind
+                targets += [_segment_target(path, display, t) for t in trials]
+                continue
             trials, failures = [], []  # a flight log is checked whole; its segments are trials of their own
+        tgt = Target(path=path, display=display)
         if trials:
             trial = trials[0]
             tgt.trial, tgt.recording, tgt.kind = trial, trial.recording, trial.kind
@@ -139,3 +148,8 @@ def collect_targets(paths: Iterable[str | Path]) -> list[Target]:
                     tgt.kind, tgt.sidecar_error = "flight", None
         targets.append(tgt)
     return targets
+
+
+def _segment_target(path: Path, display: str, trial: Trial) -> Target:
+    return Target(path=path, display=f"{display}#{trial.segment.label}", recording=trial.recording, kind=trial.kind,
+                  config=dict(trial.config), trial=trial)
