@@ -80,6 +80,8 @@ def _print(report: Any) -> None:
         nu = ", ".join(f"{k}={_g(v['value'], 6)} {v['unit']} ({v.get('label') or v['source']})"
                        for k, v in t["nuisance"].items())
         click.echo(f"  nuisance: {nu}")
+        if t.get("v0_source"):
+            click.echo(f"  entry speed from: {t['v0_source']} ({t.get('v0_label', '')})")
         for c, m in t["channels"].items():
             extra = ""
             if t["name"] in before and c in before[t["name"]]["channels"]:

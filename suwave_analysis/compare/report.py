@@ -71,6 +71,7 @@ class TrialComparison:
     t_ref_s: float = 0.0
     model: str = ""
     model_values: dict[str, dict[str, Any]] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)  #: the measurement's own facts (impact: ``v0_source``)
 
     @property
     def significant(self) -> list[Finding]:
@@ -85,7 +86,7 @@ class TrialComparison:
                 "events": self.events, "nuisance": self.nuisance,
                 "phases": [p.to_dict() for p in self.phases],
                 "findings": [f.to_dict() for f in self.findings],
-                "residual_tests": self.residual_tests}
+                "residual_tests": self.residual_tests, **self.info}
 
 
 @dataclass
@@ -297,7 +298,8 @@ def analyse(problem: ComparisonProblem, values: Mapping[str, float] | None = Non
         out.append(TrialComparison(m.name, str(m.trial.path), (float(m.window[0]), float(m.window[1])), chans,
                                    m.events(mv, nv), nuis[m.name], phases, findings, tests,
                                    float(np.sqrt(np.mean(wr ** 2))) if wr.size else float("nan"),
-                                   float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m)))
+                                   float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m),
+                                   dict(getattr(m, "info", {}) or {})))
     return out
 
 

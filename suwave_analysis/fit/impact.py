@@ -6,9 +6,9 @@ For every drop (a file, or each drop table of a multi-drop ``.mat``):
    ``compare`` and ``diagnose`` (:mod:`suwave_analysis.kinds.impact`): the specific force along
    ``decel_axis``; the last segment before the impact where the magnitude stays below 2 m/s² (its mean,
    20 ms trimmed, is the bias, subtracted); the entry after it (sub-sample); the entry speed from the
-   sidecar's ``impact_velocity_mps``, else ``g·(t_entry − t_release)`` from a free fall of at least
-   0.2 s, else ``sqrt(2 g drop_height_m)``, else the drop is refused naming what is missing (air drag
-   during the fall is neglected). No free fall or no rise: the drop is refused.
+   sidecar's ``impact_velocity_mps``, else a flight log's EKF velocity, else its barometric rate, else
+   ``g·(t_entry − t_release)`` from a free fall of at least 0.2 s, else ``sqrt(2 g drop_height_m)``, else the
+   drop is refused naming what is missing (air drag during the fall is neglected); ``v0_source`` says which. No free fall or no rise: the drop is refused.
 5. **Kinematics**: ``a_dec = f − g`` (bias removed) is integrated from the entry speed to give ``v(t)``
    and the depth ``x(t)`` (trapezoidal rule); point C is where ``v`` crosses 0.
 6. **(a) Paper procedure** per drop: ``C_B = m (a_C + g) / (ρ g V_S(x_C))`` at C, then
@@ -44,7 +44,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from ..errors import FitError, SuwaveError
-from ..kinds.impact import FREE_FALL_THRESHOLD, MIN_FREE_FALL_FOR_SPEED_S
+from ..kinds.impact import SPEED_TOLERANCE, FREE_FALL_THRESHOLD, MIN_FREE_FALL_FOR_SPEED_S
 from ..kinds.trials import as_trials, failure_dict, name_table
 from ..models.impact import impact_params
 from ..models.params import Parameter
@@ -102,6 +102,11 @@ class ImpactFitReport:
         """The global fit's entry-time correction of drop ``i`` [s] (0 without offsets)."""
         return 0.0 if self.result is None else float(self.result.values.get(f"dt[{i}]", 0.0))
 
+    def fitted_speed_mps(self, i: int) -> float:
+        """Drop ``i``'s entry speed as the global fit refined it (its estimate when not refined) [m/s]."""
+        dv = 0.0 if self.result is None else float(self.result.values.get(f"dv[{i}]", 0.0))
+        return self.drops[i].v0_mps * (1.0 + dv)
+
     def fitted_deceleration(self, i: int, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
         """The global fit's model deceleration of drop ``i`` (at its fitted entry time): ``(t_s, a_dec_mps2)``
         on ``n`` points from the fitted entry to the end of the drop's window, time from the detected entry."""
@@ -109,7 +114,7 @@ class ImpactFitReport:
             raise FitError("no global fit: the model curve needs fitted C_B and C_V")
         d, shift = self.drops[i], self.entry_offset_s(i)
         t = np.linspace(0.0, max(float(d.t_s[-1]) - shift, 1e-3), n)
-        sim = d.simulate(self.result.values["C_B"], self.result.values["C_V"], t)
+        sim = d.simulate(self.result.values["C_B"], self.result.values["C_V"], t, v0=self.fitted_speed_mps(i))
         return t + shift, np.asarray(sim.a_dec_mps2, float)
 
     def fitted_peaks(self, v0_mps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -151,7 +156,8 @@ class ImpactFitReport:
         """The ``suwave fit impact --json`` document."""
         out: dict[str, Any] = {"C_B": self.param("C_B"), "C_V": self.param("C_V"),
                                "paper_procedure": dict(self.paper) | {"units": {n: impact_params()[n].unit for n in ("C_B", "C_V")}},
-                               "drops": [d.to_dict() | {"entry_offset_s": self.entry_offset_s(i)}
+                               "drops": [d.to_dict() | {"entry_offset_s": self.entry_offset_s(i),
+                                                         "v0_fitted_mps": self.fitted_speed_mps(i)}
                                          for i, d in enumerate(self.drops)],
                                "failures": [failure_dict(f, e) for f, e in self.failures],
                                "warnings": list(self.warnings), "flags": list(self.flags),
@@ -182,10 +188,10 @@ class ImpactFitReport:
         def cell(x: float, width: int, digits: int) -> str:  # '-' where the paper procedure gives no value
             return f"{x:>{width}.{digits}f}" if math.isfinite(x) else f"{'-':>{width}}"
 
-        rows = [(d.name, f"{d.v0_mps:>9.3f} {d.peak_decel_mps2:>12.2f} {d.t_peak_s:>10.4f} "
+        rows = [(d.name, f"{d.v0_mps:>9.3f} {d.v_source:<11} {d.peak_decel_mps2:>12.2f} {d.t_peak_s:>10.4f} "
                          f"{d.x_max_m:>10.4f} {cell(d.C_B_paper, 7, 3)} {cell(d.C_V_paper, 8, 2)}") for d in self.drops]
-        lines = name_table("drop", f"{'v0 [m/s]':>9} {'peak [m/s²]':>12} {'t_peak [s]':>10} {'x_max [m]':>10} "
-                                   f"{'C_B':>7} {'C_V':>8}", rows)
+        lines = name_table("drop", f"{'v0 [m/s]':>9} {'v0 from':<11} {'peak [m/s²]':>12} {'t_peak [s]':>10} "
+                                   f"{'x_max [m]':>10} {'C_B':>7} {'C_V':>8}", rows)
         if any(not math.isfinite(d.C_V_paper) or not math.isfinite(d.C_B_paper) for d in self.drops):
             lines.append("C_B, C_V per drop: the paper's procedure (§3.3); '-': not defined for that drop (C_V needs "
                          "a peak clearly before point C, v0 ≳ 6 m/s); the global fit below uses every drop")
@@ -226,10 +232,17 @@ GLOBAL_BOUNDS: dict[str, tuple[float, float]] = {k: (p.lower, p.upper) for k, p 
 ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of the global fit [s]
 
 
+#: entry-speed sources whose value the global fit refines per drop (within the source's tolerance): a flight
+#: log's state, an estimate less accurate (±0.1-0.3 m/s) than what the wet record pins (∫ a_dec dt = v0)
+REFINED_SPEED_SOURCES = ("ekf", "baro")
+
+
 def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str = "cluster",
                 fit_C_B: bool = True, entry_offsets: bool = True) -> FitResult:
     """C_B, C_V shared by all drops; optionally one entry-time correction ``dt[i]`` per drop (the model
-    starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry."""
+    starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry; and a relative
+    entry-speed correction ``dv[i]`` (``v0 (1 + dv[i])``) for a drop whose speed came from the log's state
+    (:data:`REFINED_SPEED_SOURCES`), within its source's tolerance."""
     model = impact_params()  # C_B and C_V: default, bounds and unit of docs/model.md §3.3
     specs = [replace(model["C_B"], value=float(start.get("C_B", model["C_B"].value)), vary=bool(fit_C_B)),
              model["C_V"].with_value(float(start.get("C_V", model["C_V"].value)))]
@@ -239,6 +252,12 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
             lim = min(ENTRY_OFFSET_MAX_S, max(2.0 / d.rate_hz, 0.1 * float(d.t_s[-1])))
             specs.append(Parameter(f"dt[{i}]", float(np.clip(start.get(f"dt[{i}]", 0.0), -0.9 * lim, 0.9 * lim)),
                                    "s", -lim, lim, doc=f"entry-time correction of drop {d.name}"))
+    for i, d in enumerate(drops):
+        if d.v_source in REFINED_SPEED_SOURCES:
+            tol = SPEED_TOLERANCE[d.v_source]
+            specs.append(Parameter(f"dv[{i}]", float(np.clip(start.get(f"dv[{i}]", 0.0), -0.9 * tol, 0.9 * tol)),
+                                   "1", -tol, tol, doc=f"relative entry-speed correction of drop {d.name}"))
+    names = [s_.name for s_ in specs]
 
     def one(d: Drop, v: dict[str, float], i: int) -> np.ndarray:
         shift = v.get(f"dt[{i}]", 0.0)
@@ -246,7 +265,8 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
         out = np.zeros(tm.size)
         wet = tm > 0
         if wet.sum() >= 1:
-            sim = d.simulate(v["C_B"], v["C_V"], tm[wet] if wet.sum() > 1 else np.array([tm[wet][0]]))
+            sim = d.simulate(v["C_B"], v["C_V"], tm[wet] if wet.sum() > 1 else np.array([tm[wet][0]]),
+                             v0=d.v0_mps * (1.0 + v.get(f"dv[{i}]", 0.0)))
             out[wet] = np.nan_to_num(np.asarray(sim.specific_force_mps2, float), nan=0.0)
         r = out - d.f_mps2
         if d.clipped is not None:
@@ -258,15 +278,17 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
 
     sizes = [d.t_s.size for d in drops]
     sparsity = None
-    if entry_offsets:
+    per_drop = [n for n in names[2:]]  # dt[i], dv[i]: each touches its drop's rows only
+    if per_drop:
         n_core = sum(1 for s_ in specs[:2] if s_.vary)
-        sparsity = np.zeros((sum(sizes), n_core + len(drops)), dtype=np.int8)
+        sparsity = np.zeros((sum(sizes), n_core + len(per_drop)), dtype=np.int8)
         sparsity[:, :n_core] = 1
-        row = 0
-        for i, n in enumerate(sizes):
-            sparsity[row:row + n, n_core + i] = 1
-            row += n
-    x_scale = {"C_B": 0.1, "C_V": 5.0} | {f"dt[{i}]": 1e-3 for i in range(len(drops))}
+        starts = np.concatenate([[0], np.cumsum(sizes)])
+        for j, n in enumerate(per_drop):
+            i = int(n[3:-1])
+            sparsity[starts[i]:starts[i + 1], n_core + j] = 1
+    x_scale = ({"C_B": 0.1, "C_V": 5.0} | {f"dt[{i}]": 1e-3 for i in range(len(drops))}
+               | {f"dv[{i}]": 0.01 for i in range(len(drops))})
     if cov_method == "cluster" and len(drops) < 3:
         cov_method = "hac"  # a cluster-robust covariance needs at least 3 drops
     labels = np.repeat(np.arange(len(drops)), sizes)

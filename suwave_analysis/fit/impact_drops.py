@@ -19,7 +19,7 @@ from ..data import sampling_rate
 from ..ingest.campaign import Trial
 from ..kinds.base import config_values
 from ..kinds.impact import (CONFIG_PARAMS, FREE_FALL_MIN_S, FREE_FALL_THRESHOLD, accel_tables, dive_axis, entry_speed,
-                            find_entry, find_free_fall, integrate_depth, reference_tables)
+                            find_entry, find_free_fall, integrate_depth, log_state, reference_tables)
 from ..models.impact import GEOMETRIES, ImpactModel
 from ..signals.despike import despike as _despike
 from ..signals.events import detect_peak, detect_zero_crossing
@@ -114,15 +114,16 @@ class Drop:
     def model(self) -> ImpactModel:
         return ImpactModel(geometry=self.geometry)
 
-    def simulate(self, C_B: float, C_V: float, t_s: np.ndarray | None = None):
-        """The model's response to this drop's entry speed with the given coefficients."""
+    def simulate(self, C_B: float, C_V: float, t_s: np.ndarray | None = None, v0: float | None = None):
+        """The model's response to this drop's entry speed (or ``v0`` [m/s]) with the given coefficients."""
         t = self.t_s if t_s is None else np.asarray(t_s, float)
         vals = dict(self.values, C_B=C_B, C_V=C_V)
-        return self.model().simulate(vals, v0=self.v0_mps, t_end=float(max(t[-1], 1e-4)), t_eval=t)
+        return self.model().simulate(vals, v0=self.v0_mps if v0 is None else float(v0), t_end=float(max(t[-1], 1e-4)),
+                                     t_eval=t)
 
     def to_dict(self) -> dict[str, Any]:
         return {"file": self.file, "name": self.name, "impact_velocity_mps": self.v0_mps,
-                "velocity_source": self.v_source, "peak_decel_mps2": self.peak_decel_mps2,
+                "velocity_source": self.v_source, "v0_source": self.v_source, "peak_decel_mps2": self.peak_decel_mps2,
                 "t_peak_s": self.t_peak_s, "plateau_mps2": self.plateau_mps2, "max_depth_m": self.x_max_m,
                 "t_C_s": self.t_C_s, "a_C_mps2": self.a_C_mps2, "t_entry_s": self.t_entry_s,
                 "bias_mps2": self.bias_mps2, "geometry": self.geometry, "mass_kg": self.values["m"],
@@ -260,7 +261,7 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
                      defaults: Mapping[str, Any] | None = None, max_depth_m: float | None = None,
                      max_time_s: float | None = None, despike: bool = False, skip_s: float | None = None,
                      references: Iterable[tuple[str, np.ndarray, np.ndarray]] = (),
-                     settings: Mapping[str, Any] | None = None) -> Drop:
+                     settings: Mapping[str, Any] | None = None, recording: Any = None) -> Drop:
     """Prepare one drop from its dive-axis specific force (steps 2-6 of ``fit.impact``).
 
     Parameters
@@ -295,6 +296,9 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
         when ``f_axis_mps2`` shows none (e.g. a DC channel next to a piezoresistive one).
     settings : mapping, optional
         Keys that win over ``config`` and its ``vehicle`` (``nose``, ``nose_radius_m`` from the command line).
+    recording : Recording, optional
+        The drop's recording on the clock of ``t_s``: a flight log's EKF velocity and barometer give the entry
+        speed when the config has none (step 5 of :mod:`suwave_analysis.kinds.impact`).
     """
     settings = {k: v for k, v in (settings or {}).items() if v is not None}
     cfg = dict(defaults or {})
@@ -328,10 +332,14 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     if t_e is None:
         raise FitError(f"{name}: no detectable water entry after the free fall ending at t = {ff.t_end_s:.4g} s "
                        "(the specific force never rises out of the free-fall noise)", trial=name)
-    speed = entry_speed(cfg.get, name, t_e - ff.t_start_s, g)
+    state = log_state(recording, t, f, ff, t_e, g) if recording is not None and \
+        cfg.get("impact_velocity_mps") is None else []
+    speed = entry_speed(cfg.get, name, t_e - ff.t_start_s, g, state)
     v0 = speed.v0_mps
     if speed.source == "free_fall":
         notes.append(f"entry speed from {t_e - ff.t_start_s:.3f} s of free fall")
+    elif speed.source in ("ekf", "baro"):
+        notes.append(f"entry speed {v0:.3f} m/s from the log's {speed.label}")
     fc = f - ff.bias_mps2
     # integrate from the entry (first point exactly at t_e)
     j = int(np.searchsorted(t, t_e, side="right"))
@@ -408,7 +416,7 @@ def prepare_drops(trial: Trial, defaults: Mapping[str, Any] | None = None, max_d
             t, f, mag = dive_axis(trial, tab, name)
             drop = drop_from_arrays(t, f, name=name, file=where, magnitude_mps2=mag, config=cfg, defaults=defaults,
                                     max_depth_m=max_depth_m, max_time_s=max_time_s, despike=despike,
-                                    skip_s=skip_s, references=refs, settings=settings)
+                                    skip_s=skip_s, references=refs, settings=settings, recording=trial.recording)
             drop.mass_source = mass_source
             drops.append(drop)
         except SuwaveError as exc:

@@ -401,10 +401,7 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
     for s in chosen:
         config, sources = dict(res.config), dict(res.sources)
         config["kind"], sources["kind"] = s.kind, f"segment:{s.info.get('trigger', 'free fall and entry')}"
-        if s.kind == "impact":
-            if "entry_speed_mps" in s.info and "impact_velocity_mps" not in config:
-                config["impact_velocity_mps"] = float(s.info["entry_speed_mps"])
-                sources["impact_velocity_mps"] = str(s.info["entry_speed_source"])
+        if s.kind == "impact":  # its entry speed: the impact kind's step 5 reads the log's state itself
             if sources.get("decel_axis") == "default":
                 config["decel_axis"] = "-x"
                 sources["decel_axis"] = "segment: vehicle axes FRD, nose-first dive (-x reads +g at rest)"

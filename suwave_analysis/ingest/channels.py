@@ -15,6 +15,9 @@ velocity   ``v_x, v_y, v_z`` [m/s], ``speed``    DataFlash ``XKF1``/``NKF1`` (EK
                                                  ``VZ``); MAVLink ``LOCAL_POSITION_NED``,
                                                  ``GLOBAL_POSITION_INT``; ROS 2 ``nav_msgs/Odometry``; PX4
                                                  ``vehicle_local_position``
+altitude   ``alt`` [m], up, barometric           DataFlash ``BARO.Alt``; MAVLink ``SCALED_PRESSURE.press_abs``,
+                                                 ROS 2 ``sensor_msgs/FluidPressure`` (pressure altitude, ISA),
+                                                 ``VFR_HUD.alt``; PX4 ``vehicle_air_data.baro_alt_meter``
 attitude   ``roll, pitch, yaw`` [rad]            ``ATT``, ``ATTITUDE``, PX4 ``vehicle_attitude`` (quaternion)
 throttle   ``command`` [1], 0..1                 ``RCOU.C3``, ``SERVO_OUTPUT_RAW.servo3_raw`` (pulse width,
                                                  1000..2000 µs -> 0..1), PX4 ``actuator_outputs`` ``output[0]``
@@ -37,8 +40,8 @@ A sidecar or ``campaign.toml`` declares other sources in a ``[channels]`` table:
     thrust = { source = "NAMED_VALUE_FLOAT[LoadCell].value", scale = 9.80665 }   # kgf -> N
     accel_axes = "x,-y,-z"             # axis map of the accel source: vehicle x = +x, y = -y, z = -z
 
-Keys: ``accel_x``, ``accel_y``, ``accel_z``, ``vel_x``, ``vel_y``, ``vel_z``, ``throttle``, ``thrust``,
-``mode``, ``roll``, ``pitch``, ``yaw`` and ``accel_axes``. :func:`map_channels` returns the recording
+Keys: ``accel_x``, ``accel_y``, ``accel_z``, ``vel_x``, ``vel_y``, ``vel_z``, ``altitude``, ``throttle``,
+``thrust``, ``mode``, ``roll``, ``pitch``, ``yaw`` and ``accel_axes``. :func:`map_channels` returns the recording
 with the standard tables added and ``meta["channel_sources"]`` saying which source fed each analysed
 channel (``suwave ingest --json`` shows it under ``"analysed"``).
 
@@ -61,13 +64,13 @@ __all__ = ["FLIGHT_FORMATS", "CHANNEL_KEYS", "STANDARD_TABLES", "map_channels", 
            "validate_channels", "PWM_MIN_S", "PWM_MAX_S"]
 
 FLIGHT_FORMATS = frozenset({"dataflash", "tlog", "mcap", "ulog"})
-STANDARD_TABLES = ("accel", "velocity", "attitude", "throttle", "esc", "thrust", "mode")
-CHANNEL_KEYS = ("accel_x", "accel_y", "accel_z", "vel_x", "vel_y", "vel_z", "throttle", "thrust", "mode",
-                "roll", "pitch", "yaw")
+STANDARD_TABLES = ("accel", "velocity", "altitude", "attitude", "throttle", "esc", "thrust", "mode")
+CHANNEL_KEYS = ("accel_x", "accel_y", "accel_z", "vel_x", "vel_y", "vel_z", "altitude", "throttle", "thrust",
+                "mode", "roll", "pitch", "yaw")
 _KEY_TABLE = {"accel_x": ("accel", "a_x", "m/s^2"), "accel_y": ("accel", "a_y", "m/s^2"),
               "accel_z": ("accel", "a_z", "m/s^2"), "vel_x": ("velocity", "v_x", "m/s"),
               "vel_y": ("velocity", "v_y", "m/s"), "vel_z": ("velocity", "v_z", "m/s"),
-              "throttle": ("throttle", "command", "1"), "thrust": ("thrust", "thrust", "N"),
+              "altitude": ("altitude", "alt", "m"), "throttle": ("throttle", "command", "1"), "thrust": ("thrust", "thrust", "N"),
               "mode": ("mode", "mode", "1"), "roll": ("attitude", "roll", "rad"),
               "pitch": ("attitude", "pitch", "rad"), "yaw": ("attitude", "yaw", "rad")}
 PWM_MIN_S = 1000e-6  #: pulse width of zero throttle [s] (RC convention)
@@ -260,6 +263,40 @@ def _velocity(rec: Recording) -> tuple[str, np.ndarray, np.ndarray, str] | None:
     return None
 
 
+P_ISA_PA = 101325.0  #: ISA sea-level pressure [Pa]
+
+
+def pressure_altitude(p_pa: np.ndarray) -> np.ndarray:
+    """ISA pressure altitude [m] of an absolute pressure [Pa] (troposphere: 44330.8 (1 - (p/p0)^0.190263))."""
+    return 44330.8 * (1.0 - np.power(np.asarray(p_pa, float) / P_ISA_PA, 0.190263))
+
+
+def _altitude(rec: Recording) -> tuple[str, np.ndarray, np.ndarray, str] | None:
+    """Barometric altitude (up) [m]: the raw sensor first, the fused altitudes last."""
+    for name in ("BARO[0]", "BARO"):
+        tab = rec.tables.get(name)
+        if tab is not None and len(tab) and "Alt" in tab.columns:
+            return f"{name}.Alt", np.asarray(tab.t_s, float), np.asarray(tab.columns["Alt"], float), \
+                "DataFlash barometer altitude"
+    tab = rec.tables.get("SCALED_PRESSURE")
+    if tab is not None and len(tab) and "press_abs" in tab.columns:
+        p = np.asarray(tab.columns["press_abs"], float)
+        p = p * 100.0 if tab.units.get("press_abs") == "hPa" else p
+        return "SCALED_PRESSURE.press_abs", np.asarray(tab.t_s, float), pressure_altitude(p), \
+            "MAVLink absolute pressure -> ISA pressure altitude"
+    for t in _by_schema(rec, "sensor_msgs/msg/FluidPressure"):
+        if "fluid_pressure" in t.columns:
+            return f"{t.name}.fluid_pressure", np.asarray(t.t_s, float), \
+                pressure_altitude(np.asarray(t.columns["fluid_pressure"], float)), \
+                "ROS 2 FluidPressure [Pa] -> ISA pressure altitude"
+    for name, col, how in (("vehicle_air_data", "baro_alt_meter", "PX4 barometric altitude"),
+                           ("VFR_HUD", "alt", "MAVLink VFR_HUD altitude (the autopilot's, MSL)")):
+        tab = rec.tables.get(name)
+        if tab is not None and len(tab) and col in tab.columns:
+            return f"{name}.{col}", np.asarray(tab.t_s, float), np.asarray(tab.columns[col], float), how
+    return None
+
+
 def _pwm_to_unit(x: np.ndarray) -> np.ndarray:
     return (np.asarray(x, float) - PWM_MIN_S) / (PWM_MAX_S - PWM_MIN_S)
 
@@ -442,6 +479,11 @@ def map_channels(rec: Recording, channels: Mapping[str, Any] | None = None, *, w
             note("thrust/command", sources["throttle/command"]["source"], "the throttle held onto the thrust samples")
         tables["thrust"] = Table("thrust", t, cols, units)
         note("thrust/thrust", f[0], f[3], f[4], f[5])
+    alt = _scalar(rec, decl, where, "altitude", _altitude)
+    if alt is not None:
+        t, y = _sorted(alt[1], alt[2])
+        tables["altitude"] = Table("altitude", t, {"alt": y}, {"alt": "m"})
+        note("altitude/alt", alt[0], alt[3], alt[4], alt[5])
     md = _scalar(rec, decl, where, "mode", _mode)
     if md is not None:
         t, y = _sorted(md[1], md[2])

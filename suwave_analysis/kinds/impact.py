@@ -13,10 +13,15 @@
    each end.
 4. **Entry**: :func:`~suwave_analysis.signals.events.detect_water_entry` after the middle of the free
    fall, on the bias-corrected reading (sub-sample).
-5. **Entry speed**, one precedence: the sidecar's ``impact_velocity_mps``; else ``g (t_entry − t_release)``
-   from a free fall of at least :data:`MIN_FREE_FALL_FOR_SPEED_S` (0.2 s); else ``sqrt(2 g drop_height_m)``;
-   else the drop is refused, naming all three. A measured speed beats an estimate, and the free fall
-   measured on this drop beats the rig's nominal height.
+5. **Entry speed**, one precedence (``v0_source`` in the results): the sidecar's ``impact_velocity_mps``
+   (``sidecar``); else the flight log's own state (:mod:`._impact_state`): its EKF velocity at the entry
+   (``ekf``), else its barometric rate before the entry (``baro``); else ``g (t_entry − t_release)`` from a
+   free fall of at least :data:`MIN_FREE_FALL_FOR_SPEED_S` (0.2 s) (``free_fall``); else
+   ``sqrt(2 g drop_height_m)`` (``drop_height``); else the drop is refused, naming them. A speed given or
+   measured beats an estimate: the user's value first; the log's state measures the speed whatever the
+   dive did before (a powered dive, a release while moving), where ``g t`` assumes a release from rest;
+   the EKF (inertial + GNSS/baro fusion, 10-50 Hz) before the differentiated barometer (±0.1-0.3 m/s);
+   and the free fall measured on this drop beats the rig's nominal height.
 6. **Kinematics**: ``a_dec = f − bias − g`` integrated from the entry speed (:func:`integrate_depth`).
 7. **Sidecar keys to SI**: :data:`CONFIG_PARAMS` (``mass_kg``, ``e_m``, ``phi_deg``, ...).
 
@@ -52,11 +57,12 @@ from ..data import sampling_rate
 from ..signals.offset import grid_offset
 from ..units import G
 from . import basis
+from ._impact_state import baro_speed, ekf_speed
 from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
-           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "CONFIG_PARAMS",
+           "find_free_fall", "find_entry", "entry_speed", "log_state", "drop_entry_speed", "V0_SOURCES", "SPEED_TOLERANCE", "integrate_depth", "CONFIG_PARAMS",
            "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
@@ -75,7 +81,9 @@ AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
 BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall bias
 _AXES = ("a_x", "a_y", "a_z")
-_SPEED_TOL = {"sidecar": 0.10, "drop_height": 0.10, "free_fall": 0.15}  #: relative bounds of the fitted v0
+#: relative bounds of the fitted v0, by source (step 5)
+SPEED_TOLERANCE = {"sidecar": 0.10, "ekf": 0.10, "baro": 0.15, "drop_height": 0.10, "free_fall": 0.15}
+V0_SOURCES = tuple(SPEED_TOLERANCE)  #: the values of ``EntrySpeed.source`` (``v0_source`` in results)
 
 
 @dataclass(frozen=True)
@@ -105,7 +113,8 @@ class FreeFall:
 class EntrySpeed:
     """A drop's entry speed and where it came from (step 5 of the module docstring).
 
-    ``source`` is ``"sidecar"``, ``"free_fall"`` or ``"drop_height"``; ``label`` says it in words;
+    ``source`` is ``"sidecar"``, ``"ekf"``, ``"baro"``, ``"free_fall"`` or ``"drop_height"``; ``label`` says it
+    in words;
     ``tolerance`` is the relative range the comparison lets it move.
     """
 
@@ -115,7 +124,7 @@ class EntrySpeed:
 
     @property
     def tolerance(self) -> float:
-        return _SPEED_TOL[self.source]
+        return SPEED_TOLERANCE[self.source]
 
 
 def accel_tables(trial: Trial) -> list[Any]:
@@ -195,7 +204,25 @@ def find_entry(t: np.ndarray, f: np.ndarray, ff: FreeFall, t_peak: float) -> flo
     return None if entry is None or entry.t_s > t_peak else float(entry.t_s)
 
 
-def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) -> EntrySpeed:
+def log_state(rec: Any, t: np.ndarray, f: np.ndarray, ff: FreeFall | None, t_entry: float | None,
+              g: float = G) -> list[tuple[str, float, str]]:
+    """The flight log's own entry speeds, in step 5's order: ``[("ekf", v, label), ("baro", v, label)]``.
+
+    ``t``, ``f`` are the dive-axis reading in the recording's clock; a source the log lacks is left out.
+    """
+    if ff is None or t_entry is None:
+        return []
+    out = []
+    for source, got in (("ekf", lambda: ekf_speed(rec, ff.t_start_s, t_entry)),
+                        ("baro", lambda: baro_speed(rec, t, f, ff.bias_mps2, t_entry, g))):
+        v = got()
+        if v is not None and math.isfinite(v[0]) and v[0] > 0:
+            out.append((source, v[0], v[1]))
+    return out
+
+
+def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G,
+                state: Iterable[tuple[str, float, str]] = ()) -> EntrySpeed:
     """The entry speed by the one precedence of step 5.
 
     Parameters
@@ -208,11 +235,16 @@ def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) ->
         Release to entry [s] (None: no free fall).
     g : float
         Gravitational acceleration [m/s²].
+    state : iterable of (source, v, label)
+        The log's own speeds (:func:`log_state`), in order: the first is taken.
     """
     v = get("impact_velocity_mps")
     h = get("drop_height_m")
+    logged = next(iter(state), None)
     if v is not None:
         out = EntrySpeed(float(v), "sidecar", "sidecar impact_velocity_mps")
+    elif logged is not None:
+        out = EntrySpeed(float(logged[1]), logged[0], logged[2])
     elif free_fall_s is not None and free_fall_s >= MIN_FREE_FALL_FOR_SPEED_S:
         out = EntrySpeed(g * free_fall_s, "free_fall", f"free fall of {free_fall_s:.3f} s")
     elif h is not None:
@@ -220,8 +252,8 @@ def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) ->
     else:
         fall = "there is no free fall" if free_fall_s is None else \
             f"the free fall before entry lasts {free_fall_s:.3f} s (< {MIN_FREE_FALL_FOR_SPEED_S} s needed)"
-        raise FitError(f"{name}: impact velocity missing: no impact_velocity_mps in the sidecar, {fall} and no "
-                       "drop_height_m is given", trial=name)
+        raise FitError(f"{name}: impact velocity missing: no impact_velocity_mps in the sidecar, no EKF velocity or "
+                       f"barometer in the log, {fall} and no drop_height_m is given", trial=name)
     if not out.v0_mps > 0:
         raise FitError(f"{name}: impact velocity {out.v0_mps} m/s; expected > 0", trial=name)
     return out
@@ -244,7 +276,13 @@ def drop_entry_speed(trial: Trial) -> EntrySpeed:
         ff = find_free_fall(t, f, mag, t_peak, reference_tables(trial, tabs) if len(tabs) == 1 else ())
         t_e = find_entry(t, f, ff, t_peak) if ff is not None else None
         duration = None if t_e is None else t_e - ff.t_start_s
+        return entry_speed(trial.get, name, duration, state=log_state(trial.recording, t, f, ff, t_e))
     return entry_speed(trial.get, name, duration)
+
+
+def _shifted(ff: FreeFall, dt: float) -> FreeFall:
+    """The free fall with its times moved by ``dt`` [s] (back to the recording's clock)."""
+    return FreeFall(ff.t_start_s + dt, ff.t_end_s + dt, ff.bias_mps2, ff.noise_mps2, ff.table)
 
 
 def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -299,8 +337,10 @@ class ImpactMeasurement(Measurement):
         t_detected = find_entry(t, f, ff, float(t[i_peak])) if ff is not None else None
         self.t_entry_detected_s = t_detected
         t_guess = t_detected if t_detected is not None else self._coarse_entry(t, f, i_peak, bias0)
+        state = [] if trial.get("impact_velocity_mps") is not None or ff is None else log_state(
+            trial.recording, t + self.t_ref_s, f, _shifted(ff, self.t_ref_s), t_guess + self.t_ref_s, g)
         self.speed = entry_speed(trial.get, f"{trial.path}: trial {name!r}",
-                                 None if ff is None else t_guess - ff.t_start_s, g)
+                                 None if ff is None else t_guess - ff.t_start_s, g, state)
         v0, vtol = self.speed.v0_mps, self.speed.tolerance
         base = self.base_values
         t_C = float(self.model.simulate(base, v0).t_C_s)
@@ -334,6 +374,11 @@ class ImpactMeasurement(Measurement):
         self._add_channel("specific_force", f[sel], "m/s^2", source=f)
         self._fill_sigmas(0.05 * G)
         self.window_s = max(8.0 * dt, t_C / 10.0)
+
+    @property
+    def info(self) -> dict[str, str]:
+        """``v0_source`` (step 5: sidecar, ekf, baro, free_fall, drop_height) and ``v0_label`` (in words)."""
+        return {"v0_source": self.speed.source, "v0_label": self.speed.label}
 
     @staticmethod
     def _coarse_entry(t: np.ndarray, f: np.ndarray, i_peak: int, level: float) -> float:

@@ -3,9 +3,12 @@
 * :func:`make_dive_log` -- one long log holding ``n_dives`` dives (the impact model, optionally with a hidden
   effect) between stretches of rest: the IMU at the logger's rate (DataFlash ``IMU`` at 400 Hz or the
   batch sampler ``ISBH``/``ISBD`` at 1 kHz, ROS 2 ``sensor_msgs/Imu`` at 500 Hz, MAVLink ``HIGHRES_IMU``,
-  PX4 ``sensor_combined``), the EKF velocity at 25 Hz, the flight mode; noise, bias, quantisation and
-  clipping through :func:`~.sensors.accelerometer`, and logger dropouts (records lost between dives).
-  The vehicle axes are FRD and the dive is nose first: the accelerometer's x axis reads ``-f``.
+  PX4 ``sensor_combined``), the EKF velocity at 25 Hz, the barometer (DataFlash ``BARO`` at 20 Hz, ROS 2
+  ``sensor_msgs/FluidPressure`` at 50 Hz; under water it reads the depth's pressure), the flight mode;
+  noise, bias, quantisation and clipping through :func:`~.sensors.accelerometer`, and logger dropouts
+  (records lost between dives). The vehicle axes are FRD and the dive is nose first: the accelerometer's x
+  axis reads ``-f``. A dive is a drop from rest, or with ``fall_s`` a powered dive ending in a short free fall
+  (too short for the free-fall speed estimate: the entry speed must come from the EKF or the barometer).
 * :func:`make_thrust_log` -- a MAVLink tlog of a stand streaming its load cell as ``NAMED_VALUE_FLOAT``
   ``thrust`` while the autopilot's ``SERVO_OUTPUT_RAW`` steps the throttle.
 
@@ -32,10 +35,13 @@ DIVE_FORMATS = ("dataflash", "dataflash_isbd", "mcap", "tlog", "ulog")
 #: accelerometer rate of each format's default IMU stream [Hz]
 DEFAULT_RATES_HZ = {"dataflash": 400.0, "dataflash_isbd": 1000.0, "mcap": 500.0, "tlog": 200.0, "ulog": 250.0}
 EKF_RATE_HZ = 25.0  #: rate of the logged EKF velocity [Hz] (XKF1 in ArduPilot logs)
+BARO_RATE_HZ = {"dataflash": 20.0, "dataflash_isbd": 20.0, "mcap": 50.0}  #: barometer rate [Hz] (formats with one)
+WATER_PER_AIR = 1000.0 / 1.225  #: a metre of water depth reads as this many metres of pressure altitude
+BARO_PORT_M = 0.1  #: the barometer's port is this far behind the nose: it reads the water once that deep [m]
 
 
 def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float,
-          rest_s: tuple[float, float]) -> tuple[np.ndarray, ...]:
+          rest_s: tuple[float, float], fall_s: float | None) -> tuple[np.ndarray, ...]:
     first = model.simulate({}, v0)
     t_C = float(first.t_C_s)
     after = model.simulate({}, v0, t_end=t_C + 0.5)
@@ -51,21 +57,32 @@ def _dive(model: Any, v0: float, rate: float, rng: np.random.Generator, g: float
     t, f, ev = sensors.drop_timeline(v0, force, t_C, t_model_end_s=t_follow, rate_hz=rate,
                                      rest_before_s=float(rng.uniform(*rest_s)),
                                      rest_after_s=float(rng.uniform(1.5, 2.5)),
-                                     t_phase=float(rng.random()))
-    # speed along the dive: 0 at rest, g t in the fall, the model's v after entry, 0 once floating
+                                     t_phase=float(rng.random()), fall_s=fall_s)
+    # speed along the dive: 0 at rest, the powered dive's ramp, v_release + g t in the fall, the model's v
+    # after entry, 0 once floating
     v = np.zeros_like(t)
+    pd = (t >= ev["t_descent_s"]) & (t < ev["t_release_s"])
+    if pd.any():
+        v[pd] = ev["v_release_mps"] * (t[pd] - ev["t_descent_s"]) / (ev["t_release_s"] - ev["t_descent_s"])
     fall = (t >= ev["t_release_s"]) & (t < ev["t_entry_s"])
-    v[fall] = sensors.G * (t[fall] - ev["t_release_s"])
+    v[fall] = ev["v_release_mps"] + sensors.G * (t[fall] - ev["t_release_s"])
     wet = (t >= ev["t_entry_s"]) & (t <= ev["t_model_end_s"])
     res = model.simulate({}, v0, t_end=t_follow)
     v[wet] = np.clip(np.interp(t[wet] - ev["t_entry_s"], np.asarray(res.t_s), np.asarray(res.v_mps)), 0, None)
-    return t, f, v, ev, np.asarray(first.x_m)
+    # height of the nose above the water (the entry is at 0); once its port is under water the barometer
+    # reads the depth's pressure
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    depth = s - float(np.interp(ev["t_entry_s"], t, s))
+    wet_port = np.maximum(depth - BARO_PORT_M, 0.0)
+    alt = np.where(wet_port <= 0, -depth, -BARO_PORT_M - wet_port * WATER_PER_AIR)
+    return t, f, v, alt, ev, np.asarray(first.x_m)
 
 
 def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: int = 8, *, seed: int = 0,
                   hidden_effect: Any = None, noise: str | Noise = "realistic", velocities: Any = None,
                   rate_hz: float | None = None, accel_range_g: float | None = 16.0,
-                  dropouts: int = 3, rest_s: tuple[float, float] = (2.0, 3.0)) -> dict[str, Any]:
+                  dropouts: int = 3, rest_s: tuple[float, float] = (2.0, 3.0), fall_s: float | None = None,
+                  state: tuple[str, ...] = ("ekf", "baro")) -> dict[str, Any]:
     """Write a flight log with ``n_dives`` dives; return the truth.
 
     Parameters
@@ -79,6 +96,12 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
         Logger dropouts (0.05-0.2 s of records lost), placed in the rest between dives.
     rest_s : (float, float)
         Range of the rest before each dive [s] (e.g. (170, 180) for 10 dives in a 30-minute log).
+    fall_s : float, optional
+        Free fall before every entry [s]; shorter than ``v/g``, the dive is powered until then (default: a
+        drop from rest).
+    state : tuple of {"ekf", "baro"}
+        The vehicle state the log holds: the EKF velocity (every format) and the barometer (DataFlash,
+        MCAP).
 
     Returns
     -------
@@ -97,20 +120,22 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
     rate = float(rate_hz or DEFAULT_RATES_HZ[fmt])
     vs = np.asarray(velocities, float) if velocities is not None else np.clip(
         np.linspace(2.0, 10.0, n_dives) + rng.uniform(-0.25, 0.25, n_dives), 2.0, 10.0)
-    ts, fs, vv, dives = [], [], [], []
+    ts, fs, vv, hh, dives = [], [], [], [], []
     n0 = int(round(5.0 * rate))  # 5 s on the ground first
     ts.append(np.arange(n0) / rate)
     fs.append(np.full(n0, sensors.G))
     vv.append(np.zeros(n0))
+    hh.append(np.zeros(n0))
     for v0 in vs:
-        t, f, v, ev, x = _dive(model, float(v0), rate, rng, g, rest_s)
+        t, f, v, h, ev, x = _dive(model, float(v0), rate, rng, g, rest_s, fall_s)
         off = sum(a.size for a in ts)
         ts.append((off + np.arange(t.size)) / rate)
         fs.append(f)
         vv.append(v)
+        hh.append(h)
         dives.append({k: float(val) + off / rate if k.startswith("t_") else float(val) for k, val in ev.items()}
                      | {"v_impact_mps": float(v0), "max_depth_m": float(np.max(x))})
-    t, f, v = np.concatenate(ts), np.concatenate(fs), np.concatenate(vv)
+    t, f, v, h = np.concatenate(ts), np.concatenate(fs), np.concatenate(vv), np.concatenate(hh)
     a, sens = sensors.accelerometer(f, decel_axis="-x", noise=nz, rng=rng, range_g=accel_range_g)
     keep = np.ones(t.size, bool)
     lost = []
@@ -122,20 +147,31 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
         lost.append([t_lo, t_lo + span])
     t_ekf = np.arange(0.0, t[-1], 1.0 / EKF_RATE_HZ) + 0.013
     v_ekf = np.interp(t_ekf, t, v) + (rng.normal(0.0, nz.speed_mps, t_ekf.size) if nz.speed_mps else 0.0)
+    baro = None
+    if "baro" in state and fmt in BARO_RATE_HZ:
+        t_baro = np.arange(0.0, t[-1], 1.0 / BARO_RATE_HZ[fmt]) + 0.007
+        h_baro = np.interp(t_baro, t, h) + (rng.normal(0.0, nz.baro_m, t_baro.size) if nz.baro_m else 0.0)
+        baro = (t_baro, h_baro + 35.0)  # the field is 35 m above sea level
+    ekf = (t_ekf, v_ekf) if "ekf" in state else None
     path = Path(path)
     writer = {"dataflash": _write_df, "dataflash_isbd": _write_df, "mcap": _write_mcap, "tlog": _write_tlog_imu,
               "ulog": _write_ulog}[fmt]
-    writer(path, t[keep], a[keep], t_ekf, v_ekf, fmt)
+    writer(path, t[keep], a[keep], ekf, baro, fmt)
     return {"path": str(path), "format": fmt, "rate_hz": rate, "values": values, "seed": int(seed),
             "hidden": effect_truth(eff, "impact") if eff is not None else None, "dives": dives,
-            "dropouts_s": lost, "bias_mps2": sens["bias_mps2"].tolist(), "clipped": sens["clipped"],
+            "dropouts_s": lost, "state": [s for s, on in (("ekf", ekf), ("baro", baro)) if on is not None], "bias_mps2": sens["bias_mps2"].tolist(), "clipped": sens["clipped"],
             "noise": nz.to_dict()}
 
 
-def _write_df(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf: np.ndarray, fmt: str) -> None:
+def _write_df(path: Path, t: np.ndarray, a: np.ndarray, ekf: Any, baro: Any, fmt: str) -> None:
     boot = 0.8  # the log starts at boot + 0.8 s
-    streams = [DataflashStream("XKF1", t_ekf + boot, {"C": 0, "VD": v_ekf, "Pitch": -90.0}),
-               DataflashStream("MODE", [boot], {"Mode": 0, "ModeNum": 0, "Rsn": 1})]
+    streams = [DataflashStream("MODE", [boot], {"Mode": 0, "ModeNum": 0, "Rsn": 1})]
+    if ekf is not None:
+        streams.append(DataflashStream("XKF1", ekf[0] + boot, {"C": 0, "VD": ekf[1], "Pitch": -90.0}))
+    if baro is not None:
+        p = 101325.0 * (1.0 - baro[1] / 44330.8) ** (1.0 / 0.190263)
+        streams.append(DataflashStream("BARO", baro[0] + boot, {"I": 0, "Alt": baro[1] - 35.0, "Press": p,
+                                                                  "Temp": 25.0, "Health": 1}))
     if fmt == "dataflash":
         streams.insert(0, DataflashStream("IMU", t + boot, {"I": 0, "AccX": a[:, 0], "AccY": a[:, 1],
                                                             "AccZ": a[:, 2], "T": 35.0, "GHz": 400, "AHz": 400}))
@@ -158,20 +194,26 @@ def _write_df(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf
     write_dataflash(path, streams, params={"INS_ACCEL_FILTER": 20.0, "LOG_BITMASK": 176126.0})
 
 
-def _write_mcap(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf: np.ndarray, fmt: str) -> None:
+def _write_mcap(path: Path, t: np.ndarray, a: np.ndarray, ekf: Any, baro: Any, fmt: str) -> None:
     from .writers_mcap import write_mcap_ros2
 
     n = t.size
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
     frd_to_flu = np.array([1.0, -1.0, -1.0])
-    # the EKF state as nav_msgs/Odometry in the body frame (child_frame_id base_link): the dive is along x
-    odom_v = np.zeros((t_ekf.size, 3))
-    odom_v[:, 0] = v_ekf
-    write_mcap_ros2(path, {}, imu=("/imu/data", t, quat, np.zeros((n, 3)), a * frd_to_flu),
-                    odometry=("/odometry", t_ekf, odom_v))
+    odom = None
+    if ekf is not None:  # the EKF state as nav_msgs/Odometry in the body frame (base_link): the dive is along x
+        odom_v = np.zeros((ekf[0].size, 3))
+        odom_v[:, 0] = ekf[1]
+        odom = ("/odometry", ekf[0], odom_v)
+    pressure = None
+    if baro is not None:  # the barometer as sensor_msgs/FluidPressure [Pa]
+        pressure = ("/baro", baro[0], 101325.0 * (1.0 - baro[1] / 44330.8) ** (1.0 / 0.190263))
+    write_mcap_ros2(path, {}, imu=("/imu/data", t, quat, np.zeros((n, 3)), a * frd_to_flu), odometry=odom,
+                    pressure=pressure)
 
 
-def _write_tlog_imu(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf: np.ndarray, fmt: str) -> None:
+def _write_tlog_imu(path: Path, t: np.ndarray, a: np.ndarray, ekf: Any, baro: Any, fmt: str) -> None:
+    t_ekf, v_ekf = ekf if ekf is not None else (np.zeros(0), np.zeros(0))
     msgs = [(float(ti), "HIGHRES_IMU", {"time_usec": int(ti * 1e6), "xacc": float(x), "yacc": float(y),
                                         "zacc": float(z)}) for ti, (x, y, z) in zip(t, a)]
     msgs += [(float(ti), "LOCAL_POSITION_NED", {"time_boot_ms": int(ti * 1e3), "vz": float(vz)})
@@ -181,12 +223,13 @@ def _write_tlog_imu(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray,
     write_tlog(path, msgs)
 
 
-def _write_ulog(path: Path, t: np.ndarray, a: np.ndarray, t_ekf: np.ndarray, v_ekf: np.ndarray, fmt: str) -> None:
-    sc = ulog_stream("sensor_combined", [("float", "gyro_rad", 3), ("float", "accelerometer_m_s2", 3)], t,
-                     {"accelerometer_m_s2": a.astype(np.float32)})
-    lp = ulog_stream("vehicle_local_position", [("float", "vx", 0), ("float", "vy", 0), ("float", "vz", 0)],
-                     t_ekf, {"vz": v_ekf})
-    write_ulog(path, [sc, lp])
+def _write_ulog(path: Path, t: np.ndarray, a: np.ndarray, ekf: Any, baro: Any, fmt: str) -> None:
+    streams = [ulog_stream("sensor_combined", [("float", "gyro_rad", 3), ("float", "accelerometer_m_s2", 3)], t,
+                           {"accelerometer_m_s2": a.astype(np.float32)})]
+    if ekf is not None:
+        streams.append(ulog_stream("vehicle_local_position", [("float", "vx", 0), ("float", "vy", 0),
+                                                              ("float", "vz", 0)], ekf[0], {"vz": ekf[1]}))
+    write_ulog(path, streams)
 
 
 def make_thrust_log(path: str | PathLike[str], n_steps: int = 4, *, seed: int = 0, hidden_effect: Any = None,

@@ -5,7 +5,7 @@ formats; tests read every output back with the reference library (pymavlink, pyu
 
 * :func:`write_dataflash` -- ``A3 95 <type>`` records: FMT for every type, UNIT and MULT tables, FMTU per
   type, then the data in time order (vectorised: a 100 MB log is written in seconds). Message layouts are
-  those of ArduPilot 4.x (``IMU``, ``XKF1``, ``RCOU``, ``MODE``, ``ISBH``/``ISBD``, ...): see
+  those of ArduPilot 4.x (``IMU``, ``XKF1``, ``BARO``, ``RCOU``, ``MODE``, ``ISBH``/``ISBD``, ...): see
   :data:`DATAFLASH_TYPES`.
 * :func:`write_tlog` -- 8-byte big-endian µs stamps, each followed by a MAVLink 2 frame built by pymavlink
   (``HEARTBEAT``, ``SCALED_IMU``, ``LOCAL_POSITION_NED``, ``SERVO_OUTPUT_RAW``, ``NAMED_VALUE_FLOAT``,
@@ -36,6 +36,8 @@ DATAFLASH_TYPES: dict[str, tuple[int, str, str, str, str]] = {
     "PARM": (32, "QNff", "TimeUS,Name,Value,Default", "s---", "F---"),
     "XKF1": (44, "QBccCfffffffccce", "TimeUS,C,Roll,Pitch,Yaw,VN,VE,VD,dPD,PN,PE,PD,GX,GY,GZ,OH",
              "s#ddhnnnnmmmkkkm", "F-BBB0000000BBBB"),
+    "BARO": (65, "QBffcfIffB", "TimeUS,I,Alt,Press,Temp,CRt,SMS,Offset,GndTemp,Health", "s#mPOnsmO-",
+             "F-00B0C?0-"),
     "RCOU": (62, "QHHHHHHHHHHHHHH", "TimeUS,C1,C2,C3,C4,C5,C6,C7,C8,C9,C10,C11,C12,C13,C14",
              "sYYYYYYYYYYYYYY", "F--------------"),
     "ATT": (72, "QffffffB", "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,AEKF", "sddddhh-", "F000000-"),
@@ -51,7 +53,7 @@ DATAFLASH_TYPES: dict[str, tuple[int, str, str, str, str]] = {
     "ISBD": (165, "QHHaaa", "TimeUS,N,seqno,x,y,z", "s--ooo", "F--???"),
 }
 _UNITS = {"-": "", "#": "instance", "s": "s", "E": "rad/s", "o": "m/s/s", "n": "m/s", "m": "m", "d": "deg",
-          "h": "degheading", "k": "deg/s", "Y": "us", "q": "rpm", "v": "V", "A": "A", "O": "degC", "a": "Ah",
+          "h": "degheading", "P": "Pa", "k": "deg/s", "Y": "us", "q": "rpm", "v": "V", "A": "A", "O": "degC", "a": "Ah",
           "%": "%", "z": "Hz", "?": "UNKNOWN"}
 _MULTS = {"-": 0.0, "?": 1.0, "0": 1.0, "B": 1e-2, "C": 1e-3, "F": 1e-6}
 

@@ -67,7 +67,10 @@ class Noise:
     timing_jitter : float
         Jitter of the RCbenchmark app's row times, as a fraction of the row period.
     speed_mps : float
-        Error (standard deviation) of the measured water-entry speed written to a drop's sidecar [m/s].
+        Error (standard deviation) of the measured water-entry speed written to a drop's sidecar [m/s] (also
+        the noise of a flight log's EKF velocity).
+    baro_m : float
+        White noise of a flight log's barometric altitude [m] (an MS5611 at its highest oversampling: ~0.1 m).
     """
 
     mocap_m: float = 0.5e-3
@@ -82,6 +85,7 @@ class Noise:
     thrust_tare_N: float = 0.4
     timing_jitter: float = 0.25
     speed_mps: float = 0.01
+    baro_m: float = 0.1
 
     @classmethod
     def preset(cls, name: "str | Noise") -> "Noise":
@@ -189,11 +193,15 @@ def drop_timeline(
     rest_after_s: float = 0.6,
     settle_s: float = 0.05,
     t_phase: float = 0.0,
+    fall_s: float | None = None,
+    descent_accel_mps2: float = 4.0,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
     """Specific force along the dive axis over a whole drop, on the logger's sample clock.
 
     The logger is held at rest (1 g) for ``rest_before_s``, released from rest and falls freely (0 g) for
-    ``v_impact_mps / g`` (a drop from ``v²/2g``), then reads ``impact_force`` (the impact model's
+    ``v_impact_mps / g`` (a drop from ``v²/2g``); with ``fall_s`` shorter than that, a powered dive: it first
+    accelerates downwards at ``descent_accel_mps2`` (reading ``g - descent_accel_mps2``) to
+    ``v_impact_mps - g fall_s``, then falls freely for ``fall_s``. Then it reads ``impact_force`` (the impact model's
     ``a_dec + g``) from entry through the stop (point C, ``t_stop_s`` after entry) until ``t_model_end_s``
     after entry, and then relaxes to 1 g (floating at rest) with time constant ``settle_s``.
 
@@ -217,12 +225,15 @@ def drop_timeline(
     f_mps2 : ndarray
         True specific force along the dive axis [m/s^2].
     events : dict
-        ``t_release_s``, ``t_entry_s``, ``t_stop_s`` (point C), ``t_model_end_s`` (file clock) and
-        ``drop_height_m``.
+        ``t_release_s``, ``t_entry_s``, ``t_stop_s`` (point C), ``t_model_end_s``, ``t_descent_s`` (start of
+        the powered dive; the release without one) (file clock), ``v_release_mps`` and ``drop_height_m``
+        (release to entry).
     """
     t_end_rel = t_stop_s if t_model_end_s is None else max(float(t_model_end_s), t_stop_s)
-    t_ff = v_impact_mps / G
-    t_release = rest_before_s
+    t_ff = v_impact_mps / G if fall_s is None else min(float(fall_s), v_impact_mps / G)
+    v_rel = v_impact_mps - G * t_ff
+    t_pd = v_rel / descent_accel_mps2 if v_rel > 0 else 0.0
+    t_release = rest_before_s if t_pd == 0 else max(rest_before_s, t_pd + 0.3)
     t_entry = t_release + t_ff
     # put the entry t_phase of a period after a sample
     t_entry = (np.floor(t_entry * rate_hz) + t_phase) / rate_hz
@@ -232,13 +243,15 @@ def drop_timeline(
     t = np.arange(n) / rate_hz
     f = np.full(n, G)
     f[(t >= t_release) & (t < t_entry)] = 0.0
+    f[(t >= t_release - t_pd) & (t < t_release)] = G - descent_accel_mps2
     wet = (t >= t_entry) & (t <= t_end)
     f[wet] = impact_force(t[wet] - t_entry)
     after = t > t_end
     f_end = float(impact_force(np.array([t_end_rel]))[0])
     f[after] = G + (f_end - G) * np.exp(-(t[after] - t_end) / settle_s)
     events = {"t_release_s": float(t_release), "t_entry_s": float(t_entry), "t_stop_s": float(t_entry + t_stop_s),
-              "t_model_end_s": float(t_end), "drop_height_m": float(v_impact_mps ** 2 / (2 * G))}
+              "t_model_end_s": float(t_end), "t_descent_s": float(t_release - t_pd), "v_release_mps": float(v_rel),
+              "drop_height_m": float(v_rel * t_ff + 0.5 * G * t_ff ** 2)}
     return t, f, events
 
 

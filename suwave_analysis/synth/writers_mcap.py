@@ -69,6 +69,18 @@ float64 y
 float64 z"""
 
 
+_FLUID_PRESSURE = """std_msgs/Header header
+float64 fluid_pressure
+float64 variance
+================================================================================
+MSG: std_msgs/Header
+builtin_interfaces/Time stamp
+string frame_id
+================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec"""
+
 _ODOMETRY = """std_msgs/Header header
 string child_frame_id
 geometry_msgs/PoseWithCovariance pose
@@ -146,6 +158,7 @@ def write_mcap_ros2(
     *,
     odometry: tuple[str, np.ndarray, np.ndarray] | None = None,
     wrench: tuple[str, np.ndarray, np.ndarray] | None = None,
+    pressure: tuple[str, np.ndarray, np.ndarray] | None = None,
     start_ns: int = 1_700_000_000_000_000_000,
     frame_id: str = "world",
 ) -> Path:
@@ -164,6 +177,8 @@ def write_mcap_ros2(
         ``base_link``, pose at the origin): an estimator's state.
     wrench : tuple, optional
         ``(topic, t_s, force_N (n, 3))`` as ``geometry_msgs/msg/WrenchStamped`` (a load cell).
+    pressure : tuple, optional
+        ``(topic, t_s, pressure_Pa (n,))`` as ``sensor_msgs/msg/FluidPressure`` (a barometer).
     start_ns : int
         Epoch of ``t_s = 0`` [ns since the UNIX epoch].
     frame_id : str
@@ -221,6 +236,14 @@ def write_mcap_ros2(
                 msg = {"header": {"stamp": _stamp(int(t_ns[i])), "frame_id": "load_cell"},
                        "wrench": {"force": dict(zip("xyz", map(float, force[i]))), "torque": zero3}}
                 events.append((int(t_ns[i]), len(poses) + 2, topic, w_schema, msg))
+        if pressure is not None:
+            topic, t, p_pa = pressure
+            p_schema = writer.register_msgdef("sensor_msgs/msg/FluidPressure", _FLUID_PRESSURE)
+            t_ns = start_ns + np.round(np.asarray(t, float) * 1e9).astype(np.int64)
+            for i in range(t_ns.size):
+                msg = {"header": {"stamp": _stamp(int(t_ns[i])), "frame_id": "baro"},
+                       "fluid_pressure": float(p_pa[i]), "variance": 0.0}
+                events.append((int(t_ns[i]), len(poses) + 3, topic, p_schema, msg))
         events.sort(key=lambda e: (e[0], e[1]))
         seq: dict[str, int] = {}
         for t_ns_i, _, topic, schema, msg in events:

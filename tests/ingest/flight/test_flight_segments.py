@@ -11,6 +11,7 @@ from suwave_analysis.cli import main
 from suwave_analysis.errors import InputError, SchemaError
 from suwave_analysis.ingest.campaign import load_trials, read_recording, segment_trials
 from suwave_analysis.ingest.segments import find_dives, find_up_steps, parse_selector
+from suwave_analysis.kinds.impact import drop_entry_speed
 from suwave_analysis.synth.flight import make_dive_log
 from suwave_analysis.synth.flight_writers import DataflashStream, write_dataflash
 from suwave_analysis.synth.writers import write_toml
@@ -40,8 +41,11 @@ def test_every_format_gives_its_dives_with_entry_speed_from_the_log(dive_logs, f
         entry = dv["t_entry_s"] + (0.8 if fmt.startswith("dataflash") else 0.0) + off
         assert seg.t0_s < entry < seg.t1_s
         assert tr.kind == "impact" and tr.get("decel_axis") == "-x"
-        assert tr.get("impact_velocity_mps") == pytest.approx(dv["v_impact_mps"], rel=0.06)
-        assert tr.sources["impact_velocity_mps"].startswith("log state")
+        assert tr.get("impact_velocity_mps") is None  # the log's state is the kind's step 5, not a sidecar key
+        assert tr.segment.info["entry_speed_mps"] == pytest.approx(dv["v_impact_mps"], rel=0.06)
+        speed = drop_entry_speed(tr)
+        assert speed.source == "ekf" and speed.label.startswith("log state")
+        assert speed.v0_mps == pytest.approx(dv["v_impact_mps"], rel=0.06)
         assert tr.recording.tables["accel"].meta["sensor"] == "accel"
         assert tr.recording.tables["accel"].t_s[0] >= seg.t0_s
 
