@@ -232,9 +232,10 @@ GLOBAL_BOUNDS: dict[str, tuple[float, float]] = {k: (p.lower, p.upper) for k, p 
 ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of the global fit [s]
 
 
-#: entry-speed sources whose value the global fit refines per drop (within the source's tolerance): a flight
-#: log's state, an estimate less accurate (±0.1-0.3 m/s) than what the wet record pins (∫ a_dec dt = v0)
-REFINED_SPEED_SOURCES = ("ekf", "baro")
+#: entry-speed sources whose value the global fit refines per drop (within the source's tolerance): the
+#: differentiated barometer, good to ±0.1-0.3 m/s, less than what the wet record pins (∫ a_dec dt = v0); a
+#: measured speed (sidecar, the EKF's state) is used as it is, as in the paper's procedure
+REFINED_SPEED_SOURCES = ("baro",)
 
 
 def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str = "cluster",

@@ -192,8 +192,9 @@ class TakeoffMeasurement(Measurement):
         # command time
         t_cmd = self._config_time("t_command_s")
         known = t_cmd is not None
-        if known:
-            t_cmd, src = float(t_cmd), "sidecar"
+        if known:  # a flight log's takeoff segment gives it from its throttle step or mode change
+            given = str(dict(getattr(trial, "sources", {}) or {}).get("t_command_s", ""))
+            t_cmd, src = float(t_cmd), (f"log {given[len('segment:'):]}" if given.startswith("segment:") else "sidecar")
         else:
             t_cmd, src = self._estimate_command(base, end_rel), "estimated"
         X0, Y0, dZ = self._frame_offsets(base, t_cmd, 0.0, end_rel)

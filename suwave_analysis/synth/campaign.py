@@ -252,7 +252,9 @@ def make_campaign(
         * takeoff: ``motor_angle_deg`` (-5.12), ``motor_angle_sd_deg`` (0.15), ``rate_hz`` (200),
           ``water_level_mm`` (0), ``t_end_s`` (1.2), ``pre_s`` ((0.3, 0.7) still time before the
           command), ``write_t_command`` (True), ``markers`` (docs/model.md §6 set), ``subject`` ("SUWAVE"),
-          ``takeoff_format`` ("vicon": Nexus CSV; "mcap": ROS 2 PoseStamped of wing and body + body IMU).
+          ``takeoff_format`` ("vicon": Nexus CSV; "mcap": ROS 2 PoseStamped of wing and body + body IMU),
+          ``throttle_topic`` (False; "mcap": also the throttle command on ``/throttle``, declared in the
+          sidecar's ``[channels]``, so the log is cut into a ``takeoff1`` segment at its step).
         * impact: ``velocities`` (spread over 2-10 m/s), ``rate_hz`` (512), ``decel_axis`` ("+x"),
           ``accel_range_g`` (16), ``write_velocity`` (True), ``mass_kg`` (model's m).
         * thrust: ``thrust_format`` ("mixed": every third log an RCbenchmark export, others plain 1 kHz;
@@ -339,7 +341,7 @@ def relative_manifest(d: dict[str, Any], root: Path) -> dict[str, Any]:
 _KNOWN_VARIATION = {
     "vehicle", "declare_vehicle", "notes",
     "motor_angle_deg", "motor_angle_sd_deg", "rate_hz", "water_level_mm", "t_end_s", "pre_s", "write_t_command",
-    "markers", "subject", "takeoff_format",
+    "markers", "subject", "takeoff_format", "throttle_topic",
     "velocities", "decel_axis", "accel_range_g", "write_velocity", "mass_kg",
     "thrust_format", "thrust_unit", "rcb_rate_hz", "t_command_s", "duration_s",
 }
@@ -528,8 +530,12 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
         writers.write_vicon_nexus(path, rate, seen)
     else:
         path = folder / f"takeoff_{i + 1:02d}.mcap"
-        topics = _write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng)
+        throttle = _throttle_steps(t_file, t_cmd) if var.get("throttle_topic") else None
+        topics = _write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng,
+                                     throttle)
         doc.update(topics)
+        if throttle is not None:  # the autopilot's throttle, declared: the log's takeoff segment comes from its step
+            doc["channels"] = {"throttle": f"{THROTTLE_TOPIC}.data"}
         if "t_command_s" in doc:  # the MCAP clock is the log time, ns since the UNIX epoch
             doc["t_command_s"] = MCAP_START_NS / 1e9 + t_cmd
     side = writers.write_sidecar(path, doc)
@@ -542,11 +548,24 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     return TrialTruth(path, side, "takeoff", seed, values, truth)
 
 
+THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (std_msgs/Float64, 0..1)
+THROTTLE_RATE_HZ = 50.0  #: its rate [Hz]; one more sample at the step itself (the loop tick that changed it)
+
+
+def _throttle_steps(t_file: np.ndarray, t_cmd: float) -> tuple[np.ndarray, np.ndarray]:
+    """The throttle (0 before the command, 1 from it) at :data:`THROTTLE_RATE_HZ` plus the step instant."""
+    t = np.arange(float(t_file[0]), float(t_file[-1]), 1.0 / THROTTLE_RATE_HZ)
+    t = np.union1d(t, [t_cmd])
+    return t, (t >= t_cmd).astype(float)
+
+
 def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray, t_file: np.ndarray, sub: int,
                         markers: Mapping[str, Mapping[str, Any]], seen: Mapping[str, np.ndarray], subject: str,
-                        water: float, noise: Noise, rng: np.random.Generator) -> dict[str, str]:
+                        water: float, noise: Noise, rng: np.random.Generator,
+                        throttle: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, str]:
     """A ROS 2 recording of the takeoff: PoseStamped of wing and body from a motion-capture bridge (published
-    only while >= 3 markers of the body are seen), and the body IMU (sensor_msgs/Imu) at twice the rate."""
+    only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate and,
+    when given, the throttle command (std_msgs/Float64 on :data:`THROTTLE_TOPIC`)."""
     # pivot and unit-axis points of each body give positions and angles without relying on state names
     probe = {"_Wo": {"body": "W", "u_mm": 0.0, "v_mm": 0.0, "z_mm": 0.0},
              "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
@@ -582,7 +601,7 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
         f_b = f_b + rng.normal(0.0, noise.accel_g * 9.80665, f_b.shape)
         gyro = gyro + rng.normal(0.0, 0.005, gyro.shape)
     writers_mcap.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
-                            start_ns=MCAP_START_NS)
+                            start_ns=MCAP_START_NS, scalars={THROTTLE_TOPIC: throttle} if throttle else None)
     return topics
 
 

@@ -69,6 +69,8 @@ float64 y
 float64 z"""
 
 
+_FLOAT64 = "float64 data"
+
 _FLUID_PRESSURE = """std_msgs/Header header
 float64 fluid_pressure
 float64 variance
@@ -159,6 +161,7 @@ def write_mcap_ros2(
     odometry: tuple[str, np.ndarray, np.ndarray] | None = None,
     wrench: tuple[str, np.ndarray, np.ndarray] | None = None,
     pressure: tuple[str, np.ndarray, np.ndarray] | None = None,
+    scalars: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
     start_ns: int = 1_700_000_000_000_000_000,
     frame_id: str = "world",
 ) -> Path:
@@ -179,6 +182,8 @@ def write_mcap_ros2(
         ``(topic, t_s, force_N (n, 3))`` as ``geometry_msgs/msg/WrenchStamped`` (a load cell).
     pressure : tuple, optional
         ``(topic, t_s, pressure_Pa (n,))`` as ``sensor_msgs/msg/FluidPressure`` (a barometer).
+    scalars : mapping, optional
+        ``topic -> (t_s, values (n,))`` as ``std_msgs/msg/Float64`` (a throttle command, a setpoint).
     start_ns : int
         Epoch of ``t_s = 0`` [ns since the UNIX epoch].
     frame_id : str
@@ -244,6 +249,11 @@ def write_mcap_ros2(
                 msg = {"header": {"stamp": _stamp(int(t_ns[i])), "frame_id": "baro"},
                        "fluid_pressure": float(p_pa[i]), "variance": 0.0}
                 events.append((int(t_ns[i]), len(poses) + 3, topic, p_schema, msg))
+        for k, (topic, (t, vals)) in enumerate((scalars or {}).items()):
+            f_schema = writer.register_msgdef("std_msgs/msg/Float64", _FLOAT64)
+            t_ns = start_ns + np.round(np.asarray(t, float) * 1e9).astype(np.int64)
+            for i in range(t_ns.size):
+                events.append((int(t_ns[i]), len(poses) + 4 + k, topic, f_schema, {"data": float(vals[i])}))
         events.sort(key=lambda e: (e[0], e[1]))
         seq: dict[str, int] = {}
         for t_ns_i, _, topic, schema, msg in events:

@@ -94,3 +94,35 @@ def test_mcap_writer_imu_odometry_wrench_read_with_mcap(tmp_path):
     assert seen == {"/imu": n, "/odom": n, "/stand/wrench": n}
     rec = read(path)
     assert rec.tables["/stand/wrench"].meta["schema"] == "geometry_msgs/msg/WrenchStamped"
+
+
+def test_barometer_and_throttle_streams_read_with_the_reference_libraries(tmp_path):
+    """BARO (DataFlash), FluidPressure and Float64 (MCAP): what the log-state entry speed and the takeoff
+    segment read, checked by pymavlink and mcap; the altitude table is the same height either way."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from pymavlink import mavutil
+
+    from suwave_analysis.ingest.channels import map_channels, pressure_altitude
+
+    t = np.arange(0.0, 2.0, 0.05)
+    h = 3.0 - 1.5 * t
+    df = write_dataflash(tmp_path / "b.bin", [DataflashStream("BARO", t, {"I": 0, "Alt": h, "Press": 1e5, "Health": 1})])
+    log = mavutil.mavlink_connection(str(df))
+    alts = []
+    while (m := log.recv_match(type="BARO")) is not None:
+        alts.append(m.Alt)
+    assert np.allclose(alts, h.astype(np.float32))
+    p = 101325.0 * (1.0 - (h + 35.0) / 44330.8) ** (1.0 / 0.190263)
+    assert np.allclose(pressure_altitude(p), h + 35.0)
+    mc = write_mcap_ros2(tmp_path / "b.mcap", {}, pressure=("/baro", t, p), scalars={"/throttle": (t, t > 1.0)})
+    with open(mc, "rb") as fh:
+        got = {}
+        for _, ch, _, msg in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            got.setdefault(ch.topic, []).append(getattr(msg, "fluid_pressure", getattr(msg, "data", None)))
+    assert np.allclose(got["/baro"], p) and got["/throttle"] == [float(x > 1.0) for x in t]
+    for path, src in ((df, "BARO[0].Alt"), (mc, "/baro.fluid_pressure")):
+        rec = map_channels(read(path))
+        assert rec.meta["channel_sources"]["altitude/alt"]["source"] == src
+        alt = np.asarray(rec.tables["altitude"].columns["alt"])
+        assert np.allclose(alt - alt[0], h - h[0], atol=1e-3)
