@@ -39,6 +39,7 @@ KINDS = ("takeoff", "impact", "thrust")
 _KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
 MCAP_START_NS = 1_700_000_000_000_000_000  #: log time of the first message of a synthetic MCAP [ns]
+THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (std_msgs/Float64, 0..1)
 
 # --------------------------------------------------------------------------------------------------------------
 # manifest
@@ -530,11 +531,9 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
         writers.write_vicon_nexus(path, rate, seen)
     else:
         path = folder / f"takeoff_{i + 1:02d}.mcap"
-        throttle = _throttle_steps(t_file, t_cmd) if var.get("throttle_topic") else None
-        topics = _write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng,
-                                     throttle)
-        doc.update(topics)
-        if throttle is not None:  # the autopilot's throttle, declared: the log's takeoff segment comes from its step
+        thr = sensors.throttle_step(t_file[0], t_file[-1], t_cmd) if var.get("throttle_topic") else None
+        doc.update(_write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng, thr))
+        if thr is not None:  # the autopilot's throttle, declared: the log's takeoff segment comes from its step
             doc["channels"] = {"throttle": f"{THROTTLE_TOPIC}.data"}
         if "t_command_s" in doc:  # the MCAP clock is the log time, ns since the UNIX epoch
             doc["t_command_s"] = MCAP_START_NS / 1e9 + t_cmd
@@ -548,24 +547,12 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     return TrialTruth(path, side, "takeoff", seed, values, truth)
 
 
-THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (std_msgs/Float64, 0..1)
-THROTTLE_RATE_HZ = 50.0  #: its rate [Hz]; one more sample at the step itself (the loop tick that changed it)
-
-
-def _throttle_steps(t_file: np.ndarray, t_cmd: float) -> tuple[np.ndarray, np.ndarray]:
-    """The throttle (0 before the command, 1 from it) at :data:`THROTTLE_RATE_HZ` plus the step instant."""
-    t = np.arange(float(t_file[0]), float(t_file[-1]), 1.0 / THROTTLE_RATE_HZ)
-    t = np.union1d(t, [t_cmd])
-    return t, (t >= t_cmd).astype(float)
-
-
 def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray, t_file: np.ndarray, sub: int,
                         markers: Mapping[str, Mapping[str, Any]], seen: Mapping[str, np.ndarray], subject: str,
-                        water: float, noise: Noise, rng: np.random.Generator,
-                        throttle: tuple[np.ndarray, np.ndarray] | None = None) -> dict[str, str]:
+                        water: float, noise: Noise, rng: np.random.Generator, throttle: Any = None) -> dict[str, str]:
     """A ROS 2 recording of the takeoff: PoseStamped of wing and body from a motion-capture bridge (published
-    only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate and,
-    when given, the throttle command (std_msgs/Float64 on :data:`THROTTLE_TOPIC`)."""
+    only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate, and the
+    throttle command ``(t, value)`` when given (std_msgs/Float64 on :data:`THROTTLE_TOPIC`)."""
     # pivot and unit-axis points of each body give positions and angles without relying on state names
     probe = {"_Wo": {"body": "W", "u_mm": 0.0, "v_mm": 0.0, "z_mm": 0.0},
              "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},

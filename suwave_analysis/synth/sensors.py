@@ -29,6 +29,7 @@ __all__ = [
     "capture_markers",
     "drop_timeline",
     "accelerometer",
+    "throttle_step",
     "thrust_stand",
     "thrust_stand_rcbenchmark",
     "AXES",
@@ -309,6 +310,14 @@ def _rotor(T: np.ndarray, t: np.ndarray, T_full: float, rotor_hz_full: float) ->
     f_rot = rotor_hz_full * np.sqrt(frac)
     phase = np.concatenate([[0.0], np.cumsum(0.5 * (f_rot[1:] + f_rot[:-1]) * np.diff(t))]) * 2 * np.pi
     return f_rot, phase
+
+
+def throttle_step(t_start_s: float, t_end_s: float, t_step_s: float, rate_hz: float = 50.0
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """An autopilot's logged throttle command: 0 before ``t_step_s``, 1 from it, at ``rate_hz`` from ``t_start_s``
+    to ``t_end_s`` [s], plus one sample at the step itself (the loop tick that changed it)."""
+    t = np.union1d(np.arange(float(t_start_s), float(t_end_s), 1.0 / rate_hz), [float(t_step_s)])
+    return t, (t >= t_step_s).astype(float)
 
 
 def thrust_stand(
