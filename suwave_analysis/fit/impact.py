@@ -103,9 +103,8 @@ class ImpactFitReport:
         return 0.0 if self.result is None else float(self.result.values.get(f"dt[{i}]", 0.0))
 
     def fitted_speed_mps(self, i: int) -> float:
-        """Drop ``i``'s entry speed as the global fit refined it (its estimate when not refined) [m/s]."""
-        dv = 0.0 if self.result is None else float(self.result.values.get(f"dv[{i}]", 0.0))
-        return self.drops[i].v0_mps * (1.0 + dv)
+        """Drop ``i``'s entry speed as the global fit has it (its estimate when neither refined nor carried) [m/s]."""
+        return _speed(self.drops[i], {} if self.result is None else self.result.values, i)
 
     def fitted_deceleration(self, i: int, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
         """The global fit's model deceleration of drop ``i`` (at its fitted entry time): ``(t_s, a_dec_mps2)``
@@ -236,14 +235,24 @@ ENTRY_OFFSET_MAX_S = 0.010  #: bound of the per-drop entry-time correction of th
 #: differentiated barometer, good to ±0.1-0.3 m/s, less than what the wet record pins (∫ a_dec dt = v0); a
 #: measured speed (sidecar, the EKF's state) is used as it is, as in the paper's procedure
 REFINED_SPEED_SOURCES = ("baro",)
+#: entry-speed sources carried by g to the detected entry (the log's state: EKF, barometer): the speed follows
+#: an entry-time correction dt[i] as the free fall does, v0 + g dt[i]
+CARRIED_SPEED_SOURCES = ("ekf", "baro")
+
+
+def _speed(d: Drop, v: Mapping[str, float], i: int) -> float:
+    """Entry speed of drop ``i`` at the fit's values ``v``: carried by g over ``dt[i]``, refined by ``dv[i]``."""
+    carried = d.values.get("g", 9.81) * float(v.get(f"dt[{i}]", 0.0)) if d.v_source in CARRIED_SPEED_SOURCES else 0.0
+    return (d.v0_mps + carried) * (1.0 + float(v.get(f"dv[{i}]", 0.0)))
 
 
 def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str = "cluster",
                 fit_C_B: bool = True, entry_offsets: bool = True) -> FitResult:
     """C_B, C_V shared by all drops; optionally one entry-time correction ``dt[i]`` per drop (the model
-    starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry; and a relative
-    entry-speed correction ``dv[i]`` (``v0 (1 + dv[i])``) for a drop whose speed came from the log's state
-    (:data:`REFINED_SPEED_SOURCES`), within its source's tolerance."""
+    starts at ``t_entry + dt[i]``), which absorbs the sub-sample error of the detected entry (a speed the log's
+    state gave at the detected entry, :data:`CARRIED_SPEED_SOURCES`, is carried on by ``g dt[i]``: the free
+    fall lasts until the corrected entry); and a relative entry-speed correction ``dv[i]`` (``v0 (1 + dv[i])``)
+    for a drop whose speed came from the barometer (:data:`REFINED_SPEED_SOURCES`), within its tolerance."""
     model = impact_params()  # C_B and C_V: default, bounds and unit of docs/model.md §3.3
     specs = [replace(model["C_B"], value=float(start.get("C_B", model["C_B"].value)), vary=bool(fit_C_B)),
              model["C_V"].with_value(float(start.get("C_V", model["C_V"].value)))]
@@ -267,7 +276,7 @@ def _global_fit(drops: list[Drop], start: Mapping[str, float], cov_method: str =
         wet = tm > 0
         if wet.sum() >= 1:
             sim = d.simulate(v["C_B"], v["C_V"], tm[wet] if wet.sum() > 1 else np.array([tm[wet][0]]),
-                             v0=d.v0_mps * (1.0 + v.get(f"dv[{i}]", 0.0)))
+                             v0=_speed(d, v, i))
             out[wet] = np.nan_to_num(np.asarray(sim.specific_force_mps2, float), nan=0.0)
         r = out - d.f_mps2
         if d.clipped is not None:

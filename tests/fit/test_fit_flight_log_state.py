@@ -6,8 +6,9 @@ EKF velocity (DataFlash ``XKF1`` at 25 Hz, ROS 2 ``Odometry``) or its barometer 
 ROS 2 ``FluidPressure`` at 50 Hz, 0.1 m noise), and every result says which (``v0_source``).
 
 Stated tolerances (of the estimate against the true entry speed): EKF 0.15 m/s, barometer 0.35 m/s (its
-standard error is 0.1-0.2 m/s at these rates); the global fit refines a barometric speed within ±15 % and then
-recovers it within 0.1 m/s (an EKF speed is used as it is), and C_B, C_V within 3 % with intervals that cover.
+standard error is 0.1-0.2 m/s at these rates); the global fit carries either on by g over its entry-time
+correction and refines a barometric speed within ±15 %, and then has every entry speed within 0.1 m/s and
+C_B, C_V within 3 % with intervals that cover.
 """
 
 from __future__ import annotations
