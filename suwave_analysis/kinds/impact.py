@@ -62,7 +62,8 @@ from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
-           "find_free_fall", "find_entry", "entry_speed", "log_state", "drop_entry_speed", "V0_SOURCES", "SPEED_TOLERANCE", "integrate_depth", "CONFIG_PARAMS",
+           "find_free_fall", "find_entry", "entry_speed", "log_state", "drop_entry_speed", "V0_SOURCES",
+           "SPEED_TOLERANCE", "integrate_depth", "CONFIG_PARAMS",
            "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
