@@ -9,8 +9,8 @@ per kind, in time order), each with its time window in the log's clock:
   of the previous dive) to ``POST_ENTRY_S`` after the entry (at most to the next release). The entry
   speed comes from the log's own state: the velocity table (EKF, local position, GPS, odometry) at its
   last sample before the entry, carried on by ``g`` over the rest of the fall when that sample lies in
-  the fall; the segment says which source it used. Without one the impact fit estimates the speed from
-  the free-fall duration itself.
+  the fall; the segment says which source it used. Without one the impact kind takes it from the barometer
+  or the free-fall duration (its step 5).
 * **thrust** -- an up-step of the throttle (a jump of at least ``MIN_STEP`` in one sample) in a log with
   a thrust table. Window: ``PRE_STEP_S`` before the step (after the previous step) to ``POST_STEP_GAP_S``
   before the next up-step (or the end of the log).
@@ -40,7 +40,7 @@ from ..data import Recording, Table
 from ..errors import SchemaError
 from .channels import STANDARD_TABLES
 
-__all__ = ["Segment", "find_segments", "find_dives", "find_up_steps", "entry_speed", "crop", "parse_selector",
+__all__ = ["Segment", "find_segments", "find_dives", "find_up_steps", "entry_speed", "impact_info", "crop", "parse_selector",
            "matches", "select", "refusal", "FREE_FALL_MPS2", "MIN_FALL_S", "PRE_FALL_S", "POST_ENTRY_S",
            "MIN_STEP", "PRE_STEP_S", "POST_STEP_GAP_S", "G_N"]
 
@@ -208,6 +208,23 @@ def entry_speed(rec: Recording, t_release: float, t_entry: float) -> tuple[float
                "fall (no impact_velocity_mps given)")
 
 
+def impact_info(rec: Recording, t_release: float, t_entry: float) -> dict[str, Any]:
+    """A dive segment's details: ``t_entry_s``, ``fall_s``, ``entry_speed_mps`` (EKF) and ``entry_speed_source``.
+
+    Without a velocity table the source says what the impact kind will use instead (its step 5): the
+    barometer, differentiated before the entry, or the free fall.
+    """
+    info: dict[str, Any] = {"t_entry_s": t_entry, "fall_s": t_entry - t_release}
+    sp = entry_speed(rec, t_release, t_entry)
+    if sp is not None:
+        info["entry_speed_mps"], info["entry_speed_source"] = sp
+    elif "altitude" in rec.tables and len(rec.tables["altitude"]):
+        info["entry_speed_source"] = "no EKF velocity: the impact kind takes it from the barometer's rate"
+    else:
+        info["entry_speed_source"] = "none in the log's state: the fit estimates it from the free fall"
+    return info
+
+
 # ---------------------------------------------------------------------------------------------------- segments
 def find_segments(rec: Recording, log: str) -> list[Segment]:
     """Every segment of a log (standard tables of :func:`~.channels.map_channels` required)."""
@@ -220,12 +237,7 @@ def find_segments(rec: Recording, log: str) -> list[Segment]:
         for i, (t_rel, t_ent) in enumerate(dives):
             lo = t_rel - PRE_FALL_S if i == 0 else max(t_rel - PRE_FALL_S, 0.5 * (dives[i - 1][1] + t_rel))
             hi = t_ent + POST_ENTRY_S if i + 1 == len(dives) else min(t_ent + POST_ENTRY_S, dives[i + 1][0] - 0.05)
-            info: dict[str, Any] = {"t_entry_s": t_ent, "fall_s": t_ent - t_rel}
-            sp = entry_speed(rec, t_rel, t_ent)
-            if sp is not None:
-                info["entry_speed_mps"], info["entry_speed_source"] = sp
-            else:
-                info["entry_speed_source"] = "none in the log's state: the fit estimates it from the free fall"
+            info = impact_info(rec, t_rel, t_ent)
             segs.append(Segment(log, "impact", i + 1, max(lo, float(t[0])), min(hi, float(t[-1])), t_rel, info))
     thr = rec.tables.get("throttle")
     poses = [n for n, tb in rec.tables.items() if tb.meta.get("schema") in

@@ -26,7 +26,7 @@ from ..data import Recording, Table
 from ..errors import FormatError
 from . import _dataflash_columnar as col
 from .channels import STANDARD_TABLES, map_channels
-from .segments import POST_ENTRY_S, PRE_FALL_S, Segment, runs, entry_speed, find_dives, find_segments, FREE_FALL_MPS2
+from .segments import POST_ENTRY_S, PRE_FALL_S, Segment, runs, impact_info, find_dives, find_segments, FREE_FALL_MPS2
 
 __all__ = ["stream_segments", "STREAM_MIN_BYTES", "CHUNK_BYTES", "CARRY_S"]
 
@@ -180,11 +180,6 @@ def _dive_segments(rec: Recording, log: str, dives: list[tuple[float, float]], s
         lo = t_rel - PRE_FALL_S if i == 0 else max(t_rel - PRE_FALL_S, 0.5 * (dives[i - 1][1] + t_rel))
         hi = t_ent + POST_ENTRY_S if i + 1 == len(dives) else min(t_ent + POST_ENTRY_S, dives[i + 1][0] - 0.05)
         lo, hi = max(lo, span[0]), min(hi, span[1])
-        info: dict[str, Any] = {"t_entry_s": t_ent, "fall_s": t_ent - t_rel}
-        sp = entry_speed(rec, t_rel, t_ent)
-        if sp is not None:
-            info["entry_speed_mps"], info["entry_speed_source"] = sp
-        else:
-            info["entry_speed_source"] = "none in the log's state: the fit estimates it from the free fall"
+        info = impact_info(rec, t_rel, t_ent)
         out.append(Segment(log, "impact", i + 1, lo, hi, t_rel, info))
     return out
