@@ -72,6 +72,7 @@ class TrialComparison:
     model: str = ""
     model_values: dict[str, dict[str, Any]] = field(default_factory=dict)
     clocks: dict[str, dict[str, Any]] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)  #: the measurement's own facts (impact: ``v0_source``)
 
     @property
     def significant(self) -> list[Finding]:
@@ -86,7 +87,7 @@ class TrialComparison:
                 "events": self.events, "nuisance": self.nuisance,
                 "phases": [p.to_dict() for p in self.phases],
                 "findings": [f.to_dict() for f in self.findings],
-                "residual_tests": self.residual_tests, "clocks": self.clocks}
+                "residual_tests": self.residual_tests, "clocks": self.clocks, **self.info}
 
 
 @dataclass
@@ -304,7 +305,7 @@ def analyse(problem: ComparisonProblem, values: Mapping[str, float] | None = Non
                                    m.events(mv, nv), nuis[m.name], phases, findings, tests,
                                    float(np.sqrt(np.mean(wr ** 2))) if wr.size else float("nan"),
                                    float(getattr(m, "t_ref_s", 0.0)), repr(m.model), _trial_values(m),
-                                   clock_blocks(m, nuis[m.name])))
+                                   clock_blocks(m, nuis[m.name]), dict(getattr(m, "info", {}) or {})))
     return out
 
 

@@ -440,10 +440,7 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
     for s in chosen:
         config, sources = dict(res.config), dict(res.sources)
         config["kind"], sources["kind"] = s.kind, f"segment:{s.info.get('trigger', 'free fall and entry')}"
-        if s.kind == "impact":
-            if "entry_speed_mps" in s.info and "impact_velocity_mps" not in config:
-                config["impact_velocity_mps"] = float(s.info["entry_speed_mps"])
-                sources["impact_velocity_mps"] = str(s.info["entry_speed_source"])
+        if s.kind == "impact":  # its entry speed: the impact kind's step 5 reads the log's state itself
             if sources.get("decel_axis") == "default":
                 config["decel_axis"] = "-x"
                 sources["decel_axis"] = "segment: vehicle axes FRD, nose-first dive (-x reads +g at rest)"
@@ -495,13 +492,14 @@ def read_trial(path: str | PathLike[str], overrides: Mapping[str, Any] | None = 
 def log_trials(path: Path, overrides: Mapping[str, Any] | None = None, selector: str | None = None,
                name: str | None = None) -> list[Trial]:
     """The trials of a flight log: its segments; a log without segments (of the kind its sidecar, campaign or
-    directory gives) is one trial of that kind, as before (a takeoff MCAP with ``wing_topic``/``body_topic``)."""
+    directory gives) is one trial of that kind, as before (a takeoff MCAP with ``wing_topic``/``body_topic``),
+    unless segments were asked for (a selector, or a ``segment`` key: ``--segment``): then the error stands."""
     try:
         return segment_trials(path, overrides, selector, name=name)
     except InputError as exc:
         if selector is None and exc.fields.get("problem") in ("refused: no segment", "no segment chosen"):
             res = resolve_config(path, overrides, require_kind=False)
-            if res.kind is not None:
+            if res.kind is not None and res.config.get("segment") is None:
                 return [_whole_trial(path, overrides, name)]
         raise
 

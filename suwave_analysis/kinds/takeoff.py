@@ -197,10 +197,14 @@ class TakeoffMeasurement(Measurement):
         se = trial.get("t_command_stderr_s")  # a command time known within an uncertainty (a companion's clock)
         known = t_cmd is not None and se is None
         half = 0.1
-        if t_cmd is not None:
+        if t_cmd is not None:  # a flight log's takeoff segment gives it from its throttle step or mode change
             t_cmd = float(t_cmd)
-            src = "sidecar" if se is None else f"{trial.sources.get('t_command_s', 'sidecar')} (fitted within ± 3σ)"
-            half = 0.1 if se is None else max(3.0 * float(se), 1e-3)
+            given = str(dict(getattr(trial, "sources", {}) or {}).get("t_command_s", ""))
+            if se is None:
+                src = f"log {given[len('segment:'):]}" if given.startswith("segment:") else "sidecar"
+            else:
+                src = f"{given or 'sidecar'} (fitted within ± 3σ)"
+                half = max(3.0 * float(se), 1e-3)
         else:
             t_cmd, src = self._estimate_command(base, end_rel), "estimated"
         X0, Y0, dZ = self._frame_offsets(base, t_cmd, 0.0, end_rel)

@@ -39,6 +39,7 @@ KINDS = ("takeoff", "impact", "thrust")
 _KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
 MCAP_START_NS = 1_700_000_000_000_000_000  #: log time of the first message of a synthetic MCAP [ns]
+THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (std_msgs/Float64, 0..1)
 
 # --------------------------------------------------------------------------------------------------------------
 # manifest
@@ -252,7 +253,9 @@ def make_campaign(
         * takeoff: ``motor_angle_deg`` (-5.12), ``motor_angle_sd_deg`` (0.15), ``rate_hz`` (200),
           ``water_level_mm`` (0), ``t_end_s`` (1.2), ``pre_s`` ((0.3, 0.7) still time before the
           command), ``write_t_command`` (True), ``markers`` (docs/model.md §6 set), ``subject`` ("SUWAVE"),
-          ``takeoff_format`` ("vicon": Nexus CSV; "mcap": ROS 2 PoseStamped of wing and body + body IMU).
+          ``takeoff_format`` ("vicon": Nexus CSV; "mcap": ROS 2 PoseStamped of wing and body + body IMU),
+          ``throttle_topic`` (False; "mcap": also the throttle command on ``/throttle``, declared in the
+          sidecar's ``[channels]``, so the log is cut into a ``takeoff1`` segment at its step).
         * impact: ``velocities`` (spread over 2-10 m/s), ``rate_hz`` (512), ``decel_axis`` ("+x"),
           ``accel_range_g`` (16), ``write_velocity`` (True), ``mass_kg`` (model's m).
         * thrust: ``thrust_format`` ("mixed": every third log an RCbenchmark export, others plain 1 kHz;
@@ -339,7 +342,7 @@ def relative_manifest(d: dict[str, Any], root: Path) -> dict[str, Any]:
 _KNOWN_VARIATION = {
     "vehicle", "declare_vehicle", "notes",
     "motor_angle_deg", "motor_angle_sd_deg", "rate_hz", "water_level_mm", "t_end_s", "pre_s", "write_t_command",
-    "markers", "subject", "takeoff_format",
+    "markers", "subject", "takeoff_format", "throttle_topic",
     "velocities", "decel_axis", "accel_range_g", "write_velocity", "mass_kg",
     "thrust_format", "thrust_unit", "rcb_rate_hz", "t_command_s", "duration_s",
 }
@@ -528,8 +531,10 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
         writers.write_vicon_nexus(path, rate, seen)
     else:
         path = folder / f"takeoff_{i + 1:02d}.mcap"
-        topics = _write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng)
-        doc.update(topics)
+        thr = sensors.throttle_step(t_file[0], t_file[-1], t_cmd) if var.get("throttle_topic") else None
+        doc.update(_write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng, thr))
+        if thr is not None:  # the autopilot's throttle, declared: the log's takeoff segment comes from its step
+            doc["channels"] = {"throttle": f"{THROTTLE_TOPIC}.data"}
         if "t_command_s" in doc:  # the MCAP clock is the log time, ns since the UNIX epoch
             doc["t_command_s"] = MCAP_START_NS / 1e9 + t_cmd
     side = writers.write_sidecar(path, doc)
@@ -544,9 +549,10 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
 
 def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray, t_file: np.ndarray, sub: int,
                         markers: Mapping[str, Mapping[str, Any]], seen: Mapping[str, np.ndarray], subject: str,
-                        water: float, noise: Noise, rng: np.random.Generator) -> dict[str, str]:
+                        water: float, noise: Noise, rng: np.random.Generator, throttle: Any = None) -> dict[str, str]:
     """A ROS 2 recording of the takeoff: PoseStamped of wing and body from a motion-capture bridge (published
-    only while >= 3 markers of the body are seen), and the body IMU (sensor_msgs/Imu) at twice the rate."""
+    only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate, and the
+    throttle command ``(t, value)`` when given (std_msgs/Float64 on :data:`THROTTLE_TOPIC`)."""
     # pivot and unit-axis points of each body give positions and angles without relying on state names
     probe = {"_Wo": {"body": "W", "u_mm": 0.0, "v_mm": 0.0, "z_mm": 0.0},
              "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
@@ -582,7 +588,7 @@ def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray
         f_b = f_b + rng.normal(0.0, noise.accel_g * 9.80665, f_b.shape)
         gyro = gyro + rng.normal(0.0, 0.005, gyro.shape)
     writers_mcap.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
-                            start_ns=MCAP_START_NS)
+                            start_ns=MCAP_START_NS, scalars={THROTTLE_TOPIC: throttle} if throttle else None)
     return topics
 
 
