@@ -85,6 +85,7 @@ class Defect:
     merged: int = 1
 
     def to_dict(self) -> dict[str, Any]:
+        """The defect as a JSON-ready dict."""
         return {k: getattr(self, k) for k in ("kind", "message", "channel", "t_start_s", "t_end_s",
                                                "location", "count", "merged")}
 
@@ -107,6 +108,7 @@ class ChannelInfo:
     n_valid: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The channel's summary as a JSON-ready dict."""
         return {"name": self.name, "unit": self.unit, "n": self.n, "rate_hz": self.rate_hz,
                 "t0_s": self.t0_s, "t1_s": self.t1_s, "n_valid": self.n if self.n_valid is None else self.n_valid}
 

@@ -119,7 +119,7 @@ def _print_file(console: Any, rec: dict[str, Any]) -> None:
             extra = ""
             if "entry_speed_mps" in sg:
                 extra = f"  entry {sg['entry_speed_mps']:.3f} m/s ({sg['entry_speed_source']})"
-            elif sg["kind"] == "impact":
+            elif "entry_speed_source" in sg:  # a drop segment whose log holds no speed
                 extra = f"  entry speed: {sg['entry_speed_source']}"
             console.print(f"    {sg['name']:<28} {sg['kind']:<8} {sg['t0_s']:.3f} .. {sg['t1_s']:.3f} s{extra}",
                           markup=False)

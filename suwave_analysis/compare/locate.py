@@ -70,6 +70,7 @@ class Finding:
     unit: str = ""
 
     def to_dict(self) -> dict[str, Any]:
+        """The finding as a JSON-ready dict."""
         return {"trial": self.trial, "phase": self.phase, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s,
                 "channel": self.channel, "rmse": self.rmse, "noise_rms": self.noise_rms, "ratio": self.ratio,
                 "significant": self.significant, "n": self.n, "bias": self.bias, "unit": self.unit}

@@ -50,6 +50,7 @@ class ChannelMetrics:
         return self.rmse / self.noise_floor if self.noise_floor > 0 else float("nan")
 
     def to_dict(self) -> dict[str, Any]:
+        """The channel's metrics as a JSON-ready dict."""
         return {"unit": self.unit, "n": self.n, "rmse": self.rmse, "fit_percent": self.fit_percent,
                 "noise_floor": self.noise_floor, "ratio": self.ratio}
 
@@ -74,9 +75,11 @@ class TrialComparison:
 
     @property
     def significant(self) -> list[Finding]:
+        """The findings whose error is significantly above the noise floor."""
         return [f for f in self.findings if f.significant]
 
     def to_dict(self) -> dict[str, Any]:
+        """The trial's comparison as a JSON-ready dict."""
         return {"name": self.name, "path": self.path, "t_ref_s": self.t_ref_s, "model": self.model,
                 "model_values": self.model_values,
                 "window": {"t_start_s": self.window[0], "t_end_s": self.window[1]},

@@ -46,9 +46,11 @@ class LjungBox:
 
     @property
     def white(self) -> bool:
+        """Whether the residual passes as white noise (p-value at or above ``alpha``)."""
         return bool(self.p_value >= self.alpha)
 
     def to_dict(self) -> dict[str, Any]:
+        """The test's result as a JSON-ready dict."""
         return {"test": "ljung_box", "q": self.q, "lags": self.lags, "df": self.df, "p_value": self.p_value,
                 "n": self.n, "alpha": self.alpha, "white": self.white}
 
@@ -65,10 +67,12 @@ class CrossCorrelation:
 
     @property
     def max_abs_r(self) -> float:
+        """The largest absolute correlation over the lags (NaN without lags)."""
         return float(np.nanmax(np.abs(self.r))) if self.r.size else float("nan")
 
     @property
     def lag_of_max(self) -> int:
+        """The lag [samples] of the largest absolute correlation (0 without lags)."""
         return int(self.lags[int(np.nanargmax(np.abs(self.r)))]) if self.r.size else 0
 
     @property
@@ -96,6 +100,7 @@ class CrossCorrelation:
         return bool(np.isfinite(fb) and self.max_abs_r > fb)
 
     def to_dict(self) -> dict[str, Any]:
+        """The test's result as a JSON-ready dict."""
         return {"test": "cross_correlation", "signal": self.signal, "max_abs_r": self.max_abs_r,
                 "lag_of_max": self.lag_of_max, "band": float(self.band), "family_band": self.family_band,
                 "fraction_outside": self.fraction_outside,
@@ -111,6 +116,7 @@ class SpectralPeak:
     label: str  # "mains", "resonance" or "low_frequency"
 
     def to_dict(self) -> dict[str, Any]:
+        """The peak as a JSON-ready dict."""
         return {"frequency_hz": self.frequency_hz, "power_ratio": self.power_ratio, "label": self.label}
 
 

@@ -51,6 +51,7 @@ from ..models.params import Parameter
 from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, least_squares_fit
+from .procedure import Procedure
 from .impact_checks import first_event_end, fit_flags, fit_warnings
 from .impact_drops import MASS_DEFAULT_SOURCE, Drop, drop_from_arrays, paper_coefficients, prepare_drops
 
@@ -351,3 +352,8 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
                      "or --mass (C_B and C_V scale with it)")
     return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items),
                            fit_flags(result, drops, GLOBAL_BOUNDS))
+
+
+#: the model gates (``validate``): the global C_B, C_V against the baseline, the global RMS residual
+PROCEDURE = Procedure(fit_impact, False, "rmse_mps2", "max_rms_impact_mps2",
+                      "global impact fit RMS residual {value:.3f} m/s^2 (limit {limit:g})", "m/s^2")

@@ -112,6 +112,7 @@ class Drop:
         return 0 if self.clipped is None else int(np.count_nonzero(self.clipped))
 
     def model(self) -> ImpactModel:
+        """The impact model of this drop's nose geometry."""
         return ImpactModel(geometry=self.geometry)
 
     def simulate(self, C_B: float, C_V: float, t_s: np.ndarray | None = None):
@@ -121,6 +122,7 @@ class Drop:
         return self.model().simulate(vals, v0=self.v0_mps, t_end=float(max(t[-1], 1e-4)), t_eval=t)
 
     def to_dict(self) -> dict[str, Any]:
+        """The drop's measured quantities and settings as a JSON-ready dict."""
         return {"file": self.file, "name": self.name, "impact_velocity_mps": self.v0_mps,
                 "velocity_source": self.v_source, "peak_decel_mps2": self.peak_decel_mps2,
                 "t_peak_s": self.t_peak_s, "plateau_mps2": self.plateau_mps2, "max_depth_m": self.x_max_m,

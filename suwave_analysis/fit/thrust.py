@@ -56,6 +56,7 @@ from .bootstrap import BootstrapResult, trial_bootstrap
 from ..kinds.thrust import COMMAND_COLUMNS, TARE_S, command_times, tare_window, thrust_table
 from ..kinds.trials import as_trials, failure_dict, name_table
 from .engine import FitResult, least_squares_fit
+from .procedure import Procedure
 
 __all__ = ["ThrustStepFit", "ThrustFitReport", "fit_thrust", "fit_thrust_step", "PRE_TARE_S", "PRE_FIT_S",
            "RESULT_KEYS"]
@@ -139,6 +140,7 @@ class ThrustStepFit:
         return ps, es
 
     def to_dict(self) -> dict[str, Any]:
+        """The step's fit as a JSON-ready dict (typed parameters under the users' keys)."""
         out: dict[str, Any] = {"file": self.file, "trial": self.trial, "step": self.step,
                                "t_command_s": self.t_command_s, "command_source": self.command_source}
         params = self.fit.params
@@ -586,3 +588,8 @@ def fit_thrust(trials: Iterable[Any] | Any, *, filter_order: int = 6, cutoff_hz:
     fdesc = {"design_order": int(filter_order), "effective_order": 2 * int(filter_order), "cutoff_hz": float(cutoff_hz),
              "minus_6db_hz": float(cutoff_hz), "padtype": "odd"}
     return ThrustFitReport(steps, pool, boot, failures, fdesc, t0_free, skipped, len(items))
+
+
+#: the model gates (``validate``): every log's steps against the baseline, each log's RMS residual
+PROCEDURE = Procedure(fit_thrust, True, "rms_N", "max_rms_thrust_N",
+                      "thrust fit RMS residual {value:.4f} N (limit {limit:g} N)", "N")

@@ -456,6 +456,7 @@ class AccelCsvIngester:
     extensions = (".csv", ".txt")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an accelerometer CSV."""
         lines = head_text(head)
         if not lines:
             return 0.0
@@ -485,6 +486,7 @@ class AccelCsvIngester:
 
     def read(self, path: Path, *, sample_rate_hz: float | None = None,
              accel_range_g: float | None = None) -> Recording:
+        """Read an accelerometer CSV (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_accel_csv(path, sample_rate_hz=sample_rate_hz, accel_range_g=accel_range_g, fmt=self.name)
 
 

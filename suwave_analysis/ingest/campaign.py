@@ -434,6 +434,7 @@ def _streamable(path: Path, config: Mapping[str, Any]) -> bool:
 
 
 def is_flight_log(path: Path) -> bool:
+    """Whether ``path`` is read by a flight-log ingester (autopilot or ROS logs need no trial kind)."""
     try:
         return registry.detect(path).name in FLIGHT_FORMATS
     except SuwaveError:

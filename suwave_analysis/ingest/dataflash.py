@@ -416,6 +416,7 @@ class DataFlashIngester:
     extensions = (".bin", ".log")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an ArduPilot DataFlash log."""
         if head[:3] == b"\xa3\x95\x80":
             return 1.0
         if _is_text(head):
@@ -427,6 +428,7 @@ class DataFlashIngester:
 
     def read(self, path: Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read an ArduPilot DataFlash log (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_dataflash(path, engine=engine, tables=tables)
 
 

@@ -186,11 +186,13 @@ class EndaqIngester:
     extensions = (".ide",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an enDAQ IDE file."""
         if not head.startswith(_EBML_MAGIC):
             return 0.0
         return 0.95 if b"mide" in head[:64] or path.suffix.lower() == ".ide" else 0.2
 
     def read(self, path: Path, *, accel_range_g: float | None = None) -> Recording:
+        """Read an enDAQ IDE file (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_ide(path, accel_range_g=accel_range_g, fmt=self.name)
 
 

@@ -142,6 +142,7 @@ class MatlabIngester:
     extensions = (".mat",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a MATLAB file."""
         if head.startswith(b"MATLAB 5.0 MAT-file") or head.startswith(b"MATLAB 7.3 MAT-file"):
             return 0.95
         if path.suffix.lower() == ".mat" and len(head) >= 20 and head[:4] in (b"\x00\x00\x00\x00", b"\x0a\x00\x00\x00"):
@@ -150,6 +151,7 @@ class MatlabIngester:
 
     def read(self, path: Path, *, time_unit: str = "s", accel_unit: str = "g",
              accel_range_g: float | None = None) -> Recording:
+        """Read a MATLAB file (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_mat(path, time_unit=time_unit, accel_unit=accel_unit, accel_range_g=accel_range_g, fmt=self.name)
 
 

@@ -290,6 +290,7 @@ class TlogIngester:
     extensions = (".tlog", ".mavlink", ".raw")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a MAVLink telemetry log."""
         score = _looks_like_tlog(head)
         if score == 0.0 and newline_conversion(head) is not None:  # a CR-LF copy: read() says so
             score = 0.5 * _looks_like_tlog(head.replace(b"\r\n", b"\n"))
@@ -297,6 +298,7 @@ class TlogIngester:
 
     def read(self, path: Path) -> Recording:
         # no options: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read a MAVLink telemetry log (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_tlog(path)
 
 

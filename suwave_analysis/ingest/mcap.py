@@ -483,6 +483,7 @@ class McapIngester:
     extensions = (".mcap",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an MCAP recording."""
         if head.startswith(MAGIC):
             return 1.0
         if head.startswith(MAGIC[:-1] + b"\r\n") or head.startswith(MAGIC_LF):
@@ -491,6 +492,7 @@ class McapIngester:
 
     def read(self, path: Path, *, fast_cdr: bool = True) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read an MCAP recording (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_mcap(path, fast_cdr=fast_cdr)
 
 

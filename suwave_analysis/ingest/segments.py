@@ -94,6 +94,7 @@ class Segment:
         return f"{self.log}#{self.label}"
 
     def to_dict(self) -> dict[str, Any]:
+        """The segment as a JSON-ready dict (its detector's details included)."""
         return {"name": self.name, "kind": self.kind, "n": self.n, "t0_s": self.t0_s, "t1_s": self.t1_s,
                 "t_event_s": self.t_event_s, **{k: v for k, v in self.info.items()}}
 

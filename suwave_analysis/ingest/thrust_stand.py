@@ -240,6 +240,7 @@ class ThrustStandIngester:
     extensions = (".csv", ".txt")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a thrust-stand CSV."""
         lines = head_text(head)
         if not lines:
             return 0.0
@@ -257,6 +258,7 @@ class ThrustStandIngester:
         return 0.0
 
     def read(self, path: Path, *, thrust_capacity_N: float | None = None) -> Recording:
+        """Read a thrust-stand CSV (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_thrust_csv(path, thrust_capacity_N=thrust_capacity_N, fmt=self.name)
 
 

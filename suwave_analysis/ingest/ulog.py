@@ -203,10 +203,12 @@ class ULogIngester:
     extensions = (".ulg", ".ulog")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a PX4 ULog."""
         return 1.0 if head.startswith(MAGIC) else 0.0
 
     def read(self, path: Path) -> Recording:
         # no options: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read a PX4 ULog (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_ulog(path)
 
 

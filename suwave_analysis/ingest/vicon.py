@@ -308,10 +308,12 @@ class ViconNexusIngester:
     extensions = (".csv",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a Vicon export."""
         title = _sniff_title(head)
         return 0.95 if title is not None and title != "objects" else 0.0
 
     def read(self, path: Path) -> Recording:
+        """Read a Vicon export (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         rec = read_vicon(path, self.name)
         if "objects" in rec.tables and len(rec.tables) == 1:
             return Recording(path=rec.path, format="vicon_tracker", tables=rec.tables, sha256=rec.sha256,
@@ -326,9 +328,11 @@ class ViconTrackerIngester:
     extensions = (".csv",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a Vicon export."""
         return 0.95 if _sniff_title(head) == "objects" else 0.0
 
     def read(self, path: Path) -> Recording:
+        """Read a Vicon export (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_vicon(path, self.name)
 
 

@@ -42,6 +42,7 @@ class Phase:
     t_end_s: float
 
     def to_dict(self) -> dict[str, Any]:
+        """The phase as a JSON-ready dict."""
         return {"phase": self.name, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
 
 
@@ -129,6 +130,7 @@ class ChannelData:
 
     @property
     def mask(self) -> np.ndarray:
+        """Where the channel has a measurement (finite values)."""
         return np.isfinite(self.y)
 
 
@@ -337,6 +339,7 @@ class Measurement:
 
     @property
     def n_samples(self) -> int:
+        """The number of measured values over all channels."""
         return int(sum(c.mask.sum() for c in self.channels.values()))
 
 

@@ -59,6 +59,7 @@ class Factor:
 
     @property
     def name(self) -> str:
+        """The factor in words: ``v``, ``v^2``, ``|v|``, ``sign(v)|v|^2`` ..."""
         v = self.var
         if not self.signed:
             return v if self.e == 1 else f"{v}^{self.e}"
@@ -99,6 +100,7 @@ def monomials(variables: Sequence[tuple[str, bool]], degree: int, *, sign_of: Se
 
 
 def monomial_name(mono: Sequence[Factor]) -> str:
+    """The monomial's name: its factors' names joined by ``*``."""
     return "*".join(f.name for f in mono)
 
 
@@ -116,10 +118,12 @@ def evaluate(mono: Sequence[Factor], values: Mapping[str, np.ndarray]) -> np.nda
 
 
 def lag_key(tau: float) -> str:
+    """The library key of a lag of ``tau`` seconds (``lag20ms``)."""
     return f"lag{tau * 1e3:g}ms"
 
 
 def lag_tau(key: str) -> float:
+    """The lag [s] a library ``key`` (``lag20ms``) names."""
     return float(key[3:-2]) * 1e-3
 
 

@@ -43,7 +43,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ..errors import FitError
+from ..errors import FitError, SuwaveError
 from ..ingest.campaign import Trial
 from ..models.impact import ImpactModel
 from ..signals.events import detect_free_fall, detect_water_entry, robust_std
@@ -53,7 +53,7 @@ from ..signals.offset import grid_offset
 from ..units import G
 from . import basis
 from .base import DirectLibrary, Measurement, Phase, event_error
-from .registry import TrialKind
+from .registry import DataLayout, TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
            "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "CONFIG_PARAMS",
@@ -115,6 +115,7 @@ class EntrySpeed:
 
     @property
     def tolerance(self) -> float:
+        """The relative bounds of the fitted entry speed, by where the speed came from."""
         return _SPEED_TOL[self.source]
 
 
@@ -459,5 +460,22 @@ def _measured_signals(get: Any) -> dict[str, np.ndarray]:
 
 LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "specific_force_mps2")
 
-KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"), measures_force=True, order=1, library=LIBRARY,
+def _settings(trial: Trial | None, config: Mapping[str, Any], tables: list[Any]) -> str | None:
+    """What a drop's sidecar misses: an entry speed by :func:`drop_entry_speed` (None when complete)."""
+    if trial is None:
+        return None
+    try:
+        drop_entry_speed(trial)
+    except SuwaveError as exc:
+        return f"no impact velocity: {exc}"
+    return None
+
+
+#: the accelerometer tables (the others are references), one row a line, their three axes finite
+DATA = DataLayout(lambda rec: [tab for tab in rec if tab.meta.get("sensor") == "accel"] or list(rec),
+                  lambda tab, cols: list(_AXES) if tab.meta.get("sensor") == "accel" else [],
+                  rows_are_lines=True, settings=_settings)
+
+KIND = TrialKind("impact", ImpactModel, _build, CONFIG_PARAMS, fitted=("C_B", "C_V"), results=("C_B", "C_V"),
+                 measures_force=True, order=1, library=LIBRARY, data=DATA, colour="tab:blue",
                  doc="a drop test: an accelerometer through free fall, water entry and point C")

@@ -22,10 +22,39 @@ from typing import Any, Callable, Mapping, Sequence
 
 from ..errors import UnknownKindError
 
-__all__ = ["TrialKind", "kind_names", "report_order", "get_kind", "kind_of", "make_model"]
+__all__ = ["DataLayout", "TrialKind", "kind_names", "report_order", "get_kind", "kind_of", "make_model",
+           "declared"]
 
 #: modules of this package that are infrastructure, not kinds
 _INFRASTRUCTURE = frozenset({"base", "basis", "registry", "trials", "config"})
+
+
+@dataclass(frozen=True)
+class DataLayout:
+    """How a kind's recording is laid out: what ``validate``'s data checks read of it (docs/validate.md).
+
+    Attributes
+    ----------
+    tables : callable
+        ``tables(recording) -> [Table, ...]``: the tables a trial is analysed from.
+    required : callable
+        ``required(table, numeric_columns) -> [column, ...]``: the columns of an analysed table that must hold
+        finite numbers (the ``schema`` check); empty when the table is not checked.
+    gaps_by_design : bool
+        The data are marker tracks: occlusions are gaps by design (NaN allowed), and markers seen before the
+        command must be seen steadily then (the ``gaps`` check's ``min_visible_before_command``).
+    rows_are_lines : bool
+        One table row per line of the file, so findings name the line of a row.
+    settings : callable, optional
+        ``settings(trial, config, tables) -> problem or None``: what a complete sidecar needs beyond the
+        schema (the ``sidecar`` check); ``trial`` is None when the trial could not be built.
+    """
+
+    tables: Callable[[Any], list[Any]]
+    required: Callable[[Any, Mapping[str, Any]], list[str]]
+    gaps_by_design: bool = False
+    rows_are_lines: bool = False
+    settings: Callable[[Any, Mapping[str, Any], list[Any]], str | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -56,6 +85,17 @@ class TrialKind:
         Place in reports (sections, tables, the steps of ``results.json``): lower first.
     library : DirectLibrary, optional
         For a kind that ``measures_force``: the candidate terms of direct discovery (``compare.discover``).
+    data : DataLayout, optional
+        How its recordings are laid out, for ``validate``'s kind-specific data checks (``range``, ``schema``
+        apply to the kinds that declare it).
+    pooled_trials_key : str, optional
+        The key of a pooled fit result that holds the per-trial results (thrust: ``"logs"``), which the
+        results catalogue and the report's summary leave out (the per-trial steps have them).
+    sweep : tuple, optional
+        ``(parameter, low, high)`` in SI: the parameter whose acceptable range the diagnosis report draws
+        (the takeoff's qC, docs/model.md Figs. 8-9).
+    colour : str
+        Its colour in figures of several kinds (a matplotlib colour).
     doc : str
         One line: what a trial of this kind is.
     """
@@ -70,6 +110,10 @@ class TrialKind:
     analytic: bool = False
     order: int = 100
     library: Any = None
+    data: DataLayout | None = None
+    pooled_trials_key: str | None = None
+    sweep: tuple[str, float, float] | None = None
+    colour: str = "tab:gray"
     doc: str = ""
 
     def __post_init__(self) -> None:
@@ -89,6 +133,15 @@ def kind_names() -> tuple[str, ...]:
 def report_order() -> tuple[str, ...]:
     """The registered kinds in their report order (:attr:`TrialKind.order`, then name)."""
     return tuple(sorted(kind_names(), key=lambda k: (get_kind(k).order, k)))
+
+
+def declared(attribute: str) -> tuple[str, ...]:
+    """The registered kinds that declare ``attribute`` (a :class:`TrialKind` field that is not None/False).
+
+    >>> declared("library")
+    ('impact', 'thrust')
+    """
+    return tuple(k for k in kind_names() if getattr(get_kind(k), attribute))
 
 
 def _package_path() -> list[str]:

@@ -31,7 +31,7 @@ from ..data import median_step, sampling_rate
 from ..signals.offset import grid_offset
 from ..models.takeoff import TakeoffModel
 from .base import Measurement, Phase, event_error
-from .registry import TrialKind
+from .registry import DataLayout, TrialKind
 
 __all__ = ["TakeoffMeasurement", "marker_set", "marker_tracks", "body_angle", "latch_time", "DEFAULT_MARKERS_MM"]
 
@@ -463,5 +463,17 @@ def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measure
     return [TakeoffMeasurement(trial, model, trial.name, options)]
 
 
-KIND = TrialKind("takeoff", TakeoffModel, _build, CONFIG_PARAMS, fitted=(), results=(), order=2,
+def _required(tab: Any, cols: Mapping[str, Any]) -> list[str]:
+    """The marker table's first three coordinates (occluded samples are gaps, allowed)."""
+    if tab.name != "trajectories":
+        return []
+    return [c for c in cols if c.rsplit(".", 1)[-1] in "xyz"][:3] or ["<markers>.x"]
+
+
+#: the marker tables (``trajectories``, ``objects``); marker tracks, so occlusions are gaps by design
+DATA = DataLayout(lambda rec: [rec.tables[n] for n in ("trajectories", "objects") if n in rec.tables] or list(rec),
+                  _required, gaps_by_design=True)
+
+KIND = TrialKind("takeoff", TakeoffModel, _build, CONFIG_PARAMS, fitted=(), results=(), order=2, data=DATA,
+                 sweep=("qC", math.radians(-12.0), 0.0), colour="tab:green",
                  doc="a motion-capture takeoff: wing, body and arm markers from rest to after the latch")

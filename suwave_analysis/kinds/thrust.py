@@ -46,7 +46,7 @@ from ..signals.noise import band_noise_floor
 from ..signals.offset import grid_offset
 from . import basis
 from .base import DirectLibrary, Measurement, Phase, event_error
-from .registry import TrialKind
+from .registry import DataLayout, TrialKind
 
 __all__ = ["ThrustMeasurement", "CommandTimes", "thrust_table", "command_times", "tare_window", "rise_time",
            "steady_value", "COMMAND_COLUMNS", "TARE_S"]
@@ -339,6 +339,22 @@ def _measured_signals(get: Any) -> dict[str, np.ndarray]:
 
 LIBRARY = DirectLibrary(LIBRARY_TERMS, _library_columns, _result_signals, _measured_signals, "thrust_N")
 
+def _settings(trial: Trial | None, config: Mapping[str, Any], tables: list[Any]) -> str | None:
+    """What a stand log's sidecar misses: a command time, from ``t_command_s`` or a command column."""
+    if config.get("t_command_s") is not None:
+        return None
+    tab = next(iter(tables), None)
+    if tab is None or not (set(COMMAND_COLUMNS) & set(tab.columns)):
+        return ("no throttle command: the sidecar gives no t_command_s and the file has no "
+                f"{' or '.join(map(repr, COMMAND_COLUMNS))} column")
+    return None
+
+
+#: the tables with a thrust column, one row a line, the thrust finite
+DATA = DataLayout(lambda rec: [tab for tab in rec if "thrust" in tab.columns] or list(rec),
+                  lambda tab, cols: ["thrust"] if "thrust" in cols else [], rows_are_lines=True, settings=_settings)
+
 KIND = TrialKind("thrust", ThrustModel, _build, CONFIG_PARAMS, fitted=("T_ss", "tau", "t0"),
                  results=("T_ss_N", "tau_s", "t0_s"), measures_force=True, analytic=True, order=0, library=LIBRARY,
+                 data=DATA, pooled_trials_key="logs", colour="tab:orange",
                  doc="a thrust-stand step: load cell and ESC/command column")

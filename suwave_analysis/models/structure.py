@@ -53,6 +53,7 @@ class RootStress:
     safety_factor_normal: float
 
     def to_dict(self) -> dict[str, float]:
+        """The stresses as a dict."""
         return asdict(self)
 
 

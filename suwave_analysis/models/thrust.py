@@ -73,6 +73,7 @@ class ThrustResult(SimulationResult):
     _signals: ClassVar[dict[str, str]] = {"thrust_N": "thrust_N"}
 
     def replace(self, **changes: Any) -> "ThrustResult":
+        """A copy with ``changes`` applied (field name -> value)."""
         return replace(self, **changes)
 
     def summary(self) -> dict[str, Any]:

@@ -100,10 +100,12 @@ class Cache:
         return self.root / section / f"{key}.json"
 
     def get(self, section: str, key: str) -> dict[str, Any] | None:
+        """The cached value of ``key`` in ``section``, or None when absent or unreadable."""
         try:
             return json.loads(self._path(section, key).read_text(encoding="utf-8"))
         except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
             return None
 
     def put(self, section: str, key: str, value: Mapping[str, Any]) -> None:
+        """Cache ``value`` under ``key`` in ``section`` (written atomically)."""
         atomic_write(self._path(section, key), dumps(value, indent=None), fsync=False)

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
 from ..ingest.campaign import Trial
-from ..kinds.registry import kind_names
+from ..kinds.registry import declared, kind_names
+from ..report.summary import pooled_exclude
 
 __all__ = ["Step", "register_step", "get_step", "registered_steps", "unregister_step", "step_kwargs"]
 
@@ -157,28 +158,28 @@ def _compare_figures(result: Any, trials: Sequence[Trial], scope: str, settings:
 def _diagnose_figures(result: Any, trials: Sequence[Trial], scope: str, settings: Mapping[str, Any]) -> list:
     kind = trials[0].kind if trials else "model"
     specs = _call_specs("suwave_analysis.report.specs_compare", [("story_specs", "before and after", (result, str(kind)))])
-    if kind == "takeoff":
-        specs += _call_specs(_SPECS_FIT, [("takeoff_range_spec", "Figs. 8-9", (_qc_sweeps(result),))])
+    if kind in declared("sweep"):
+        specs += _call_specs(_SPECS_FIT, [("takeoff_range_spec", "Figs. 8-9", (_sweeps(result, str(kind)),))])
     return specs
 
 
-def _qc_sweeps(diag: Any) -> list[tuple[str, dict[str, Any]]]:
-    """The acceptable-qC sweep (docs/model.md, Figs. 8-9) of the base model and of the best ladder rung."""
-    import math
-
-    from ..kinds.registry import make_model
+def _sweeps(diag: Any, kind: str) -> list[tuple[str, dict[str, Any]]]:
+    """The acceptable range of the kind's declared sweep parameter (``TrialKind.sweep``: the takeoff's qC,
+    docs/model.md Figs. 8-9) for the base model and for the best ladder rung."""
+    from ..kinds.registry import get_kind, make_model
     from ..models.sweep import acceptable_range
 
+    name, low, high = get_kind(kind).sweep
     out = []
     rungs = [diag.ladder.steps[0]] + ([diag.ladder.steps[-1]] if len(diag.ladder.steps) > 1 else [])
     for step in rungs:
         if step.effect_objs is None:
             continue
-        model = make_model("takeoff")
+        model = make_model(kind)
         for e in step.effect_objs:
             model = model + e
-        values = {k: v for k, v in step.values.items() if k in model.params() and k != "qC"}
-        out.append((step.model, acceptable_range(model, "qC", math.radians(-12.0), 0.0, points=49, params=values)))
+        values = {k: v for k, v in step.values.items() if k in model.params() and k != name}
+        out.append((step.model, acceptable_range(model, name, low, high, points=49, params=values)))
     return out
 
 
@@ -220,7 +221,7 @@ def _diagnose_fn(kind: str) -> StepFn:
 
 def _register_builtins() -> None:
     register_step(Step("thrust", "fit", trial=_fit_thrust, pooled=_fit_thrust, figures=_thrust_fit_figures,
-                       param_exclude=("logs",), requires=("suwave_analysis.fit.thrust",),
+                       param_exclude=pooled_exclude("thrust"), requires=("suwave_analysis.fit.thrust",),
                        doc="docs/model.md §1.3 step fit per log (T_ss, tau, t0) and the pooled fit of all logs"))
     register_step(Step("impact", "fit", trial=_fit_impact, pooled=_fit_impact, figures=_impact_fit_figures,
                        requires=("suwave_analysis.fit.impact",),

@@ -15,9 +15,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..kinds.registry import get_kind, kind_names
+
 __all__ = ["segment_timeline_figure"]
 
-_COLOURS = {"impact": "tab:blue", "thrust": "tab:orange", "takeoff": "tab:green"}
 
 
 def _envelope(t: np.ndarray, y: np.ndarray, max_points: int) -> tuple[np.ndarray, np.ndarray]:
@@ -56,7 +57,7 @@ def segment_timeline_figure(rec: Any, segments: Sequence[Any], *, title: str | N
                  color="tab:purple")
         ax2.set_ylabel("throttle [1]", color="tab:purple")
     for s in segments:
-        c = _COLOURS.get(s.kind, "tab:gray")
+        c = (get_kind(s.kind).colour if s.kind in kind_names() else "tab:gray")
         ax.axvspan(s.t0_s - t0, s.t1_s - t0, color=c, alpha=0.18, lw=0)
         ax.annotate(s.label, ((s.t0_s + s.t1_s) / 2 - t0, 1.0), xycoords=("data", "axes fraction"), ha="center",
                     va="bottom", fontsize=7, color=c)

@@ -18,9 +18,11 @@ import math
 from pathlib import PurePath
 from typing import Any, Mapping, Sequence
 
+from ..kinds.registry import get_kind, kind_names
 from ..models.results import ScopedParameter, errors_of, parameters_of
 
-__all__ = ["PARAM_COLUMNS", "TABLE_COLUMNS", "param_rows", "parameter_table", "findings", "verdicts", "summarize"]
+__all__ = ["PARAM_COLUMNS", "TABLE_COLUMNS", "param_rows", "parameter_table", "findings", "verdicts", "summarize",
+           "pooled_exclude"]
 
 PARAM_COLUMNS = ["kind", "step", "scope", "campaign", "trial", "file", "param", "path", "quantity",
                  "value", "unit", "stderr", "ci95_lo", "ci95_hi", "at_bound", "source"]
@@ -140,6 +142,23 @@ def verdicts(outcome: Mapping[str, Any]) -> dict[str, Any] | None:
             "noise_rms": res.get("noise_rms"), "ladder": ladder, "discovered": discovered[:5]}
 
 
+def pooled_exclude(kind: Any) -> tuple[str, ...]:
+    """The keys of a kind's pooled fit that hold its per-trial results (``TrialKind.pooled_trials_key``).
+
+    Parameters
+    ----------
+    kind : str
+        A step's kind (an unregistered one has none).
+
+    Returns
+    -------
+    tuple of str
+        ``("logs",)`` for thrust; empty for a kind whose pooled fit has no per-trial part.
+    """
+    key = get_kind(kind).pooled_trials_key if kind in kind_names() else None
+    return (key,) if key else ()
+
+
 def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
     """The report's summary: what was fitted (with uncertainty), where models fail, what is missing."""
     steps = results.get("steps", [])
@@ -149,7 +168,7 @@ def summarize(results: Mapping[str, Any]) -> dict[str, Any]:
         if o.get("status") != "ok":
             continue
         if o["step"] == "fit":
-            excl = ("logs",) if o["scope"] == "pooled" and o["kind"] == "thrust" else ()
+            excl = pooled_exclude(o["kind"]) if o["scope"] == "pooled" else ()
             for r in param_rows(o, excl):
                 if r["quantity"] == "parameter" and (o["scope"] == "pooled" or len(steps) < 400):
                     fitted.append(r)

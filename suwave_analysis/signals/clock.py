@@ -75,6 +75,7 @@ class ClockOffset:
         return np.asarray(t_s, float) + self.offset_s
 
     def to_dict(self) -> dict[str, Any]:
+        """The offset as a JSON-ready dict."""
         return {"source": self.source, "reference": self.reference, "offset_s": self.offset_s,
                 "stderr_s": self.stderr_s, "correlation": self.correlation, "method": self.method,
                 "resolution_s": self.resolution_s}

@@ -23,11 +23,12 @@ import math
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from ..errors import ModelError
+from ..kinds.registry import get_kind, make_model
 from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
 from . import sensors, writers, writers_mcap
 from .sensors import Noise
@@ -35,14 +36,12 @@ from .sensors import Noise
 __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", "effect_truth",
            "DEFAULT_MARKERS", "KINDS"]
 
-KINDS = ("takeoff", "impact", "thrust")
-_KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
+#: kind -> (seed code, trial generator, its campaign.toml entries or None), each set by :func:`_generator`
+GENERATORS: dict[str, tuple[int, Callable[..., Any], Callable[[Mapping[str, Any]], dict] | None]] = {}
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
 MCAP_START_NS = 1_700_000_000_000_000_000  #: log time of the first message of a synthetic MCAP [ns]
 
-# --------------------------------------------------------------------------------------------------------------
-# manifest
-# --------------------------------------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------------- manifest
 @dataclass(frozen=True)
 class TrialTruth:
     """One generated trial and the truth behind it.
@@ -140,9 +139,7 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-# --------------------------------------------------------------------------------------------------------------
-# effects
-# --------------------------------------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------------- effects
 def resolve_effect(spec: Any, kind: str) -> Any:
     """An Effect instance from a specification, for a model of ``kind``.
 
@@ -192,21 +189,23 @@ def effect_truth(effect: Any, kind: str) -> dict[str, Any]:
 
 
 def kind_model(kind: str, effect: Any) -> Any:
-    if kind == "thrust":
-        from ..models.thrust import ThrustModel as M
-    elif kind == "impact":
-        from ..models.impact import ImpactModel as M
-    else:
-        from ..models.takeoff import TakeoffModel as M
-    model = M()
-    return model + effect if effect is not None else model
+    """The kind's model (the registry's factory) with the hidden effect, if any, composed into it."""
+    return make_model(kind, [effect] if effect is not None else ())
 
 
-# --------------------------------------------------------------------------------------------------------------
-# the generator
-# --------------------------------------------------------------------------------------------------------------
+def _generator(kind: str, code: int, campaign: Callable[[Mapping[str, Any]], dict] | None = None) -> Callable:
+    """Register a trial generator of a registered kind (``code``, in every trial's seed, never changes)."""
+    get_kind(kind, where="synth generator")
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        GENERATORS[kind] = (code, fn, campaign)
+        return fn
+    return deco
+
+
+# ---------------------------------------------------------------------------------------------------------- the generator
 def _trial_seed(seed: int, kind: str, i: int) -> int:
-    return int(np.random.SeedSequence([int(seed), _KIND_CODE[kind], i]).generate_state(1, dtype=np.uint32)[0])
+    return int(np.random.SeedSequence([int(seed), GENERATORS[kind][0], i]).generate_state(1, dtype=np.uint32)[0])
 
 
 def make_campaign(
@@ -305,7 +304,7 @@ def make_campaign(
         if eff is not None:
             hidden[k] = effect_truth(eff, k)
         model = kind_model(k, eff)
-        gen = {"takeoff": _takeoff_trial, "impact": _impact_trial, "thrust": _thrust_trial}[k]
+        gen = GENERATORS[k][1]
         for i in range(int(n)):
             s = _trial_seed(seed, k, i)
             trials.append(gen(out / k, i, int(n), model, hidden.get(k), np.random.default_rng(s), s, nz,
@@ -313,10 +312,9 @@ def make_campaign(
     camp: dict[str, Any] = {"name": name or out.name, "description":
                             "synthetic campaign written by suwave_analysis.synth.make_campaign "
                             f"(seed {seed}, noise {noise if isinstance(noise, str) else 'custom'})"}
-    if "takeoff" in counts:
-        tk = {**common, **per_kind["takeoff"]}
-        camp["subject"] = tk.get("subject", "SUWAVE")
-        camp["water_level_mm"] = float(tk.get("water_level_mm", 0.0))
+    for k in KINDS:
+        if k in counts and GENERATORS[k][2] is not None:
+            camp.update(GENERATORS[k][2]({**common, **per_kind[k]}))
     campaign_file = writers.write_campaign_toml(out, camp)
     manifest = CampaignManifest(out, campaign_file, trials, hidden, int(seed), nz.to_dict(),
                                 _jsonable({k: v for k, v in variation.items() if k != "markers"}))
@@ -367,6 +365,7 @@ def trial_values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]
 
 
 # ---------------------------------------------------------------------------------------------------------- thrust
+@_generator("thrust", 3)
 def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                   seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     fmt = var.get("thrust_format", "mixed")
@@ -417,10 +416,11 @@ def _velocities(n: int, rng: np.random.Generator, given: Any) -> np.ndarray:
     return np.clip(base + rng.uniform(-0.25, 0.25, n) * min(step, 1.0), 2.0, 10.0)
 
 
+@_generator("impact", 2)
 def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                   seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     # the velocities of the whole series come from a generator of their own, so trial i is reproducible alone
-    vs = _velocities(n, np.random.default_rng([campaign_seed, _KIND_CODE["impact"], n, 7]), var.get("velocities"))
+    vs = _velocities(n, np.random.default_rng([campaign_seed, GENERATORS["impact"][0], n, 7]), var.get("velocities"))
     v0 = float(vs[i])
     overrides = dict(var.get("vehicle", {}))
     if "mass_kg" in var:
@@ -489,6 +489,8 @@ def _marker_positions(result: Any, marker_set: Mapping[str, Mapping[str, Any]], 
     return out
 
 
+@_generator("takeoff", 1, lambda s: {"subject": s.get("subject", "SUWAVE"),  # campaign.toml entries
+                                     "water_level_mm": float(s.get("water_level_mm", 0.0))})
 def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                    seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     rate = float(var.get("rate_hz", 200.0))
@@ -592,3 +594,6 @@ def optional_float(x: Any) -> float | None:
         return None if x is None else float(x)
     except (TypeError, ValueError):
         return None
+
+
+KINDS = tuple(sorted(GENERATORS, key=lambda k: GENERATORS[k][0]))  #: the kinds it writes, in seed-code order

@@ -7,12 +7,13 @@ needs are absent, it reports ``skip`` ("not applicable") rather than failing.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Callable, Iterable, Iterator, Mapping
 
+from ..kinds.registry import declared
 from .findings import Finding, Status
 from .target import Target
 
-__all__ = ["Check", "register_check", "CHECKS", "Emit"]
+__all__ = ["Check", "register_check", "CHECKS", "Emit", "DeclaredKinds"]
 
 
 class Emit:
@@ -30,13 +31,33 @@ class Emit:
         self._add("fail" if self.severity == "fail" else "warn", message, **kw)
 
     def warn(self, message: str, **kw: Any) -> None:
+        """A warning (never a failure, whatever the severity)."""
         self._add("warn", message, **kw)
 
     def ok(self, message: str, **kw: Any) -> None:
+        """A passed check."""
         self._add("pass", message, **kw)
 
     def skip(self, message: str) -> None:
+        """A check that does not apply (``message`` says why)."""
         self._add("skip", message)
+
+
+@dataclass(frozen=True)
+class DeclaredKinds:
+    """The trial kinds whose declaration sets ``attribute`` (:func:`~suwave_analysis.kinds.registry.declared`).
+
+    A check's ``kinds`` for a kind-specific check (``range``, ``schema``: the kinds declaring a data layout),
+    read from the registry when the check runs, so a new kind that declares it is checked too.
+    """
+
+    attribute: str
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(declared(self.attribute))
+
+    def __contains__(self, kind: object) -> bool:
+        return kind in declared(self.attribute)
 
 
 @dataclass(frozen=True)
@@ -47,7 +68,7 @@ class Check:
     ----------
     name, version : str, int
         Identity in findings and JUnit (``name@version``).
-    kinds : tuple of str
+    kinds : tuple of str or DeclaredKinds
         Trial kinds it applies to (``"any"`` for all, including unknown).
     needs : str
         The data it needs, for the "not applicable" message and the docs.
@@ -58,13 +79,14 @@ class Check:
 
     name: str
     version: int
-    kinds: tuple[str, ...]
+    kinds: tuple[str, ...] | DeclaredKinds
     needs: str
     func: Callable[[Target, Mapping[str, Any], Emit], None]
     needs_recording: bool = True
     doc: str = ""
 
     def run(self, target: Target, settings: Mapping[str, Any]) -> list[Finding]:
+        """The check's findings for ``target`` with its ``settings``: skipped when it does not apply."""
         emit = Emit(target, self, str(settings.get("severity", "fail")))
         if "any" not in self.kinds and target.kind not in self.kinds:
             emit.skip(f"not applicable to {target.kind or 'an unknown kind'} (applies to {', '.join(self.kinds)})")
@@ -80,12 +102,32 @@ class Check:
 CHECKS: dict[str, Check] = {}
 
 
-def register_check(name: str, version: int, kinds: Iterable[str] = ("any",), needs: str = "a recording",
-                   needs_recording: bool = True) -> Callable:
-    """Decorator registering ``func(target, settings, emit)`` as a check."""
+def register_check(name: str, version: int, kinds: Iterable[str] | DeclaredKinds = ("any",),
+                   needs: str = "a recording", needs_recording: bool = True) -> Callable:
+    """Decorator registering ``func(target, settings, emit)`` as a check.
+
+    Parameters
+    ----------
+    name : str
+        The check's name (a table of the rules file).
+    version : int
+        Its version, bumped when what it tests changes.
+    kinds : iterable of str or DeclaredKinds
+        The trial kinds it applies to (``"any"``, ``"flight"``, or the kinds declaring an attribute).
+    needs : str
+        The data it needs, for the "not applicable" message.
+    needs_recording : bool
+        Whether it needs the recording (a sidecar check does not).
+
+    Returns
+    -------
+    callable
+        The decorator (it returns the function unchanged).
+    """
 
     def deco(func: Callable) -> Callable:
-        CHECKS[name] = Check(name, version, tuple(kinds), needs, func, needs_recording,
+        ks = kinds if isinstance(kinds, DeclaredKinds) else tuple(kinds)
+        CHECKS[name] = Check(name, version, ks, needs, func, needs_recording,
                              (func.__doc__ or "").strip().splitlines()[0] if func.__doc__ else "")
         return func
 

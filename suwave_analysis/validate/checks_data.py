@@ -7,31 +7,28 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..data import Table
-from ..errors import SuwaveError
 from ..ingest.timing import flat_top_runs, rail_stands_out
-from ..kinds.impact import drop_entry_speed
-from ..kinds.registry import kind_names
-from ..kinds.thrust import COMMAND_COLUMNS
+from ..kinds.registry import DataLayout, get_kind, kind_names
 from ..units import to_si
-from .checks import Emit, register_check
+from .checks import DeclaredKinds, Emit, register_check
 from .target import Target
 
 __all__: list[str] = []
 
 G0 = to_si(1.0, "g")[0]  #: standard gravity: what a sensor range "16 g" means [m/s^2]
+_DECLARED = DeclaredKinds("data")  #: kinds declaring a DataLayout (kinds.registry.TrialKind.data)
 _TIME_WORDS = ("monoton", "increas", "duplicate", "decreas", "out of order", "backwards")
 
 
+def _layout(t: Target) -> DataLayout | None:
+    """The data layout the target's kind declares (None for flight logs, unknown kinds and kinds without one)."""
+    return get_kind(t.kind).data if t.kind in kind_names() else None
+
+
 def _primary_tables(t: Target) -> list[Table]:
-    """The tables a trial is analysed from (all tables for flight logs and unknown kinds)."""
-    rec = t.recording
-    if t.kind == "impact":
-        return [tab for tab in rec if tab.meta.get("sensor") == "accel"] or list(rec)
-    if t.kind == "thrust":
-        return [tab for tab in rec if "thrust" in tab.columns] or list(rec)
-    if t.kind == "takeoff":
-        return [rec.tables[n] for n in ("trajectories", "objects") if n in rec.tables] or list(rec)
-    return list(rec)
+    """The tables a trial is analysed from (its kind's :class:`DataLayout`; all tables otherwise)."""
+    layout = _layout(t)
+    return layout.tables(t.recording) if layout is not None else list(t.recording)
 
 
 def _numeric(tab: Table) -> dict[str, np.ndarray]:
@@ -39,7 +36,8 @@ def _numeric(tab: Table) -> dict[str, np.ndarray]:
 
 
 def _loc(t: Target, tab: Table, i: int) -> dict[str, Any]:
-    line = t.line_of_row(i) if len(t.recording.tables) == 1 or t.kind in ("impact", "thrust") else None
+    layout = _layout(t)
+    line = t.line_of_row(i) if len(t.recording.tables) == 1 or (layout and layout.rows_are_lines) else None
     return {"line": line, "location": f"t = {tab.t_s[i]:.4f} s (row {i + 1})"}
 
 
@@ -195,7 +193,7 @@ def _gaps(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         else:
             e.ok(f"table {tab.name}: at most {100 * worst:.1f} % missing per channel", value=worst,
                  limit=float(s["max_missing_fraction"]), unit="1", channel=tab.name)
-        if t.kind == "takeoff" and "min_visible_before_command" in s:
+        if getattr(_layout(t), "gaps_by_design", False) and "min_visible_before_command" in s:
             _visible_before(t, tab, s, e)
 
 
@@ -264,7 +262,7 @@ def _clipping(t: Target, s: Mapping[str, Any], e: Emit) -> None:
                    **_loc(t, tab, i))
 
 
-@register_check("range", 2, kinds=("impact", "thrust", "takeoff"), needs="thrust, acceleration or marker channels")
+@register_check("range", 2, kinds=_DECLARED, needs="thrust, acceleration or marker channels")
 def _range(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """Values are physically plausible: thrust within the stand's capacity, decelerations within range."""
     for tab in _primary_tables(t):
@@ -347,37 +345,27 @@ def _sidecar(t: Target, s: Mapping[str, Any], e: Emit) -> None:
         return
     if t.error is not None or t.kind is None:
         return
-    if t.kind == "impact" and t.trial is not None:
-        try:  # the drop kind's one precedence (kinds.impact): what fit and compare would take
-            drop_entry_speed(t.trial)
-        except SuwaveError as exc:
-            e.fail(f"no impact velocity: {exc}")
-            return
-    if t.kind == "thrust" and t.config.get("t_command_s") is None:
-        tab = next(iter(_primary_tables(t)), None)
-        if tab is None or not (set(COMMAND_COLUMNS) & set(tab.columns)):
-            e.fail("no throttle command: the sidecar gives no t_command_s and the file has no "
-                   f"{' or '.join(map(repr, COMMAND_COLUMNS))} column")
-            return
+    layout = _layout(t)
+    tables = _primary_tables(t) if t.recording is not None else []
+    problem = layout.settings(t.trial, t.config, tables) if layout and layout.settings else None
+    if problem is not None:
+        e.fail(problem)
+        return
     e.ok(f"{t.kind} trial settings complete")
 
 
-@register_check("schema", 1, kinds=("impact", "thrust", "takeoff"), needs="the kind's table")
+@register_check("schema", 1, kinds=_DECLARED, needs="the kind's table")
 def _schema(t: Target, s: Mapping[str, Any], e: Emit) -> None:
     """The analysed table has the columns the kind needs, with finite numbers (a pandera schema)."""
     import pandera.pandas as pa  # heavy: imported only when the check runs
 
+    layout = _layout(t)
     for tab in _primary_tables(t):
         cols = _numeric(tab)
-        if t.kind == "impact" and tab.meta.get("sensor") == "accel":
-            need = ["a_x", "a_y", "a_z"]
-        elif t.kind == "thrust" and "thrust" in cols:
-            need = ["thrust"]
-        elif t.kind == "takeoff" and tab.name == "trajectories":
-            need = [c for c in cols if c.rsplit(".", 1)[-1] in "xyz"][:3] or ["<markers>.x"]
-        else:
+        need = layout.required(tab, cols)
+        if not need:
             continue
-        nullable = t.kind == "takeoff"  # occluded markers are gaps by design
+        nullable = layout.gaps_by_design
         schema = pa.DataFrameSchema({c: pa.Column(float, pa.Check(lambda x: ~np.isinf(x), element_wise=False),
                                                   nullable=nullable) for c in need})
         frame = tab.frame().reset_index(drop=True)

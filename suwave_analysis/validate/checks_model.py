@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import SchemaError, SuwaveError
+from ..fit.procedure import Procedure, fitted_kinds, procedure
+from ..kinds.registry import kind_names
 from ..models.results import ScopedParameter, errors_of, parameters_of
 from .checks import Check, Emit
 from .findings import Finding
@@ -20,9 +22,9 @@ from .target import Target
 
 __all__ = ["model_gates", "baseline_values"]
 
-_GATES = {name: Check(name, 1, ("thrust", "impact"), "fitted trials", lambda *a: None, needs_recording=False)
+_GATES = {name: Check(name, 1, fitted_kinds(), "fitted trials", lambda *a: None, needs_recording=False)
           for name in ("baseline", "fit_error")}
-_GATES["missing_effect"] = Check("missing_effect", 1, ("takeoff", "impact", "thrust"), "trials of one kind",
+_GATES["missing_effect"] = Check("missing_effect", 1, kind_names(), "trials of one kind",
                                  lambda *a: None, needs_recording=False)
 
 
@@ -71,16 +73,6 @@ def _load_baseline(path: Path) -> dict[tuple[str, str], ScopedParameter]:
     return values
 
 
-def _fit(kind: str, trials: list) -> dict[str, Any]:
-    if kind == "thrust":
-        from ..fit.thrust import fit_thrust
-
-        return fit_thrust(trials).to_dict()
-    from ..fit.impact import fit_impact
-
-    return fit_impact(trials).to_dict()
-
-
 def model_gates(targets: list[Target], rules: Rules, baseline: Path | None) -> list[Finding]:
     """Findings of the model gates for every trial kind present among ``targets``."""
     base = _load_baseline(baseline) if baseline is not None else None
@@ -91,9 +83,10 @@ def model_gates(targets: list[Target], rules: Rules, baseline: Path | None) -> l
             by_kind.setdefault(t.kind, []).append(t)
     for kind, group in by_kind.items():
         trials = [t.trial for t in group]
-        if kind in ("thrust", "impact") and (base is not None):
+        proc = procedure(kind)
+        if proc is not None and (base is not None):
             try:
-                fitted = _fit(kind, trials)
+                fitted = proc.run(trials).to_dict()
             except SuwaveError as exc:
                 for t in group:
                     e = Emit(t, _GATES["baseline"], "fail")
@@ -101,8 +94,8 @@ def model_gates(targets: list[Target], rules: Rules, baseline: Path | None) -> l
                     findings += e.findings
                 fitted = None
             if fitted is not None:
-                findings += _gate_baseline(kind, group, fitted, base, rules)
-                findings += _gate_error(kind, group, fitted, rules)
+                findings += _gate_baseline(kind, proc, group, fitted, base, rules)
+                findings += _gate_error(kind, proc, group, fitted, rules)
         if rules.enabled(kind, "missing_effect"):
             findings += _gate_missing(kind, group, rules)
     return findings
@@ -124,7 +117,8 @@ def _compare(e: Emit, scope: str, key: str, new: ScopedParameter, old: ScopedPar
     (e.fail if abs(diff) > tol else e.ok)(msg, value=nv, limit=ov, unit=unit, channel=key)
 
 
-def _gate_baseline(kind: str, group: list[Target], fitted: dict, base: dict, rules: Rules) -> list[Finding]:
+def _gate_baseline(kind: str, proc: Procedure, group: list[Target], fitted: dict, base: dict,
+                   rules: Rules) -> list[Finding]:
     s = rules.get(kind, "baseline")
     if not s.get("enabled", True):
         return []
@@ -133,54 +127,47 @@ def _gate_baseline(kind: str, group: list[Target], fitted: dict, base: dict, rul
     for t in group:
         e = Emit(t, _GATES["baseline"], str(s.get("severity", "fail")))
         name = t.path.name
-        if kind == "thrust":
+        if proc.per_file:
             scopes = [k for k in new if k[0].rpartition("#")[0] == name]
         else:
             scopes = [k for k in new if k[0] == "campaign"]
         matched = [sc for sc in scopes if sc in base]
-        if kind == "thrust" and not matched:  # a new file: hold its fit to the pooled baseline
+        if proc.per_file and not matched:  # a new file: hold its fit to the pooled baseline
             matched = [sc for sc in scopes if ("pooled", sc[1]) in base]
             for sc in matched:
                 _compare(e, name, sc[1], new[sc], base[("pooled", sc[1])], s)
         else:
             for sc in matched:
-                _compare(e, name if kind == "thrust" else "campaign", sc[1], new[sc], base[sc], s)
+                _compare(e, name if proc.per_file else "campaign", sc[1], new[sc], base[sc], s)
         if not e.findings:
             e.skip("not applicable: the baseline has no parameters for this file")
         out += e.findings
     return out
 
 
-def _gate_error(kind: str, group: list[Target], fitted: dict, rules: Rules) -> list[Finding]:
+def _gate_error(kind: str, proc: Procedure, group: list[Target], fitted: dict, rules: Rules) -> list[Finding]:
     s = rules.get(kind, "fit_error")
     if not s.get("enabled", True):
         return []
     errors = [er for er in errors_of(fitted, f"{kind} fit") if er["value"] is not None]
+    limit = float(s[proc.limit_key])
+    rms: dict[str | None, float] = {}  # by file name (per-file procedures), else the campaign's under None
+    for er in errors:
+        if er["name"] != proc.error:
+            continue
+        if proc.per_file and er["scope"] != "pooled":
+            name = Path(er["file"]).name
+            rms[name] = max(rms.get(name, 0.0), float(er["value"]))
+        elif not proc.per_file and er["scope"] == "campaign" and None not in rms:
+            rms[None] = float(er["value"])
     out = []
-    if kind == "thrust":
-        limit = float(s["max_rms_thrust_N"])
-        rms: dict[str, float] = {}
-        for er in errors:
-            if er["name"] == "rms_N" and er["scope"] != "pooled":
-                name = Path(er["file"]).name
-                rms[name] = max(rms.get(name, 0.0), float(er["value"]))
-        for t in group:
-            e = Emit(t, _GATES["fit_error"], str(s.get("severity", "fail")))
-            if t.path.name in rms:
-                r = rms[t.path.name]
-                (e.fail if r > limit else e.ok)(f"thrust fit RMS residual {r:.4f} N (limit {limit:g} N)",
-                                                value=r, limit=limit, unit="N")
-            out += e.findings
-    elif kind == "impact":
-        limit = float(s["max_rms_impact_mps2"])
-        r = next((float(er["value"]) for er in errors if er["name"] == "rmse_mps2" and er["scope"] == "campaign"),
-                 None)
-        for t in group:
-            e = Emit(t, _GATES["fit_error"], str(s.get("severity", "fail")))
-            if r is not None:
-                (e.fail if r > limit else e.ok)(f"global impact fit RMS residual {r:.3f} m/s^2 (limit {limit:g})",
-                                                value=r, limit=limit, unit="m/s^2")
-            out += e.findings
+    for t in group:
+        e = Emit(t, _GATES["fit_error"], str(s.get("severity", "fail")))
+        r = rms.get(t.path.name if proc.per_file else None)
+        if r is not None:
+            (e.fail if r > limit else e.ok)(proc.message.format(value=r, limit=limit), value=r, limit=limit,
+                                            unit=proc.unit)
+        out += e.findings
     return out
 
 

@@ -59,6 +59,7 @@ class ProblemView:
             self._rows.setdefault(trial, []).append((a, b))
 
     def residual(self, values: Mapping[str, float]) -> np.ndarray:
+        """The problem's weighted residual at ``values`` (model and nuisance values by name)."""
         return self.problem.residual(values)
 
     def residual_peaks(self, values: Mapping[str, float]) -> list[float]:

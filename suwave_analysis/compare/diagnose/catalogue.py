@@ -73,6 +73,7 @@ class Candidate:
         return out
 
     def effects(self) -> tuple[Any, ...]:
+        """The candidate's effect objects, freshly made."""
         return tuple(self.make())
 
 

@@ -141,10 +141,12 @@ class HypothesisFit:
         return self.rms * self.scale
 
     def bic(self, n_eff: float | None = None) -> float:
+        """Bayesian information criterion, on ``n_eff`` effective samples (default: the fit's own)."""
         ne = self.n_eff if n_eff is None else n_eff
         return ne * math.log(self.rss / self.n) + self.k * math.log(ne)
 
     def aicc(self, n_eff: float | None = None) -> float:
+        """Small-sample corrected Akaike criterion, on ``n_eff`` effective samples (default: the fit's own)."""
         ne = self.n_eff if n_eff is None else n_eff
         k = self.k
         corr = 2.0 * k * (k + 1) / (ne - k - 1) if ne - k - 1 > 0 else float("inf")

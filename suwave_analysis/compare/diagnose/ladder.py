@@ -41,9 +41,11 @@ class LadderStep:
 
     @property
     def model(self) -> str:
+        """The rung's model in words: ``base + effect + ...``."""
         return "base" + "".join(f" + {e}" for e in self.effects)
 
     def to_dict(self) -> dict[str, Any]:
+        """The rung as a JSON-ready dict (model, effects, errors, criteria, parameters)."""
         return {"model": self.model, "effects": list(self.effects), "rmse": self.rmse,
                 "rms_over_noise": self.rms_over_noise, "bic": self.bic, "aicc": self.aicc,
                 "delta_bic": self.delta_bic, "n_eff": self.n_eff, "params": self.params}
@@ -57,10 +59,12 @@ class Ladder:
     stopped: str = ""
 
     def to_list(self) -> list[dict[str, Any]]:
+        """Every rung as a JSON-ready dict, base first."""
         return [s.to_dict() for s in self.steps]
 
     @property
     def best(self) -> LadderStep:
+        """The last rung: the best model the ladder reached."""
         return self.steps[-1]
 
 

@@ -39,6 +39,7 @@ class CandidateResult:
 
     @property
     def refitted(self) -> bool:
+        """Whether the candidate was refitted (it has a fit)."""
         return self.fit is not None
 
     def typed_params(self) -> Parameters:

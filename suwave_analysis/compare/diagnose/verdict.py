@@ -43,6 +43,7 @@ class Status:
     summary: str = ""
 
     def to_dict(self) -> dict[str, Any]:
+        """The status as a JSON-ready dict."""
         return {"status": self.status, "remaining_over_noise": self.remaining_over_noise,
                 "best_model": self.best_model, "where": list(self.where), "next": self.next,
                 "summary": self.summary}

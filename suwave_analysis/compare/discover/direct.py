@@ -23,7 +23,7 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
-from ...kinds.registry import get_kind
+from ...kinds.registry import declared, get_kind
 from ...models import layout as K
 from ...models.effects.filters import resonator2
 from ...models.effects.base import Effect
@@ -52,7 +52,7 @@ class DirectTerm(Effect):
 
     name = "lib_direct"
     sensor = True
-    kinds = ("impact", "thrust")
+    kinds = declared("library")
     PARAMS = (Parameter("c", 0.0, "1", -1e6, 1e6, doc="coefficient of the discovered term"),)
     key: ClassVar[str] = "const"
     kind: ClassVar[str] = "impact"
@@ -155,7 +155,7 @@ class SensorMode(Effect):
 
     name = "lib_mode"
     sensor = True
-    kinds = ("impact", "thrust")
+    kinds = declared("library")
     PARAMS = (Parameter("g", 0.0, "1", -0.5, 3.0, doc="fraction of the mode the sensor sees"),
               Parameter("f_n", 20.0, "Hz", 16.0, 24.0, doc="natural frequency of the discovered mode"),
               Parameter("zeta", 0.05, "1", 0.005, 0.5, doc="damping ratio of the discovered mode"))

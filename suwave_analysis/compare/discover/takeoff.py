@@ -144,12 +144,14 @@ class TermSpec:
     info: Term
 
     def values(self) -> dict[str, float]:
+        """The fixed parameter values that select this term in the compiled library kernel."""
         v: dict[str, float] = {"coord": float(self.coord), "tl": float(self.tl)}
         for j, f in enumerate(self.factors[:2], start=1):
             v.update({f"i{j}": float(VAR_INDEX[f.var]), f"e{j}": float(f.e), f"o{j}": float(f.odd)})
         return v
 
     def phi(self, sig: Mapping[str, np.ndarray], lagged: np.ndarray | None = None) -> np.ndarray:
+        """The term evaluated on the signals ``sig`` (times the ``lagged`` signal for a lag term)."""
         out = B.evaluate(self.factors, sig) if self.factors else np.ones_like(next(iter(sig.values())))
         if self.tl > 0 and lagged is not None:
             out = out * lagged
@@ -240,7 +242,7 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
         (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
     """
-    if getattr(model, "kind", "takeoff") != "takeoff":  # e.g. the righting model: its library is not declared
+    if getattr(model, "kind", LibraryForce.kinds[0]) not in LibraryForce.kinds:  # e.g. the righting model
         raise ModelError(f"discovery has no declared library for the {model.kind} model (docs/diagnose.md)")
     problem = view.problem
     r0 = np.asarray(problem.residual(values), float)

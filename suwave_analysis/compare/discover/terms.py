@@ -89,6 +89,7 @@ class Discovered:
     delta_bic_alone: float = float("nan")     #: BIC of base + this term minus that of the ladder's model
 
     def to_dict(self) -> dict[str, Any]:
+        """The discovered term as a JSON-ready dict."""
         return {"term": self.term, "depends_on": self.depends_on, "description": self.words,
                 "coefficient": self.coefficient, "unit": self.unit, "stability": self.stability,
                 "rmse": self.rmse, "explained_fraction": self.explained, "rmse_refit": self.rmse_refit,
@@ -111,6 +112,7 @@ class DiscoveryResult:
     alternatives: list[Discovered] = field(default_factory=list)
 
     def to_list(self) -> list[dict[str, Any]]:
+        """Every selected term as a JSON-ready dict."""
         return [t.to_dict() for t in self.terms]
 
 
