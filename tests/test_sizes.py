@@ -11,10 +11,6 @@ PKG = Path(__file__).resolve().parents[1] / "suwave_analysis"
 MODULES = sorted(PKG.rglob("*.py"))
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 120
-#: compiled (numba) kernels whose Python original (``.py_func``) is also the reference path: a helper they call
-#: would be a compiled dispatcher inside the reference integration (slower, and no longer plain Python), so
-#: they stay whole. Nothing else may be longer.
-COMPILED_KERNELS = {("models/_dopri.py", "integrate"), ("models/_kernels.py", "takeoff_mf")}
 
 
 def _functions(tree: ast.AST) -> list[tuple[str, int, int]]:
@@ -30,18 +26,21 @@ def test_module_and_function_sizes(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     n = len(text.splitlines())
     assert n <= MAX_MODULE_LINES, f"{path.relative_to(PKG)}: {n} lines; split it (at most {MAX_MODULE_LINES})"
-    rel = str(path.relative_to(PKG))
     long = [f"{name} (line {line}: {size} lines)" for name, line, size in _functions(ast.parse(text))
-            if size > MAX_FUNCTION_LINES and (rel, name) not in COMPILED_KERNELS]
+            if size > MAX_FUNCTION_LINES]
     assert not long, f"{path.relative_to(PKG)}: functions over {MAX_FUNCTION_LINES} lines: {', '.join(long)}"
 
 
-def test_the_exempt_kernels_exist_and_are_compiled() -> None:
-    """The exemption names real functions, each decorated with numba's njit."""
-    for rel, name in COMPILED_KERNELS:
-        tree = ast.parse((PKG / rel).read_text(encoding="utf-8"))
-        fn = next(n for n in ast.walk(tree) if isinstance(n, ast.FunctionDef) and n.name == name)
-        assert any("njit" in ast.unparse(d) for d in fn.decorator_list), f"{rel}:{name} is not a numba kernel"
+def test_the_kernel_parts_stay_plain_python() -> None:
+    """The compiled takeoff kernel is split into parts that numba inlines (``register_jitable(inline="always")``);
+    called from Python, as the reference path's ``takeoff_mf.py_func`` calls them, they are plain functions."""
+    import inspect
+
+    from suwave_analysis.models import _kernels as K
+
+    parts = [K.immersion, K.mass_matrix, K.body_hydro, K.wing_contact, K.wing_aero, K.slosh_row, K.fill_aux]
+    assert all(inspect.isfunction(f) for f in parts)
+    assert all(f.__name__ in K.takeoff_mf.py_func.__code__.co_names for f in parts)
 
 
 def test_the_size_check_can_fail() -> None:

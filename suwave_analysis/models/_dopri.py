@@ -104,6 +104,127 @@ def _dense(Q, t_old, h, y_old, t, out):
         out[i] = y_old[i] + h * (Q[i, 0] * x + Q[i, 1] * x2 + Q[i, 2] * x3 + Q[i, 3] * x4)
 
 
+# integrate's parts, compiled inline into it (``inline="always"``: one compiled function, operations unchanged)
+
+@njit(cache=True, inline="always")
+def _initial_step(model, mode, t, y, p, K, M, f, aux, A, b, sol, work, efns, eP, n_eff, err, y_tmp, rtol, atol,
+                  interval, max_step):
+    """scipy's ``select_initial_step`` from ``f0 = K[0]`` (evaluates the model once more, into ``K[1]``)."""
+    n = y.size
+    for i in range(n):
+        err[i] = atol + abs(y[i]) * rtol
+        y_tmp[i] = y[i] / err[i]
+    d0 = _rms(y_tmp, n)
+    for i in range(n):
+        y_tmp[i] = K[0, i] / err[i]
+    d1 = _rms(y_tmp, n)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        y_tmp[i] = y[i] + h0 * K[0, i]
+    _fun(model, mode, t + h0, y_tmp, p, K[1], M, f, aux, A, b, sol, work, efns, eP, n_eff)
+    for i in range(n):
+        y_tmp[i] = (K[1, i] - K[0, i]) / err[i]
+    d2 = _rms(y_tmp, n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
+    return min(100.0 * h0, h1, interval, max_step)
+
+
+@njit(cache=True, inline="always")
+def _rk_step(model, mode, t, y, h, t_new, p, K, y_tmp, y_new, err, M, f, aux, A, b, sol, work, efns, eP, n_eff,
+             rtol, atol):
+    """One Dormand-Prince step of size ``h`` to ``t_new``: the stages ``K``, ``y_new`` and the error norm."""
+    n = y.size
+    for s in range(1, 6):
+        for i in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += _A[s, j] * K[j, i]
+            y_tmp[i] = y[i] + h * acc
+        _fun(model, mode, t + _C[s] * h, y_tmp, p, K[s], M, f, aux, A, b, sol, work, efns, eP, n_eff)
+    for i in range(n):
+        acc = 0.0
+        for j in range(6):
+            acc += _B[j] * K[j, i]
+        y_new[i] = y[i] + h * acc
+    _fun(model, mode, t_new, y_new, p, K[6], M, f, aux, A, b, sol, work, efns, eP, n_eff)
+    for i in range(n):
+        acc = 0.0
+        for j in range(7):
+            acc += _E[j] * K[j, i]
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        err[i] = acc * h / sc
+    return _rms(err, n)
+
+
+@njit(cache=True, inline="always")
+def _dense_coefficients(K, Q):
+    """The dense-output coefficients ``Q = K^T P`` of the accepted step."""
+    for i in range(Q.shape[0]):
+        for j in range(4):
+            acc = 0.0
+            for s in range(7):
+                acc += K[s, i] * _P[s, j]
+            Q[i, j] = acc
+
+
+@njit(cache=True, inline="always")
+def _event_root(model, mode, k, t, t_new, h, y, Q, p, ga, gb, y_tmp, g_tmp):
+    """The time of event ``k`` in (t, t_new]: Illinois (modified regula falsi) on the dense output."""
+    a_t = t
+    b_t = t_new
+    side = 0
+    for _ in range(100):
+        c_t = (a_t * gb - b_t * ga) / (gb - ga)
+        if not (a_t < c_t < b_t):
+            c_t = 0.5 * (a_t + b_t)
+        _dense(Q, t, h, y, c_t, y_tmp)
+        _events(model, mode, y_tmp, p, g_tmp)
+        gc = g_tmp[k]
+        if gc == 0.0:
+            a_t = c_t
+            b_t = c_t
+            break
+        if (gc > 0.0) == (gb > 0.0):
+            b_t = c_t
+            gb = gc
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        else:
+            a_t = c_t
+            ga = gc
+            if side == 1:
+                gb *= 0.5
+            side = 1
+        if b_t - a_t <= 4.0 * 2.220446049250313e-16 * abs(b_t) + 1e-15:
+            break
+    return b_t if abs(gb) < abs(ga) else a_t
+
+
+@njit(cache=True, inline="always")
+def _outputs(t_eval, i_eval, t_stop, t, t_new, h, y, y_new, Q, Y, y_tmp):
+    """Fill ``Y`` at the output times in (t, t_stop]; returns the next unfilled output index."""
+    n = y.size
+    while i_eval < t_eval.size and t_eval[i_eval] <= t_stop:
+        te = t_eval[i_eval]
+        if te <= t:
+            for i in range(n):
+                Y[i_eval, i] = y[i]
+        elif te == t_new:
+            for i in range(n):
+                Y[i_eval, i] = y_new[i]
+        else:
+            _dense(Q, t, h, y, te, y_tmp)
+            for i in range(n):
+                Y[i_eval, i] = y_tmp[i]
+        i_eval += 1
+    return i_eval
+
+
 @njit(cache=True)
 def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, atol, max_step,
               direction, terminal, ev_t, track, efns, eP, n_eff):
@@ -152,28 +273,9 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
     interval = t_end - t
     if interval <= 0.0:
         return 0, t, y, i_eval, 0, n_fev, -1, track_max
-    for i in range(n):
-        err[i] = atol + abs(y[i]) * rtol
-        y_tmp[i] = y[i] / err[i]
-    d0 = _rms(y_tmp, n)
-    for i in range(n):
-        y_tmp[i] = K[0, i] / err[i]
-    d1 = _rms(y_tmp, n)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for i in range(n):
-        y_tmp[i] = y[i] + h0 * K[0, i]
-    _fun(model, mode, t + h0, y_tmp, p, K[1], M, f, aux, A, b, sol, work, efns, eP, n_eff)
+    h_abs = _initial_step(model, mode, t, y, p, K, M, f, aux, A, b, sol, work, efns, eP, n_eff, err, y_tmp, rtol,
+                          atol, interval, max_step)
     n_fev += 1
-    for i in range(n):
-        y_tmp[i] = (K[1, i] - K[0, i]) / err[i]
-    d2 = _rms(y_tmp, n) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 5.0)
-    h_abs = min(100.0 * h0, h1, interval, max_step)
-    n_out = t_eval.size
     while True:
         # ---------------------------------------------------------------- one accepted step
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
@@ -191,27 +293,9 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
                 t_new = t_end
             h = t_new - t
             h_abs = abs(h)
-            for s in range(1, 6):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += _A[s, j] * K[j, i]
-                    y_tmp[i] = y[i] + h * acc
-                _fun(model, mode, t + _C[s] * h, y_tmp, p, K[s], M, f, aux, A, b, sol, work, efns, eP, n_eff)
-            for i in range(n):
-                acc = 0.0
-                for j in range(6):
-                    acc += _B[j] * K[j, i]
-                y_new[i] = y[i] + h * acc
-            _fun(model, mode, t_new, y_new, p, K[6], M, f, aux, A, b, sol, work, efns, eP, n_eff)
+            en = _rk_step(model, mode, t, y, h, t_new, p, K, y_tmp, y_new, err, M, f, aux, A, b, sol, work, efns, eP,
+                          n_eff, rtol, atol)
             n_fev += 6
-            for i in range(n):
-                acc = 0.0
-                for j in range(7):
-                    acc += _E[j] * K[j, i]
-                sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                err[i] = acc * h / sc
-            en = _rms(err, n)
             if en < 1.0:
                 if en == 0.0:
                     factor = MAX_FACTOR
@@ -224,13 +308,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
             h_abs *= max(MIN_FACTOR, SAFETY * en ** -0.2)
             rejected = True
         n_steps += 1
-        # dense-output coefficients Q = K^T P
-        for i in range(n):
-            for j in range(4):
-                acc = 0.0
-                for s in range(7):
-                    acc += K[s, i] * _P[s, j]
-                Q[i, j] = acc
+        _dense_coefficients(K, Q)
         # ---------------------------------------------------------------- events in (t, t_new]
         _events(model, mode, y_new, p, g_new)
         t_hit = np.inf
@@ -241,38 +319,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
             fire = (direction[k] > 0 and up) or (direction[k] < 0 and down) or (direction[k] == 0 and (up or down))
             if not fire or g_old[k] == g_new[k]:
                 continue
-            # Illinois (modified regula falsi) on the dense output
-            a_t = t
-            b_t = t_new
-            ga = g_old[k]
-            gb = g_new[k]
-            side = 0
-            for _ in range(100):
-                c_t = (a_t * gb - b_t * ga) / (gb - ga)
-                if not (a_t < c_t < b_t):
-                    c_t = 0.5 * (a_t + b_t)
-                _dense(Q, t, h, y, c_t, y_tmp)
-                _events(model, mode, y_tmp, p, g_tmp)
-                gc = g_tmp[k]
-                if gc == 0.0:
-                    a_t = c_t
-                    b_t = c_t
-                    break
-                if (gc > 0.0) == (gb > 0.0):
-                    b_t = c_t
-                    gb = gc
-                    if side == -1:
-                        ga *= 0.5
-                    side = -1
-                else:
-                    a_t = c_t
-                    ga = gc
-                    if side == 1:
-                        gb *= 0.5
-                    side = 1
-                if b_t - a_t <= 4.0 * 2.220446049250313e-16 * abs(b_t) + 1e-15:
-                    break
-            root = b_t if abs(gb) < abs(ga) else a_t
+            root = _event_root(model, mode, k, t, t_new, h, y, Q, p, g_old[k], g_new[k], y_tmp, g_tmp)
             if terminal[k]:
                 if root < t_hit:
                     t_hit = root
@@ -281,19 +328,7 @@ def integrate(model, mode, t_start, z_start, t_end, p, t_eval, i_eval, Y, rtol, 
                 ev_t[k] = root  # (righting: t_U is the first qW = 10° crossing after t_V)
         t_stop = t_new if k_hit < 0 else t_hit
         # ---------------------------------------------------------------- outputs in (t, t_stop]
-        while i_eval < n_out and t_eval[i_eval] <= t_stop:
-            te = t_eval[i_eval]
-            if te <= t:
-                for i in range(n):
-                    Y[i_eval, i] = y[i]
-            elif te == t_new:
-                for i in range(n):
-                    Y[i_eval, i] = y_new[i]
-            else:
-                _dense(Q, t, h, y, te, y_tmp)
-                for i in range(n):
-                    Y[i_eval, i] = y_tmp[i]
-            i_eval += 1
+        i_eval = _outputs(t_eval, i_eval, t_stop, t, t_new, h, y, y_new, Q, Y, y_tmp)
         if k_hit >= 0:
             _dense(Q, t, h, y, t_hit, y_tmp)
             if track >= 0 and y_tmp[track] > track_max:

@@ -20,6 +20,7 @@ import numpy as np
 
 from . import _jit  # noqa: F401  (first: numba's cache goes to the user cache directory, not the package)
 from numba import njit, types
+from numba.extending import register_jitable
 from numba.core.errors import NumbaExperimentalFeatureWarning
 
 
@@ -84,6 +85,152 @@ NZ = 10  # takeoff state size
 NQ = 5   # generalised coordinates (x, y, qW, qB, s)
 
 
+# The takeoff kernel's parts: plain Python functions (the reference path calls them as they are, through
+# ``takeoff_mf.py_func``) that numba inlines into the compiled kernel (``register_jitable(inline="always")``), so
+# the compiled code and every floating-point operation, in its order, are those of one function.
+
+@register_jitable(inline="always")
+def immersion(y, sB, LBS):
+    """Immersed length ``L_I`` of the body segment s in [0, L_BS] and its centre ``s_c`` (docs/model.md §2.3)."""
+    yb = y - LBS * sB
+    if y < 0.0 and yb < 0.0:
+        LI = LBS
+        sc = 0.5 * LBS
+    elif y >= 0.0 and yb >= 0.0:
+        LI = 0.0
+        sc = 0.0
+    else:
+        sstar = y / sB
+        if yb < 0.0:
+            LI = LBS - sstar
+            sc = 0.5 * (sstar + LBS)
+        else:
+            LI = sstar
+            sc = 0.5 * sstar
+    return LI, sc
+
+
+@register_jitable(inline="always")
+def mass_matrix(p, M, f, mW, mB, mP, m_in, rWx, rWy, rBx, rBy, rPx, rPy, rcx, rcy, LPs, sc):
+    """Zero ``f`` and fill the 5x5 mass matrix ``M`` (without the slosh row); returns B's first moments.
+
+    Returns ``(Sx_i, Sy_i, Sx_g, mt_g)``: first moments of B's inertial and heavy masses (``m_in`` has no
+    weight) and the heavy total mass.
+    """
+    Sx_i = mB * rBx + mP * rPx + m_in * rcx        # first moments of B's inertial masses
+    Sy_i = mB * rBy + mP * rPy + m_in * rcy
+    Sx_g = mB * rBx + mP * rPx                     # ... of B's heavy masses (m_in has no weight)
+    IBcm = p[I_B] - mB * (p[LX_B] ** 2 + p[LY_B] ** 2)
+    JB = IBcm + mB * (rBx * rBx + rBy * rBy) + mP * LPs * LPs + m_in * sc * sc
+    JW = p[I_W] + mW * (rWx * rWx + rWy * rWy)
+    mt_i = mW + mB + mP + m_in
+    mt_g = mW + mB + mP
+    for i in range(5):
+        f[i] = 0.0
+        for j in range(5):
+            M[i, j] = 0.0
+    M[0, 0] = mt_i
+    M[1, 1] = mt_i
+    M[0, 2] = -(mW * rWy + Sy_i)
+    M[0, 3] = -Sy_i
+    M[1, 2] = mW * rWx + Sx_i
+    M[1, 3] = Sx_i
+    M[2, 2] = JW + JB
+    M[2, 3] = JB
+    M[3, 3] = JB
+    M[2, 0] = M[0, 2]
+    M[3, 0] = M[0, 3]
+    M[2, 1] = M[1, 2]
+    M[3, 1] = M[1, 3]
+    M[3, 2] = M[2, 3]
+    return Sx_i, Sy_i, Sx_g, mt_g
+
+
+@register_jitable(inline="always")
+def body_hydro(p, LI, xd, yd, thd, rcx, rcy, sB, cB):
+    """Buoyancy ``F_B`` and the body's cross-flow drag (``F_hx``, ``F_hy``) at its immersed centre, and their
+    moment about Wo; for ``L_I > 0``."""
+    rho = p[RHO]
+    FB = p[ETA] * rho * p[G] * p[S_B] * LI
+    tau_B = rcx * FB
+    vcx = xd - thd * rcy
+    vcy = yd + thd * rcx
+    vn = -vcx * sB + vcy * cB
+    coef = -rho * p[W_B] * LI * math.sqrt(vcx * vcx + vcy * vcy) * vn
+    Fhx = -coef * sB
+    Fhy = coef * cB
+    tau_h = rcx * Fhy - rcy * Fhx
+    return FB, Fhx, Fhy, tau_B + tau_h
+
+
+@register_jitable(inline="always")
+def wing_contact(p, yS, xd, yd, qWd, rSx, rSy):
+    """Normal force ``F_n`` (spring-damper, never pulling) and drag ``F_F`` of the wing's contact W_S with the
+    water; for ``y_S < 0``."""
+    ydS = yd + qWd * rSx
+    Fn = -p[K_C] * yS - p[B_C] * ydS
+    if Fn < 0.0:
+        Fn = 0.0
+    xdS = xd - qWd * rSy
+    FF = -0.5 * p[C_D] * p[RHO] * p[W_T] * (-yS) * abs(xdS) * xdS
+    return Fn, FF
+
+
+@register_jitable(inline="always")
+def wing_aero(p, xd, yd, qWd, cW, sW):
+    """The ``wing_aero`` effect: the wing's air force (``F_Ax``, ``F_Ay``) and its moment about Wo."""
+    rAx = -p[WA_L] * cW
+    rAy = -p[WA_L] * sW
+    vAx = xd - qWd * rAy
+    vAy = yd + qWd * rAx
+    vA2 = vAx * vAx + vAy * vAy
+    vn = -vAx * sW + vAy * cW
+    coef = -p[WA_RHO] * p[WA_A] * math.sqrt(vA2) * vn
+    FAx = -coef * sW
+    FAy = coef * cW
+    return FAx, FAy, rAx * FAy - rAy * FAx + 0.5 * p[WA_RHO] * vA2 * p[WA_A] * p[WA_C] * p[WA_CM0]
+
+
+@register_jitable(inline="always")
+def slosh_row(p, M, f, mP, s, sd, thd, sB, cB, LPs):
+    """The ``slosh`` effect: the s-row of ``M`` and ``f`` and its coupling; returns the Coriolis force
+    ``2 m_P ṡ θ̇B`` (along ŷB)."""
+    cor = 2.0 * mP * sd * thd
+    M[0, 4] = -mP * cB
+    M[1, 4] = -mP * sB
+    M[4, 0] = -cB                       # the s-row is written per unit mass
+    M[4, 1] = -sB
+    M[4, 4] = 1.0
+    w = 2.0 * math.pi * p[SL_F]
+    f[4] = p[G] * sB + LPs * thd * thd - w * w * s - 2.0 * p[SL_Z] * w * sd
+    return cor
+
+
+@register_jitable(inline="always")
+def fill_aux(aux, th, LI, sc, mP, T, yS, FB, Fhx, Fhy, Fn, FF, m_in, FAx, FAy, rcx, rcy, rSx, rSy, rPx, rPy):
+    """Write the derived signals :data:`AUX_NAMES` into ``aux``."""
+    aux[0] = th
+    aux[1] = LI
+    aux[2] = sc
+    aux[3] = mP
+    aux[4] = T
+    aux[5] = yS
+    aux[6] = FB
+    aux[7] = Fhx
+    aux[8] = Fhy
+    aux[9] = Fn
+    aux[10] = FF
+    aux[11] = m_in
+    aux[12] = FAx
+    aux[13] = FAy
+    aux[14] = rcx
+    aux[15] = rcy
+    aux[16] = rSx
+    aux[17] = rSy
+    aux[18] = rPx
+    aux[19] = rPy
+
+
 @njit(cache=True)
 def takeoff_mf(t, z, p, M, f, aux):
     """Fill the 5x5 mass matrix ``M``, the generalised forces ``f`` and ``aux`` at (t, z)."""
@@ -114,22 +261,7 @@ def takeoff_mf(t, z, p, M, f, aux):
     rWy = -p[LX_W] * sW + p[LY_W] * cW
     rBx = -p[LX_B] * cB - p[LY_B] * sB
     rBy = -p[LX_B] * sB + p[LY_B] * cB
-    # immersion of the body segment s in [0, L_BS] (docs/model.md §2.3)
-    yb = y - LBS * sB
-    if y < 0.0 and yb < 0.0:
-        LI = LBS
-        sc = 0.5 * LBS
-    elif y >= 0.0 and yb >= 0.0:
-        LI = 0.0
-        sc = 0.0
-    else:
-        sstar = y / sB
-        if yb < 0.0:
-            LI = LBS - sstar
-            sc = 0.5 * (sstar + LBS)
-        else:
-            LI = sstar
-            sc = 0.5 * sstar
+    LI, sc = immersion(y, sB, LBS)
     lifted = p[L_I0] - LI
     if lifted < 0.0:
         lifted = 0.0
@@ -145,33 +277,7 @@ def takeoff_mf(t, z, p, M, f, aux):
     m_in = 0.0
     if p[WI_ON] != 0.0 and LI > 0.0:
         m_in = p[WI_CHI] * (1.0 - eta) * rho * SB * LI
-    # ------------------------------------------------------------------ mass matrix
-    Sx_i = mB * rBx + mP * rPx + m_in * rcx        # first moments of B's inertial masses
-    Sy_i = mB * rBy + mP * rPy + m_in * rcy
-    Sx_g = mB * rBx + mP * rPx                     # ... of B's heavy masses (m_in has no weight)
-    IBcm = p[I_B] - mB * (p[LX_B] ** 2 + p[LY_B] ** 2)
-    JB = IBcm + mB * (rBx * rBx + rBy * rBy) + mP * LPs * LPs + m_in * sc * sc
-    JW = p[I_W] + mW * (rWx * rWx + rWy * rWy)
-    mt_i = mW + mB + mP + m_in
-    mt_g = mW + mB + mP
-    for i in range(5):
-        f[i] = 0.0
-        for j in range(5):
-            M[i, j] = 0.0
-    M[0, 0] = mt_i
-    M[1, 1] = mt_i
-    M[0, 2] = -(mW * rWy + Sy_i)
-    M[0, 3] = -Sy_i
-    M[1, 2] = mW * rWx + Sx_i
-    M[1, 3] = Sx_i
-    M[2, 2] = JW + JB
-    M[2, 3] = JB
-    M[3, 3] = JB
-    M[2, 0] = M[0, 2]
-    M[3, 0] = M[0, 3]
-    M[2, 1] = M[1, 2]
-    M[3, 1] = M[1, 3]
-    M[3, 2] = M[2, 3]
+    Sx_i, Sy_i, Sx_g, mt_g = mass_matrix(p, M, f, mW, mB, mP, m_in, rWx, rWy, rBx, rBy, rPx, rPy, rcx, rcy, LPs, sc)
     # ------------------------------------------------------------------ gravity and inertial bias
     fx = mW * qWd * qWd * rWx + thd * thd * Sx_i
     fy = mW * qWd * qWd * rWy + thd * thd * Sy_i - mt_g * g
@@ -193,19 +299,11 @@ def takeoff_mf(t, z, p, M, f, aux):
     Fhx = 0.0
     Fhy = 0.0
     if LI > 0.0:
-        FB = eta * rho * g * SB * LI
-        tau_B = rcx * FB
-        vcx = xd - thd * rcy
-        vcy = yd + thd * rcx
-        vn = -vcx * sB + vcy * cB
-        coef = -rho * p[W_B] * LI * math.sqrt(vcx * vcx + vcy * vcy) * vn
-        Fhx = -coef * sB
-        Fhy = coef * cB
-        tau_h = rcx * Fhy - rcy * Fhx
+        FB, Fhx, Fhy, tau = body_hydro(p, LI, xd, yd, thd, rcx, rcy, sB, cB)
         fx += Fhx
         fy += FB + Fhy
-        tW += tau_B + tau_h
-        tB += tau_B + tau_h
+        tW += tau
+        tB += tau
     # ------------------------------------------------------------------ wing-water contact at W_S
     rSx = -p[L_WS] * cW - p[H_WS] * sW
     rSy = -p[L_WS] * sW + p[H_WS] * cW
@@ -213,12 +311,7 @@ def takeoff_mf(t, z, p, M, f, aux):
     Fn = 0.0
     FF = 0.0
     if yS < 0.0:
-        ydS = yd + qWd * rSx
-        Fn = -p[K_C] * yS - p[B_C] * ydS
-        if Fn < 0.0:
-            Fn = 0.0
-        xdS = xd - qWd * rSy
-        FF = -0.5 * p[C_D] * rho * p[W_T] * (-yS) * abs(xdS) * xdS
+        Fn, FF = wing_contact(p, yS, xd, yd, qWd, rSx, rSy)
         fx += FF
         fy += Fn
         tW += rSx * Fn - rSy * FF
@@ -226,58 +319,24 @@ def takeoff_mf(t, z, p, M, f, aux):
     FAx = 0.0
     FAy = 0.0
     if p[WA_ON] != 0.0:
-        rAx = -p[WA_L] * cW
-        rAy = -p[WA_L] * sW
-        vAx = xd - qWd * rAy
-        vAy = yd + qWd * rAx
-        vA2 = vAx * vAx + vAy * vAy
-        vn = -vAx * sW + vAy * cW
-        coef = -p[WA_RHO] * p[WA_A] * math.sqrt(vA2) * vn
-        FAx = -coef * sW
-        FAy = coef * cW
+        FAx, FAy, tau_A = wing_aero(p, xd, yd, qWd, cW, sW)
         fx += FAx
         fy += FAy
-        tW += rAx * FAy - rAy * FAx + 0.5 * p[WA_RHO] * vA2 * p[WA_A] * p[WA_C] * p[WA_CM0]
+        tW += tau_A
     # ------------------------------------------------------------------ effect: slosh coordinate s
     if slosh:
-        cor = 2.0 * mP * sd * thd           # Coriolis force 2 m_P ṡ θ̇B along ŷB
+        cor = slosh_row(p, M, f, mP, s, sd, thd, sB, cB, LPs)
         fx += -cor * sB
         fy += cor * cB
         tW += -cor * LPs
         tB += -cor * LPs
-        M[0, 4] = -mP * cB
-        M[1, 4] = -mP * sB
-        M[4, 0] = -cB                       # the s-row is written per unit mass
-        M[4, 1] = -sB
-        M[4, 4] = 1.0
-        w = 2.0 * math.pi * p[SL_F]
-        f[4] = g * sB + LPs * thd * thd - w * w * s - 2.0 * p[SL_Z] * w * sd
     else:
         M[4, 4] = 1.0
     f[0] = fx
     f[1] = fy
     f[2] = tW
     f[3] = tB
-    aux[0] = th
-    aux[1] = LI
-    aux[2] = sc
-    aux[3] = mP
-    aux[4] = T
-    aux[5] = yS
-    aux[6] = FB
-    aux[7] = Fhx
-    aux[8] = Fhy
-    aux[9] = Fn
-    aux[10] = FF
-    aux[11] = m_in
-    aux[12] = FAx
-    aux[13] = FAy
-    aux[14] = rcx
-    aux[15] = rcy
-    aux[16] = rSx
-    aux[17] = rSy
-    aux[18] = rPx
-    aux[19] = rPy
+    fill_aux(aux, th, LI, sc, mP, T, yS, FB, Fhx, Fhy, Fn, FF, m_in, FAx, FAy, rcx, rcy, rSx, rSy, rPx, rPy)
 
 
 @njit(cache=True)
