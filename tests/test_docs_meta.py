@@ -1,8 +1,14 @@
 """Docs are tested code (in the spirit of python-control's docstring tests).
 
-* The public API -- every name a package's ``__init__`` exports in ``__all__`` -- is documented: each
-  function, class, public method and property has a docstring, and a numpydoc ``Parameters`` section,
-  where there is one, names every parameter of the signature.
+* Every public function, class, public method and property of every public module of ``suwave_analysis``
+  (no part of its dotted name starts with ``_``), and every name a package's ``__init__`` exports, has a
+  docstring with a summary line.
+* A numpydoc ``Parameters`` section, where there is one, names every parameter of the signature; a
+  function documented with one, whose annotation says it returns something, has a ``Returns`` (or ``Yields``)
+  section.
+* A public function with parameters has a ``Parameters`` section unless it is one of the functions listed
+  in ``tests/data/docs_without_parameters.txt`` (documented in prose when the list was made; the list may
+  only shrink: a listed function that gains the section, or disappears, must leave it).
 * Every option of every ``suwave`` command is mentioned in docs/*.md or the README.
 """
 
@@ -21,6 +27,7 @@ import suwave_analysis
 from suwave_analysis.cli import cli
 
 ROOT = Path(__file__).resolve().parents[1]
+TODO = ROOT / "tests" / "data" / "docs_without_parameters.txt"
 _SECTION = re.compile(r"\n(Returns|Raises|Yields|Examples|Notes|See Also|Attributes|Warns|References)\n-{3,}")
 
 
@@ -28,26 +35,68 @@ def _packages() -> list[str]:
     return [m.name for m in pkgutil.walk_packages(suwave_analysis.__path__, "suwave_analysis.") if m.ispkg]
 
 
+def _public_modules() -> list[str]:
+    mods = [m.name for m in pkgutil.walk_packages(suwave_analysis.__path__, "suwave_analysis.")]
+    return ["suwave_analysis", *(m for m in mods if not any(p.startswith("_") for p in m.split(".")[1:]))]
+
+
+def _add_class(out: dict[str, object], cls: type, module: str) -> None:
+    """A class's public methods and properties (defined on it; their docstrings may be inherited)."""
+    for k, v in vars(cls).items():
+        if k.startswith("_"):
+            continue
+        f = v.fget if isinstance(v, property) else getattr(v, "__func__", v)
+        if inspect.isfunction(f):
+            out.setdefault(f"{module}.{cls.__qualname__}.{k}", getattr(cls, k) if isinstance(v, property) else f)
+
+
 def _api() -> dict[str, object]:
-    """``qualified name -> function`` of every function, class, public method and property in the API."""
+    """``qualified name -> object`` of every documented object (see the module docstring)."""
     out: dict[str, object] = {}
-    for pkg in ["suwave_analysis", *_packages()]:
+    for pkg in ["suwave_analysis", *_packages()]:  # the exported API, wherever it is defined
         mod = importlib.import_module(pkg)
         for name in getattr(mod, "__all__", []):
             obj = getattr(mod, name, None)
             if inspect.isfunction(obj) or inspect.isclass(obj):
                 out.setdefault(f"{getattr(obj, '__module__', pkg)}.{obj.__qualname__}", obj)
-            if inspect.isclass(obj):
-                for k, v in vars(obj).items():
-                    if k.startswith("_"):
-                        continue
-                    f = v.fget if isinstance(v, property) else getattr(v, "__func__", v)
-                    if inspect.isfunction(f):
-                        out.setdefault(f"{obj.__module__}.{obj.__qualname__}.{k}", f)
+                if inspect.isclass(obj):
+                    _add_class(out, obj, obj.__module__)
+    for name in _public_modules():  # every public module's own public names
+        mod = importlib.import_module(name)
+        for k, obj in vars(mod).items():
+            if k.startswith("_") or getattr(obj, "__module__", None) != name:
+                continue
+            if inspect.isfunction(obj) or inspect.isclass(obj):
+                out.setdefault(f"{name}.{obj.__qualname__}", obj)
+                if inspect.isclass(obj):
+                    _add_class(out, obj, name)
     return out
 
 
 API = _api()
+
+
+def _func(obj: object) -> object:
+    return obj.fget if isinstance(obj, property) else obj
+
+
+def _doc(name: str) -> str:
+    obj = API[name]
+    if inspect.isfunction(obj) and "." in obj.__qualname__:  # a method: its docstring may be the base class's
+        owner = importlib.import_module(obj.__module__)
+        for part in obj.__qualname__.split(".")[:-1]:
+            owner = getattr(owner, part, None)
+        if owner is not None:
+            return inspect.getdoc(getattr(owner, obj.__name__)) or ""
+    return inspect.getdoc(obj) or ""
+
+
+def _params(obj: object) -> list[str]:
+    try:
+        sig = inspect.signature(_func(obj))
+    except (TypeError, ValueError):
+        return []
+    return [p for p in sig.parameters if p not in ("self", "cls")]
 
 
 def documented_names(doc: str) -> set[str]:
@@ -62,23 +111,45 @@ def documented_names(doc: str) -> set[str]:
     return names
 
 
+def _returns_something(obj: object) -> bool:
+    ann = inspect.signature(_func(obj)).return_annotation
+    return ann not in (inspect.Signature.empty, None, "None", type(None), "NoReturn")
+
+
+def without_parameters_section() -> list[str]:
+    """Public functions with parameters whose docstring has no ``Parameters`` section."""
+    return sorted(n for n, obj in API.items() if not inspect.isclass(obj) and not isinstance(obj, property)
+                  and _params(obj) and "Parameters\n----------" not in _doc(n))
+
+
 def test_the_api_is_found() -> None:
-    assert len(API) > 200 and "suwave_analysis.fit.engine.least_squares_fit" in API
+    assert len(API) > 800 and "suwave_analysis.fit.engine.least_squares_fit" in API
+    assert "suwave_analysis.kinds.basis.lag_key" in API  # a public module's function not exported by a package
 
 
 @pytest.mark.parametrize("name", sorted(API))
 def test_public_api_is_documented(name: str) -> None:
     obj = API[name]
-    doc = inspect.getdoc(obj) or ""
-    assert doc.strip(), f"{name} has no docstring"
-    if inspect.isclass(obj):
+    doc = _doc(name)
+    assert doc.strip() and doc.strip().splitlines()[0].strip(), f"{name} has no docstring (summary line)"
+    if inspect.isclass(obj) or isinstance(obj, property):
         return
     documented = documented_names(doc)
     if not documented:
         return
-    params = [p for p in inspect.signature(obj).parameters.values() if p.name not in ("self", "cls")]
-    missing = [p.name for p in params if p.name not in documented]
+    missing = [p for p in _params(obj) if p not in documented]
     assert not missing, f"{name}: its Parameters section does not document {', '.join(missing)}"
+    if _returns_something(obj):
+        assert re.search(r"\n(Returns|Yields)\n-{3,}", doc), f"{name}: numpydoc docstring without a Returns section"
+
+
+def test_functions_with_parameters_have_a_parameters_section() -> None:
+    listed = set(TODO.read_text(encoding="utf-8").split())
+    found = set(without_parameters_section())
+    new = sorted(found - listed)
+    assert not new, f"public functions with parameters but no numpydoc Parameters section: {', '.join(new)}"
+    done = sorted(listed - found)
+    assert not done, f"remove from {TODO.name} (documented now, or gone): {', '.join(done)}"
 
 
 def test_the_parameter_parser_reads_numpydoc() -> None:

@@ -120,6 +120,21 @@ def phase_findings(t: np.ndarray, resid: np.ndarray, sigma: float, phases: Seque
         Half-open ranges [t_start, t_end) (the last phase includes its end).
     sigma_dof : float, optional
         Degrees of freedom of the noise-floor estimate (F test instead of χ²).
+    channel : str
+        The measured channel's name.
+    alpha : float
+        Significance level of a finding against white noise of ``sigma``.
+    min_ratio : float
+        Smallest rmse / ``sigma`` ratio reported.
+    trial : str
+        The trial's name, for the findings.
+    unit : str
+        The channel's unit.
+
+    Returns
+    -------
+    list of Finding
+        One per phase with residual samples, in phase order.
     """
     t = np.asarray(t, dtype=float)
     resid = np.asarray(resid, dtype=float)
@@ -188,6 +203,17 @@ def locate(channels: Mapping[str, tuple[np.ndarray, np.ndarray, float, str]], ph
     phases : sequence of Phase
     window_s : float
         Rolling-window width [s].
+    alpha : float
+        Significance level of a finding against white noise of the noise floor.
+    min_ratio : float
+        Smallest rmse / noise-floor ratio reported.
+    trial : str
+        The trial's name, for the findings.
+
+    Returns
+    -------
+    list of Finding
+        The phase findings, then the significant window findings, channel by channel.
     """
     out: list[Finding] = []
     for name, (t, r, sigma, unit) in channels.items():

@@ -150,6 +150,11 @@ def ljung_box(resid: np.ndarray, lags: int | None = None, fitted: int = 0, alpha
         Parameters fitted to produce the residual; the χ² has ``h − fitted`` degrees of freedom (at least 1).
     alpha : float
         Significance level for :attr:`LjungBox.white`.
+
+    Returns
+    -------
+    LjungBox
+        The statistic, its degrees of freedom, p-value and verdict.
     """
     x = np.asarray(resid, dtype=float)
     n = int(np.isfinite(x).sum())
@@ -218,6 +223,8 @@ def spectral_peaks(resid: np.ndarray, fs: float, noise_sigma: float, *, nperseg:
         Welch segment length (default ``min(256, n)``; Hann window, 50 % overlap).
     alpha : float
         Family-wise false-alarm probability over the frequency bins (Bonferroni on the χ² of each bin).
+    max_peaks : int
+        Most peaks reported, strongest first.
 
     Returns
     -------

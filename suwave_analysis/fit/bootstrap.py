@@ -135,6 +135,11 @@ def block_bootstrap(
         Seed of the generator (results are reproducible).
     **fit_opts
         Passed to ``least_squares_fit``.
+
+    Returns
+    -------
+    BootstrapResult
+        The resampled estimates and their percentile intervals.
     """
     y = np.asarray(y, float).ravel()
     if result is None:
@@ -185,6 +190,11 @@ def trial_bootstrap(
         Seed of the generator.
     point : FitResult or mapping, optional
         The fit to all items (computed when absent).
+
+    Returns
+    -------
+    BootstrapResult
+        The resampled estimates and their percentile intervals.
     """
     items = list(items)
     if len(items) < 2:

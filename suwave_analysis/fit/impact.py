@@ -318,6 +318,11 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
         ``nose_radius_m``), e.g. from the command line.
     skip_s : float, optional
         Leave the first ``skip_s`` after each entry out of the global fit (the slamming peak).
+
+    Returns
+    -------
+    ImpactFitReport
+        The drops, the global fit, its bootstrap, the paper procedure's coefficients and the failures.
     """
     skipped: list[tuple[str, str]] = []
     items, failures = as_trials(trials, "impact", overrides, skipped)

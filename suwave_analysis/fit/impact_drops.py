@@ -297,6 +297,11 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
         when ``f_axis_mps2`` shows none (e.g. a DC channel next to a piezoresistive one).
     settings : mapping, optional
         Keys that win over ``config`` and its ``vehicle`` (``nose``, ``nose_radius_m`` from the command line).
+
+    Returns
+    -------
+    Drop
+        The prepared drop (entry, point C, peak, plateau, kinematics).
     """
     settings = {k: v for k, v in (settings or {}).items() if v is not None}
     cfg = dict(defaults or {})

@@ -362,22 +362,26 @@ def fit_thrust_step(t_s: np.ndarray, thrust_N: np.ndarray, t_command_s: float, *
 
     Parameters
     ----------
-    t_s, thrust_N : ndarray
-        Time [s] and measured thrust [N] (before taring).
-    t_command_s : float
-        Command time [s], same clock.
+    t_s, thrust_N : ndarray  Time [s] and measured thrust [N] (before taring).
+    t_command_s : float  Command time [s], same clock.
     filter_order, cutoff_hz : int, float
         The §1.2 filter of the paper procedure (design order; forward-backward doubles it).
     t0_free : bool
         Fit the onset latency (bounds −0.1…0.5 s) or hold it at ``t0_s`` (default 0.05 s, docs/model.md §1.1).
-    t_end_s : float, optional
-        End of the fit window [s] (default: end of record).
-    name : str
-        Trial name, for messages.
+    t_end_s : float, optional  End of the fit window [s] (default: end of record).
+    name : str  Trial name, for messages.
     cov_method : {"spectral", "hac", "jacobian"}
         Covariance of the reported (raw) fit; ``"spectral"`` (default) weighs the residual spectrum by the
         Jacobian's, so propeller vibration (far above the step's bandwidth) does not widen the intervals
         while correlated low-frequency noise does.
+    t0_s : float, optional  Onset t0 [s] after the command held at this value (with ``t0_free=False``).
+    step : int  The step's index in its log (the scope ``<file>#<step>``).
+    command_source : str  Where the command time came from (``"sidecar"``, ``"command column"``, ``"given"``).
+    file : str  The log's path, for the result.
+
+    Returns
+    -------
+    ThrustStepFit  The step's fit (T_ss, tau, t0 with uncertainty) and its filtered record.
     """
     who = name or file or "thrust record"
     t = np.asarray(t_s, float)
@@ -556,6 +560,7 @@ def fit_thrust(trials: Iterable[Any] | Any, *, filter_order: int = 6, cutoff_hz:
         Bootstrap seed.
     overrides : dict, optional
         Sidecar keys that win over the files' (when ``trials`` are paths).
+    t0_s : float, optional  Onset t0 [s] held at this value (with ``t0_free=False``); default the detected onset.
 
     Returns
     -------

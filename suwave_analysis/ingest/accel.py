@@ -328,6 +328,13 @@ def read_accel_csv(path: Path, *, sample_rate_hz: float | None = None, accel_ran
         it is the nominal rate checked against the time stamps.
     accel_range_g : float, optional
         Accelerometer full scale [g] for the clipping check (else ``acc_range`` from the comments).
+    fmt : str
+        The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording
+        Table ``accel`` (SI) with the file's metadata and defects.
     """
     path = Path(path)
     comments, header, offset, header_line, encoding, delim = _scan_head(path)

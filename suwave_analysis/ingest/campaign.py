@@ -178,6 +178,11 @@ def resolve_config(
     require_kind : bool
         Raise when no kind can be determined (``suwave ingest`` passes False).
 
+    Returns
+    -------
+    ResolvedConfig
+        The kind, settings, vehicle values and where each came from.
+
     Raises
     ------
     SchemaError
@@ -361,6 +366,11 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
         Segment selector; wins over the ``segment`` key.
     name : str, optional
         Prefix of the trial names (default: the log's stem).
+
+    Returns
+    -------
+    list of Trial
+        One per chosen segment, cropped to it.
 
     Raises
     ------

@@ -361,6 +361,11 @@ def read_dataflash(path: str | Path, *, engine: str = "auto", tables: Callable[[
         ``tables(type_name) -> bool``: the columnar decoder makes tables of these message types only
         (a quick look at a large log: less memory and time); every type is still counted in
         ``Recording.messages``. The pymavlink paths decode everything.
+
+    Returns
+    -------
+    Recording
+        One table per message type (SI), with the log's metadata and defects.
     """
     path = Path(path)
     if tables is not None and path.is_file() and path.stat().st_size > 0:

@@ -65,11 +65,14 @@ def read_ide(path: Path, *, accel_range_g: float | None = None, fmt: str = "enda
 
     Parameters
     ----------
-    path : Path
-        The file (idelib opens it read-only; it is closed before returning).
+    path : Path  The file (idelib opens it read-only; it is closed before returning).
     accel_range_g : float, optional
-        Full scale [g] of the main accelerometer for the clipping check (else the ``100g``/``40g`` in
-        the channel names).
+        Full scale [g] of the main accelerometer for the clipping check (else ``100g``/``40g`` in names).
+    fmt : str  The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording  The accelerometer tables (SI) with the file's metadata and defects.
     """
     import idelib
 

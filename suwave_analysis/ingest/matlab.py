@@ -55,6 +55,13 @@ def read_mat(path: Path, *, time_unit: str = "s", accel_unit: str = "g", accel_r
         Units of column 0 and of the acceleration columns (default s and g).
     accel_range_g : float, optional
         Full scale [g] for the clipping check.
+    fmt : str
+        The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording
+        One accelerometer table per drop variable (SI).
     """
     import scipy.io
 

@@ -241,6 +241,11 @@ def read_tlog(path: str | Path) -> Recording:
     ----------
     path : str or Path
         The ``.tlog`` file (no magic: detected from its first time stamps and frames).
+
+    Returns
+    -------
+    Recording
+        One table per message type (SI), with the log's metadata and defects.
     """
     path = Path(path)
     try:

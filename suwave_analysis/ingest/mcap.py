@@ -334,6 +334,11 @@ def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
     fast_cdr : bool
         Use the built-in CDR decoders for Imu/JointState/PoseStamped/Odometry (same values as
         mcap-ros2-support, faster); False decodes every channel through the decoder factories.
+
+    Returns
+    -------
+    Recording
+        One table per topic (SI), with the file's metadata and defects.
     """
     path = Path(path)
     try:

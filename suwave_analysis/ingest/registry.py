@@ -139,6 +139,11 @@ def read(path: str | PathLike[str], format: str | None = None, **options: Any) -
         Force an ingester by name instead of detecting it.
     **options
         Passed to the ingester's ``read``.
+
+    Returns
+    -------
+    Recording
+        What the detected (or named) format's ingester read.
     """
     ing = get(format) if format else detect(path)
     return ing.read(Path(path), **options)

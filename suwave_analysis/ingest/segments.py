@@ -115,6 +115,11 @@ def find_dives(t_s: np.ndarray, mag_mps2: np.ndarray) -> list[tuple[float, float
         Sample times [s], increasing.
     mag_mps2 : ndarray
         Specific-force magnitude [m/s^2] (0 in free fall, g at rest).
+
+    Returns
+    -------
+    list of (float, float)
+        Release and entry times [s] of each dive, in time order.
     """
     t = np.asarray(t_s, float)
     m = np.asarray(mag_mps2, float)

@@ -113,10 +113,14 @@ def read_thrust_csv(path: Path, *, thrust_capacity_N: float | None = None, fmt: 
 
     Parameters
     ----------
-    path : Path
-        The file (opened read-only).
+    path : Path  The file (opened read-only).
     thrust_capacity_N : float, optional
         Load-cell capacity [N]; samples at 99.9 % of it or beyond are a ``"clipping"`` defect.
+    fmt : str  The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording  Table ``thrust`` (SI) with the file's metadata and defects.
     """
     path = Path(path)
     text = read_text(path)

@@ -51,6 +51,11 @@ def read_toml(path: str | PathLike[str], what: str = "TOML file") -> dict[str, A
     what : str
         What it is, for the message when it cannot be read (``"pipeline file"``, ``"rules file"``).
 
+    Returns
+    -------
+    dict
+        The parsed document.
+
     Raises
     ------
     InputError

@@ -100,6 +100,11 @@ def read_ulog(path: str | Path) -> Recording:
     ----------
     path : str or Path
         The ``.ulg`` file.
+
+    Returns
+    -------
+    Recording
+        One table per topic (SI), with the log's metadata and defects.
     """
     path = Path(path)
     try:

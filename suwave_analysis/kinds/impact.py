@@ -209,6 +209,11 @@ def entry_speed(get: Any, name: str, free_fall_s: float | None, g: float = G) ->
         Release to entry [s] (None: no free fall).
     g : float
         Gravitational acceleration [m/s²].
+
+    Returns
+    -------
+    EntrySpeed
+        The speed [m/s] and where it came from.
     """
     v = get("impact_velocity_mps")
     h = get("drop_height_m")

@@ -174,6 +174,11 @@ def make_model(model: Any, effects: Sequence[Any] = (), **kwargs: Any) -> Any:
         Catalogue names, ``"file.py:Class"`` specs or Effect objects, added in order.
     **kwargs
         Passed to the model class when ``model`` is a name (``geometry="cone"`` for impact).
+
+    Returns
+    -------
+    Model
+        The kind's model (or the given one) with the effects added.
     """
     if isinstance(model, str):
         base = get_kind(model).model(**kwargs)

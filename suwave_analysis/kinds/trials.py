@@ -38,6 +38,11 @@ def as_trials(trials: Iterable[Trial | str | PathLike] | Trial | str | PathLike,
         Sidecar keys for the files loaded here.
     skipped : list, optional
         Receives ``(file, kind)`` of every trial of another kind skipped in a directory.
+
+    Returns
+    -------
+    (list of Trial, list of (str, SuwaveError))
+        The trials, and the files that failed with their errors.
     """
     if isinstance(trials, (str, PathLike)) or hasattr(trials, "recording"):
         trials = [trials]
@@ -105,6 +110,11 @@ def name_table(title: str, header: str, rows: Sequence[tuple[str, str]], min_wid
     min_width, max_width : int
         The name column is as wide as the longest name within ``max_width`` (at least ``min_width``);
         a longer name is printed on a line of its own and its cells follow under an empty name.
+
+    Returns
+    -------
+    list of str
+        The table's lines.
     """
     w = max([min_width, len(title)] + [len(n) for n, _ in rows if len(n) <= max_width])
     lines = [f"{title:<{w}} {header}"]

@@ -317,6 +317,11 @@ class ImpactModel(Model):
         method : {"auto", "fast", "reference"}
             ``fast``: compiled integrator; ``reference``: scipy ``solve_ivp`` RK45 with a Python
             right-hand side; ``auto``: fast unless a Python effect needs the reference.
+
+        Returns
+        -------
+        ImpactResult
+            The dive's trajectory, forces and events (point C).
         """
         if not v0 > 0:
             raise ModelError(f"impact velocity must be > 0 m/s, found {v0!r}")

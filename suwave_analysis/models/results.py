@@ -81,6 +81,11 @@ def parameter_entry(p: Parameter, *, scope: str, key: str | None = None, path: s
         Dotted location of its block in the document (``"logs.[stand_01].tau_s"``); default ``key``.
     trial, file : str
         The trial and file the value was estimated on (empty for pooled values).
+
+    Returns
+    -------
+    dict
+        The JSON record of the parameter (value, unit, uncertainty, bounds, source).
     """
     key = key or p.name
     return {"name": p.name, "key": key, "path": path or key, "scope": scope, "trial": trial, "file": file,

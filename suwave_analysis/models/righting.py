@@ -66,6 +66,11 @@ def capsized_state(kind: str = "hanging", model: Any = None, params: Any = None,
         Compute the linear stability report.
 
     See :func:`~.righting_equilibria.solve_capsized`.
+
+    Returns
+    -------
+    CapsizedState
+        The equilibrium state, its residual and the linear stability report.
     """
     return solve_capsized(kind, RightingModel() if model is None else model, params, stability=stability)
 
@@ -261,6 +266,11 @@ class RightingModel(Model):
             Compiled Dormand–Prince (fast) or scipy ``solve_ivp`` RK45 with a Python right-hand side.
         rtol, atol, max_step : float
             Integrator settings (docs/model.md §8.7 defaults).
+
+        Returns
+        -------
+        RightingResult
+            The trajectory, derived signals, events and outcome.
         """
         from .righting_run import run_fast, run_reference
 
@@ -320,5 +330,10 @@ class RightingModel(Model):
         params : Parameters, mapping of overrides, or None
         **kwargs
             Passed to :meth:`simulate`.
+
+        Returns
+        -------
+        str
+            ``righted``, ``dive``, ``stuck`` ... (docs/model.md §8.6).
         """
         return self.simulate(params, **kwargs).outcome

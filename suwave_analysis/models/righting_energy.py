@@ -116,6 +116,16 @@ def energy_audit(model: Any, *, damped: bool, with_P: bool, z0: Any = None, t_sp
     damped : bool  keep b, C_D, w_B and the wing strips (False: all four are removed)
     with_P : bool  keep the lifted water P (False: L_I0 = 0, so m_P ≡ 0)
     t_span : float  longest span [s] (the run ends at its first latch face)
+    model : RightingModel
+        The model (its effects, if any, are kept).
+    z0 : array_like, optional
+        Start state (10 values); default :func:`audit_start`.
+    rtol, atol : float
+        Tolerances of the reference integration.
+    max_step : float
+        Longest step [s].
+    params : mapping, optional
+        Parameter values over the model's defaults.
 
     Returns
     -------

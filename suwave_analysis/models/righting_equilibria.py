@@ -107,6 +107,11 @@ def solve_capsized(kind: str, model: Any, params: Any = None, *, stability: bool
         Compute the linear stability report (False: ``eigenvalues`` empty, ``stability`` ``"not computed"``).
 
     Solutions are remembered per (kind, model, values, stability): sweeps and repeated runs solve once.
+
+    Returns
+    -------
+    CapsizedState
+        The equilibrium state, its residual and the linear stability report.
     """
     if kind not in GUESSES:
         raise ModelError(f"capsized state {kind!r}: expected one of {', '.join(GUESSES)}")

@@ -87,6 +87,14 @@ def righting_range(model: Any, name: str, lo: float, hi: float, points: int = 31
     lo, hi : float  sweep limits (SI); ``hi > lo``
     points : int  grid points (>= 2)
     tol : float, optional  bisection tolerance (SI); default :data:`RANGE_TOL` or 1e-6 of the span
+    model : RightingModel
+        The model to sweep.
+    name : str
+        The swept parameter (``qC``).
+    params : mapping, optional
+        Other parameter values over the model's defaults.
+    **simulate
+        Passed to the model's ``simulate``.
 
     Returns
     -------

@@ -71,6 +71,11 @@ def root_stress(a_max: float, m: float = 0.584, l: float = 0.40, c: float = 0.20
         Semi-span, mean chord and thickness [m].
     strength : float
         Foam bending strength [Pa].
+
+    Returns
+    -------
+    RootStress
+        The root moment, stress and safety factor.
     """
     for name, val in (("m", m), ("l", l), ("c", c), ("e", e), ("strength", strength)):
         if not val > 0:

@@ -90,6 +90,16 @@ def acceptable_range(model: Any, name: str, lo: float, hi: float, points: int = 
         Sweep limits (SI).
     points : int
         Grid points (>= 2); the edges are then bisected to ``tol`` (SI units of the parameter).
+    model : TakeoffModel
+        The model to sweep (with its effects).
+    name : str
+        The swept parameter (``qC``).
+    params : mapping, optional
+        Other parameter values over the model's defaults.
+    tol : float
+        Bisection tolerance of the edges (SI units of the parameter).
+    ok : sequence of str
+        The outcomes that count as acceptable.
 
     Returns
     -------

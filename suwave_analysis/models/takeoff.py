@@ -378,6 +378,11 @@ class TakeoffModel(Model):
             Parameter values (default: the model's).
         latched : bool
             Evaluate the latched system (the body locked to the wing).
+
+        Returns
+        -------
+        dict
+            ``M``, ``f``, ``qdd`` and the derived signals by name.
         """
         values = self.resolve(params)
         p = self.vector(values)
@@ -400,6 +405,11 @@ class TakeoffModel(Model):
         u : mapping, optional
             Inputs: ``"T"`` thrust [N] (replaces the §1 step), ``"latched"`` (1 = rigid, qB ≡ 0).
         params : Parameters, mapping or None
+
+        Returns
+        -------
+        ndarray, shape (10,)
+            The state derivative.
         """
         u = dict(u or {})
         x = np.asarray(x, dtype=float)
@@ -452,6 +462,11 @@ class TakeoffModel(Model):
             Initial state (10 values, ``STATE_NAMES``) instead of docs/model.md §2.7's.
         rtol, atol, max_step : float
             Integrator settings (docs/model.md §2.10 defaults).
+
+        Returns
+        -------
+        TakeoffResult
+            The trajectory, derived signals, events and outcome.
         """
         values = self.resolve(params)
         p = self.vector(values)

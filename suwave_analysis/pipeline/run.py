@@ -183,18 +183,18 @@ def run_pipeline(pipeline: str | os.PathLike[str] | PipelineSpec, *, out: str | 
         Output directory (default: the file's ``pipeline.out``, else ``reports/<name>/`` under the CWD).
     workers : int, optional
         Local worker processes (one thread each); default min(2, CPUs).
-    scheduler : str, optional
-        Address of a running dask scheduler (``tcp://host:port``) instead of a local cluster.
-    client : distributed.Client, optional
-        Use this client (tests, notebooks).
-    force : bool
-        Recompute every step even when its cached result is still valid.
-    progress : bool, optional
-        Show a progress bar on stderr (default: when stderr is a terminal).
+    scheduler : str, optional  Address of a running dask scheduler (``tcp://host:port``) instead of a local cluster.
+    client : distributed.Client, optional  Use this client (tests, notebooks).
+    force : bool  Recompute every step even when its cached result is still valid.
+    progress : bool, optional  Show a progress bar on stderr (default: when stderr is a terminal).
     catalogue : path, optional
         Results catalogue (Parquet dataset); default the pipeline's, else ``<out>/../catalogue.parquet``.
     static : bool or {"png", "svg"}, optional
         Also write every figure under ``<out>/figures/`` (True: PNG); default the pipeline's ``report.static``.
+
+    Returns
+    -------
+    RunResult  The run's outcomes and the paths of what it wrote.
     """
     steps_reg = registered_steps()
     spec = pipeline if isinstance(pipeline, PipelineSpec) else load_pipeline(pipeline, steps_reg)

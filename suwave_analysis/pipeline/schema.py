@@ -231,6 +231,11 @@ def parse_pipeline(data: Mapping[str, Any], path: Path, available: Mapping[tuple
         The file it came from (for messages and relative paths).
     available : mapping, optional
         Registered steps ``(kind, name) -> Step``; a step table naming no registered step is refused.
+
+    Returns
+    -------
+    PipelineSpec
+        The validated pipeline.
     """
     path = Path(path).resolve()
     data = dict(data)

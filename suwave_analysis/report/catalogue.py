@@ -116,6 +116,11 @@ def history(path: str | os.PathLike[str], param: str, *, kind: str | None = None
     step : str, optional
         Keep only one step (``fit``, ``compare``, ``diagnose``); ``"any"`` keeps all. Default: the fit
         step's values when there are any (a diagnosis refits parameters too, as its baseline), else all.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The matching rows, oldest run first.
     """
     frame = read(path)
     sel = (frame["param"] == param) | (frame["path"] == param)

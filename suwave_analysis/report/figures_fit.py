@@ -33,6 +33,11 @@ def thrust_fit_figure(report: Any, max_steps: int = 8) -> Figure:
     report : ThrustFitReport
     max_steps : int
         At most this many steps are drawn (the first ones).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     fig = new_figure(8.0, 6.0)
     ax, axr = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1])

@@ -42,6 +42,13 @@ def righting_figure(result: Any, interval: float = 0.1, until: float | None = No
     ----------
     interval : float  time between snapshots [s]
     until : float, optional  last snapshot time [s] (default: 0.2 s after t_settled, at least 1.2 s)
+    result : RightingResult
+        The simulation to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     v = result.params
     fig = _figure(9.0, 6.4)

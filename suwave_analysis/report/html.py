@@ -350,6 +350,11 @@ def render_report(results: Mapping[str, Any], figures: Sequence[Mapping[str, Any
         The ``results.json`` document of the run (with its ``summary``).
     figures : sequence of mapping
         Figure specs (:mod:`.specs`) with the ``kind``, ``step``, ``scope`` and ``trials`` of their step.
+
+    Returns
+    -------
+    str
+        The page's HTML.
     """
     from .interactive import EMBED_SCRIPT, bokeh_js
 

@@ -121,6 +121,11 @@ def takeoff_range_spec(sweeps: list[tuple[str, dict[str, Any]]]) -> dict[str, An
     ----------
     sweeps : list of (label, result)
         ``(model label, models.sweep.acceptable_range(...) result)``, the base model first.
+
+    Returns
+    -------
+    dict
+        The figure spec (:mod:`~suwave_analysis.report.specs`).
     """
     colours = ["#888888", "#1f77b4", "#2ca02c", "#9467bd"]
     lines, spans, notes = [], [], []

@@ -86,6 +86,11 @@ def estimate_lag(t_a: np.ndarray, a: np.ndarray, t_b: np.ndarray, b: np.ndarray,
         Largest delay searched, either sign [s].
     rate_hz : float, optional
         Grid rate (default: the faster of the two signals' median rates).
+
+    Returns
+    -------
+    LagEstimate
+        The lag [s], its correlation and resolution.
     """
     t_a, t_b = np.asarray(t_a, float), np.asarray(t_b, float)
     if rate_hz is None:

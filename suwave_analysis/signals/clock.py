@@ -104,6 +104,15 @@ def clock_offset(t_ref: np.ndarray, y_ref: np.ndarray, t_src: np.ndarray, y_src:
         Correlation grid rate (default: the faster signal's).
     blocks : int
         Jackknife blocks for the standard error (>= 3).
+    source, reference : str
+        Names of the two clocks, for the result.
+    method : str
+        How the offset was found, for the result.
+
+    Returns
+    -------
+    ClockOffset
+        The offset [s], its standard error and how it was found.
 
     Raises
     ------

@@ -121,6 +121,11 @@ def detect_steps(t_s: np.ndarray, command: np.ndarray, *, min_step: float | None
         Samples within which a step must complete.
     jump : {"first", "mid"}
         Time of a single-sample jump: the first sample at the new level, or the midpoint.
+
+    Returns
+    -------
+    list of Event
+        The steps, in time order.
     """
     t, y = _check(t_s, command)
     ok = np.isfinite(y)

@@ -112,6 +112,13 @@ def band_noise_floor(y: np.ndarray, fs: float, band_hz: float, order: int = 4) -
         Sampling rate [Hz].
     band_hz : float
         Cut-off [Hz], below 0.45 fs.
+    order : int
+        Order of the Butterworth high-pass that keeps the band.
+
+    Returns
+    -------
+    float
+        The noise standard deviation, in the unit of ``y``.
     """
     from scipy import signal as sps
 

@@ -31,6 +31,11 @@ def grid_offset(misfit: Callable[[float], float], lo: float, hi: float, step: fl
         Search range and coarse step [s].
     refine : int
         Number of ten-times finer passes around the best point.
+
+    Returns
+    -------
+    float
+        The best offset.
     """
     if not hi > lo:
         raise ValueError(f"grid_offset: empty range [{lo}, {hi}]")

@@ -79,6 +79,18 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
         Logger dropouts (0.05-0.2 s of records lost), placed in the rest between dives.
     rest_s : (float, float)
         Range of the rest before each dive [s] (e.g. (170, 180) for 10 dives in a 30-minute log).
+    path : str or PathLike
+        The log to write.
+    n_dives : int
+        Number of dives.
+    seed : int
+        Everything is deterministic from it.
+    hidden_effect : optional
+        Effect composed into the impact model (:func:`~.campaign.resolve_effect`).
+    noise : str or Noise
+        Sensor noise preset or a :class:`Noise`.
+    accel_range_g : float, optional
+        Accelerometer range [g] (clipping); None: no clipping.
 
     Returns
     -------

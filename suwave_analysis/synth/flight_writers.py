@@ -119,6 +119,13 @@ def write_dataflash(path: str | PathLike[str], streams: Sequence[DataflashStream
         comes first at equal times).
     params : mapping, optional
         ``PARM`` records at t = 0 (``INS_ACCEL_FILTER = 20`` ...).
+    path : str or PathLike
+        The log to write.
+
+    Returns
+    -------
+    Path
+        The written log.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -174,6 +181,15 @@ def write_tlog(path: str | PathLike[str], messages: Sequence[tuple[float, str, M
         own units (mG, cm/s, µs ...), as pymavlink's ``<name>_encode`` takes them. Sorted by time here.
     start_s : float
         The tlog's epoch of ``t_s = 0`` [s since the UNIX epoch] (the ground station's clock).
+    path : str or PathLike
+        The log to write.
+    sysid, compid : int
+        MAVLink system and component ids of every message.
+
+    Returns
+    -------
+    Path
+        The written log.
     """
     from pymavlink.dialects.v20 import ardupilotmega as mav
 

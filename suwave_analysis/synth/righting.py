@@ -65,6 +65,11 @@ def make_righting_campaign(out_dir: str | PathLike[str], n_trials: int, hidden_e
         ``rate_hz`` (200); ``water_level_mm`` (0); ``t_end_s`` (4.0, the §8.6 run); ``pre_s`` ((0.3, 0.7) still
         time before the command); ``write_t_command`` (True); ``markers``; ``subject`` ("SUWAVE");
         ``vehicle`` ({}) truth overrides (SI) and ``declare_vehicle`` (True); ``notes``.
+
+    Returns
+    -------
+    CampaignManifest
+        The trials written and the truth behind them.
     """
     unknown = sorted(set(variation) - RIGHTING_VARIATION)
     if unknown:

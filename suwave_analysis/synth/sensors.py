@@ -155,6 +155,11 @@ def capture_markers(
         Random source.
     occlude_underwater : bool
         Make markers below the surface (N-frame y < 0) gaps.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``(n, 3)`` positions [m] per marker, NaN where unseen.
     """
     out: dict[str, np.ndarray] = {}
     for name, p in positions_N.items():
@@ -209,6 +214,16 @@ def drop_timeline(
     t_phase : float
         Fraction of a sample period by which the entry falls after a sample (0 <= t_phase < 1), so that
         entry is not aligned with the clock.
+    v_impact_mps : float
+        Entry speed [m/s] (sets the free-fall time).
+    rate_hz : float
+        Sample rate [Hz].
+    rest_before_s : float
+        Time at rest (1 g) before the release [s].
+    rest_after_s : float
+        Time floating at rest after the impact [s].
+    settle_s : float
+        Time constant of the relaxation to 1 g [s].
 
     Returns
     -------
@@ -319,6 +334,20 @@ def thrust_stand(
     thrust_of_t : callable
         True thrust [N] as a function of time since the command [s] (0 before the onset), e.g. the thrust
         model's ``T(t)``.
+    noise : Noise
+        Sensor noise.
+    rng : numpy.random.Generator
+        The trial's generator.
+    rate_hz : float
+        Sample rate [Hz].
+    t_command_s : float
+        Time of the command step [s].
+    duration_s : float
+        Length of the log [s].
+    T_full_N : float
+        Thrust at full throttle [N] (scales the rotor frequency).
+    rotor_hz_full : float
+        Rotor frequency at full thrust [Hz] (the vibration line).
 
     Returns
     -------

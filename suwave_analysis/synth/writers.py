@@ -239,6 +239,11 @@ def write_accel_csv(
         Angular rates [rad/s], written as ``g_x [deg/s]`` ... columns.
     decimals_g : int
         Decimals of the g values (5 -> 1e-5 g, finer than a 16-bit ±16 g LSB of 4.9e-4 g).
+
+    Returns
+    -------
+    Path
+        The written file.
     """
     t = np.asarray(t_s, dtype=float)
     a = np.asarray(accel_mps2, dtype=float) / G0
@@ -316,6 +321,17 @@ def write_thrust_rcbenchmark(
         are derived from them as the app does.
     accel_g : ndarray, shape (n, 3), optional
         Stand accelerometer [g]; ``vibration_g`` its vibration level [g].
+    path : str or PathLike
+        The CSV to write.
+    thrust_unit : str
+        Unit of the thrust column (``gf``, ``kgf``, ``N``, ``lbf``).
+    vibration_g : ndarray, optional
+        The vibration column [g].
+
+    Returns
+    -------
+    Path
+        The written file.
     """
     if thrust_unit not in _THRUST_UNITS:
         raise ValueError(f"thrust_unit {thrust_unit!r}; expected one of {sorted(_THRUST_UNITS)}")

@@ -168,6 +168,13 @@ def write_mcap_ros2(
         Epoch of ``t_s = 0`` [ns since the UNIX epoch].
     frame_id : str
         Header frame of the poses.
+    path : str or PathLike
+        The recording to write.
+
+    Returns
+    -------
+    Path
+        The written recording.
     """
     from mcap_ros2.writer import Writer  # heavy import, only when MCAP is written
 

@@ -169,6 +169,11 @@ def candidates_for(kind: str, *, only: Sequence[str] | None = None, exclude: Seq
         Keep only these names (unknown names raise :class:`ModelError`).
     exclude : sequence of str
         Leave these out (effects already in the baseline).
+
+    Returns
+    -------
+    list of Candidate
+        One per catalogue effect, in catalogue order.
     """
     from ...models.effects import catalogue
 

@@ -313,10 +313,8 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     ----------
     build : callable
         ``build(effects: tuple) -> problem``; ``build(())`` is the baseline.
-    candidates : sequence of Candidate
-        The hypotheses to test (``catalogue.candidates_for(kind)``).
-    model : str
-        Model kind, for the report.
+    candidates : sequence of Candidate  The hypotheses to test (``catalogue.candidates_for(kind)``).
+    model : str  Model kind, for the report.
     discover : callable, optional
         ``discover(fit, problem) -> DiscoveryResult`` at ``fit.values``; run when no significant
         candidate brings the error down to ``explained_ratio`` times the noise floor, on the residual
@@ -324,8 +322,7 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     findings : callable, optional
         ``findings(fit, problem) -> list of dict`` of per-phase errors (compare.locate), reported for
         the baseline.
-    ladder_depth : int
-        Maximum number of effects on the ladder.
+    ladder_depth : int  Maximum number of effects on the ladder.
     screen : bool, optional
         Screen every candidate with the score test (:func:`score_test`, one or two simulations each)
         and refit only the ``refit_top`` most promising ones (default: screen when there are more
@@ -334,8 +331,11 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
         How many screened candidates with slow (plain-Python, reference-path) dynamics are refitted,
         best linearised delta BIC first; fast candidates (sensor effects, compiled effects, thrust) are
         all refitted when their linearised delta BIC is negative.
-    analytic : bool
-        The base model is closed-form (the kind's ``analytic``): no candidate is slow.
+    analytic : bool  The base model is closed-form (the kind's ``analytic``): no candidate is slow.
+    trials : sequence of str  The trials' names (for the report).
+    thresholds : Thresholds, optional  The decision thresholds (default :class:`Thresholds`).
+    unit : str  The unit of the residual (the measured channel's).
+    max_nfev : int  Most residual evaluations of one candidate's refit.
 
     Returns
     -------
@@ -440,6 +440,8 @@ def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequen
         the kind's ``fitted`` names (:class:`~suwave_analysis.kinds.registry.TrialKind`: those a user fits anyway).
     candidates : sequence of str, optional
         Restrict the candidates to these catalogue names.
+    thresholds : Thresholds, optional  The decision thresholds (default :class:`Thresholds`: docs/diagnose.md).
+    ladder_depth : int  Most effects added, one by one, on the model ladder.
 
     Returns
     -------

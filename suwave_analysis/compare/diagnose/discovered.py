@@ -165,6 +165,8 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
     tries : int
         Discovered terms refitted per round (best linear evidence first), with the library terms
         collinear with the first (``DiscoveryResult.alternatives``); the best refit is the rung.
+    max_nfev : int  Most residual evaluations of one refit.
+    unit : str  The unit of the residual (the measured channel's).
 
     Returns
     -------

@@ -201,6 +201,13 @@ def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | Non
     tol : float
         ``ftol`` and ``xtol`` of the solver (candidate refits use 1e-6: their RSS matters to a few
         digits only, and each iteration costs simulations).
+    max_nfev : int
+        Most residual evaluations of the fit.
+
+    Returns
+    -------
+    HypothesisFit
+        The fitted values, residual sum of squares, criteria and standard errors.
     """
     t0 = time.perf_counter()
     spec = problem_params(problem)

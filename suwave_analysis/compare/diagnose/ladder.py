@@ -111,6 +111,21 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
     strength_z : callable, optional
         ``strength_z(fit, candidate) -> z``: the added effect's strength in standard errors from its
         no-effect value; a rung pays only when ``z >= min_z`` (the candidates' significance rule).
+    problems : dict of str to problem
+        The candidates' comparison problems, by effect name (reused for the refits).
+    delta_bic : float
+        A rung is kept when it lowers the BIC by at least ``|delta_bic|``.
+    min_gain : float
+        ... and the residual mean square by at least this many noise variances per sample.
+    depth : int
+        Most rungs above the base.
+    min_z : float
+        ... and its strength is at least this many standard errors from zero.
+
+    Returns
+    -------
+    Ladder
+        The rungs, base first; the last is the best model reached.
     """
     ladder = Ladder()
     rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]] = [((), base, list(base.free), ())]

@@ -241,6 +241,11 @@ def takeoff_discovery(view: Any, values: Mapping[str, float], model: Any, *,
     jac : ndarray, optional
         Jacobian of the weighted residual for the fitted parameters: the library is projected off it
         (:func:`~suwave_analysis.compare.discover.terms.discover_terms`).
+
+    Returns
+    -------
+    DiscoveryResult
+        The selected terms with their coefficients, stability and refit.
     """
     if getattr(model, "kind", LibraryForce.kinds[0]) not in LibraryForce.kinds:  # e.g. the righting model
         raise ModelError(f"discovery has no declared library for the {model.kind} model (docs/diagnose.md)")

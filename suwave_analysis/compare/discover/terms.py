@@ -132,6 +132,7 @@ def stlsq(X: np.ndarray, y: np.ndarray, threshold: float, *, alpha: float = 1e-3
         Coefficients with ``|c| < threshold`` are set to zero and the rest refitted.
     alpha : float
         Ridge regularisation relative to ``n`` (keeps collinear libraries well posed).
+    max_iter : int  Most thresholding iterations.
 
     Returns
     -------
@@ -231,6 +232,16 @@ def stability_selection(X: np.ndarray, y: np.ndarray, threshold: float, *, n_res
         Group label per column (``""`` for none): the columns of one group (the sine and cosine,
         steady and decaying, of one resonance) count as selected when any of them is, so that
         collinear variants of one physical term do not split its stability.
+    X : ndarray, shape (n, p)  The library columns.
+    y : ndarray, shape (n,)  The residual to explain.
+    threshold : float  The sparsity threshold of each STLSQ fit.
+    n_resamples : int  Block-bootstrap resamples.
+    seed : int  Seed of the resampling.
+
+    Returns
+    -------
+    ndarray, shape (p,)
+        Per column, the fraction of resamples that select it.
     """
     n, p = X.shape
     block = max(1, block or n // 20)
@@ -274,18 +285,18 @@ def discover_terms(residual: np.ndarray, columns: Mapping[str, np.ndarray], term
         quantity per unit coefficient).
     terms : mapping of str to Term
         The meaning of each column.
-    stability_min : float
-        Minimum selection frequency to keep a term.
-    min_explained : float
-        Minimum fraction of the residual's mean square a kept term must explain on its own.
-    max_terms : int
-        At most this many terms are reported.
+    stability_min : float  Minimum selection frequency to keep a term.
+    min_explained : float  Minimum fraction of the residual's mean square a kept term must explain on its own.
+    max_terms : int  At most this many terms are reported.
     fitted : ndarray, shape (n, k), optional
         Jacobian of the residual with respect to the parameters the model already fits (the
         baseline's, aligned with ``residual``). Every library column is projected onto their
         orthogonal complement first: what a term adds beyond what the fitted parameters (C_B, C_V, a
         bias, a time offset...) would absorb when it is refitted with them (the score-test view of
         the regression). Columns that the fitted parameters absorb entirely are dropped.
+    folds : int  Contiguous blocks of the cross-validation that chooses the threshold.
+    n_resamples : int  Block-bootstrap resamples of the stability selection.
+    seed : int  Seed of the resampling (the result is deterministic from it).
 
     Returns
     -------
@@ -482,6 +493,7 @@ def signal_library(kind: str, t_s: np.ndarray, signals: Mapping[str, np.ndarray]
         When given, sinusoid pairs at its spectral peaks are added (steady disturbances).
     keys : sequence of str, optional
         Only these columns (a refit needs one).
+    n_peaks : int  Spectral peaks of the residual turned into mode terms.
 
     Returns
     -------

@@ -271,6 +271,11 @@ def catalogue(model_kind: str, *, plugins: bool = True) -> dict[str, type[Effect
     plugins : bool
         Also load the entry points of the group ``suwave_analysis.effects`` (those whose class
         applies to ``model_kind``).
+
+    Returns
+    -------
+    dict of str to type
+        Effect classes by name.
     """
     if model_kind not in _REGISTRY:
         raise ModelError(f"unknown model kind {model_kind!r}; expected one of {', '.join(_REGISTRY)}")
