@@ -380,10 +380,12 @@ def takeoff_mf_all(t, z, p, M, f, aux, mode, efns, eP, n_eff):
             efns[k](t, z, aux, p, eP[k], mode, f, M)
 
 
-@njit(cache=True)
-def takeoff_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff):
-    """dz/dt of the takeoff state in ``mode`` (0 free hinge, 1 latched); work arrays are reused."""
-    takeoff_mf_all(t, z, p, M, f, aux, mode, efns, eP, n_eff)
+@njit(cache=True, inline="always")
+def accelerations(mode, z, M, f, A, b, sol, dz):
+    """dz from M, f in ``mode`` (0 free hinge, 1 latched: row and column qB dropped); work arrays reused.
+
+    The takeoff's and the righting's right-hand side (:mod:`._righting_kernels`) both end here.
+    """
     for i in range(5):
         dz[i] = z[5 + i]
     if mode == 0:
@@ -408,6 +410,13 @@ def takeoff_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff):
         dz[6] = sol[1]
         dz[7] = sol[2]
         dz[9] = sol[3]
+
+
+@njit(cache=True)
+def takeoff_rhs(t, z, p, mode, dz, M, f, aux, A, b, sol, efns, eP, n_eff):
+    """dz/dt of the takeoff state in ``mode`` (0 free hinge, 1 latched); work arrays are reused."""
+    takeoff_mf_all(t, z, p, M, f, aux, mode, efns, eP, n_eff)
+    accelerations(mode, z, M, f, A, b, sol, dz)
 
 
 @njit(cache=True)

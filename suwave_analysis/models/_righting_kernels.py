@@ -17,8 +17,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ._kernels import (AUX_NAMES, G, L_BM, L_WS, N_AUX, QC, RHO, T0, T_SS, TAU, TK_NAMES, conserve_momenta,
-                       solve_small, takeoff_mf)
+from ._kernels import (AUX_NAMES, G, L_BM, L_WS, N_AUX, QC, RHO, T0, T_SS, TAU, TK_NAMES, accelerations,
+                       conserve_momenta, takeoff_mf)
 
 RT_EXTRA = ("t_c", "e_W", "w_W")
 RT_NAMES = TK_NAMES + RT_EXTRA
@@ -190,35 +190,6 @@ def righting_mf_all(t, z, p, M, f, aux, mode, efns, eP, n_eff):
     if efns is not None:
         for k in range(n_eff):
             efns[k](t, z, aux, p, eP[k], mode, f, M)
-
-
-@njit(cache=True)
-def accelerations(mode, z, M, f, A, b, sol, dz):
-    """dz from M, f in ``mode`` (0 free hinge, 1 latched: row and column qB dropped)."""
-    for i in range(5):
-        dz[i] = z[5 + i]
-    if mode == 0:
-        for i in range(5):
-            b[i] = f[i]
-            for j in range(5):
-                A[i, j] = M[i, j]
-        solve_small(A, b, 5, sol)
-        for i in range(5):
-            dz[5 + i] = sol[i]
-    else:
-        for ii in range(4):
-            i = ii if ii < 3 else 4
-            b[ii] = f[i]
-            for jj in range(4):
-                j = jj if jj < 3 else 4
-                A[ii, jj] = M[i, j]
-        solve_small(A, b, 4, sol)
-        dz[3] = 0.0
-        dz[8] = 0.0
-        dz[5] = sol[0]
-        dz[6] = sol[1]
-        dz[7] = sol[2]
-        dz[9] = sol[3]
 
 
 @njit(cache=True)

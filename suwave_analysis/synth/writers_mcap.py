@@ -15,124 +15,40 @@ import numpy as np
 __all__ = ["write_mcap_ros2"]
 
 
-_POSE_STAMPED = """std_msgs/Header header
-geometry_msgs/Pose pose
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Pose
-Point position
-Quaternion orientation
-================================================================================
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x 0
-float64 y 0
-float64 z 0
-float64 w 1"""
-
-_IMU = """std_msgs/Header header
-geometry_msgs/Quaternion orientation
-float64[9] orientation_covariance
-geometry_msgs/Vector3 angular_velocity
-float64[9] angular_velocity_covariance
-geometry_msgs/Vector3 linear_acceleration
-float64[9] linear_acceleration_covariance
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x 0
-float64 y 0
-float64 z 0
-float64 w 1
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z"""
+_SEP = "\n" + "=" * 80 + "\n"
+#: the ROS 2 message definitions the recordings use, each once (its fields; dependencies follow it in a schema)
+_DEFS = {
+    "std_msgs/Header": "builtin_interfaces/Time stamp\nstring frame_id",
+    "builtin_interfaces/Time": "int32 sec\nuint32 nanosec",
+    "geometry_msgs/Pose": "Point position\nQuaternion orientation",
+    "geometry_msgs/PoseWithCovariance": "Pose pose\nfloat64[36] covariance",
+    "geometry_msgs/TwistWithCovariance": "Twist twist\nfloat64[36] covariance",
+    "geometry_msgs/Twist": "Vector3  linear\nVector3  angular",
+    "geometry_msgs/Wrench": "Vector3  force\nVector3  torque",
+    "geometry_msgs/Point": "float64 x\nfloat64 y\nfloat64 z",
+    "geometry_msgs/Quaternion": "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1",
+    "geometry_msgs/Vector3": "float64 x\nfloat64 y\nfloat64 z",
+}
+_STAMPED = ("std_msgs/Header", "builtin_interfaces/Time")
 
 
-_ODOMETRY = """std_msgs/Header header
-string child_frame_id
-geometry_msgs/PoseWithCovariance pose
-geometry_msgs/TwistWithCovariance twist
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/PoseWithCovariance
-Pose pose
-float64[36] covariance
-================================================================================
-MSG: geometry_msgs/Pose
-Point position
-Quaternion orientation
-================================================================================
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x 0
-float64 y 0
-float64 z 0
-float64 w 1
-================================================================================
-MSG: geometry_msgs/TwistWithCovariance
-Twist twist
-float64[36] covariance
-================================================================================
-MSG: geometry_msgs/Twist
-Vector3  linear
-Vector3  angular
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z"""
+def _schema(fields: str, *deps: str) -> str:
+    """A message's schema text (ros2msg): its fields, then the definition of every message it uses."""
+    return _SEP.join([fields, *(f"MSG: {d}\n{_DEFS[d]}" for d in deps)])
 
-_WRENCH = """std_msgs/Header header
-geometry_msgs/Wrench wrench
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Wrench
-Vector3  force
-Vector3  torque
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z"""
+
+_POSE_STAMPED = _schema("std_msgs/Header header\ngeometry_msgs/Pose pose", *_STAMPED, "geometry_msgs/Pose",
+                        "geometry_msgs/Point", "geometry_msgs/Quaternion")
+_IMU = _schema("std_msgs/Header header\ngeometry_msgs/Quaternion orientation\nfloat64[9] orientation_covariance\n"
+               "geometry_msgs/Vector3 angular_velocity\nfloat64[9] angular_velocity_covariance\n"
+               "geometry_msgs/Vector3 linear_acceleration\nfloat64[9] linear_acceleration_covariance",
+               *_STAMPED, "geometry_msgs/Quaternion", "geometry_msgs/Vector3")
+_ODOMETRY = _schema("std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/PoseWithCovariance pose\n"
+                    "geometry_msgs/TwistWithCovariance twist", *_STAMPED, "geometry_msgs/PoseWithCovariance",
+                    "geometry_msgs/Pose", "geometry_msgs/Point", "geometry_msgs/Quaternion",
+                    "geometry_msgs/TwistWithCovariance", "geometry_msgs/Twist", "geometry_msgs/Vector3")
+_WRENCH = _schema("std_msgs/Header header\ngeometry_msgs/Wrench wrench", *_STAMPED, "geometry_msgs/Wrench",
+                  "geometry_msgs/Vector3")
 
 
 def _stamp(t_ns: int) -> dict[str, int]:
