@@ -31,10 +31,11 @@ def righting_model(effects: tuple[str, ...]):
     return model
 
 
-def _write_planar(res: Any, trajectory: str | None, plot: str | None, module: str, figure: str) -> None:
-    """A planar run's ``--trajectory`` CSV (states, signals, marker positions) and ``--plot`` figure."""
+def _write_outputs(res: Any, trajectory: str | None, plot: str | None, module: str, figure: str,
+                  markers: bool = True) -> None:
+    """A run's ``--trajectory`` CSV (states, signals and, for a planar run, marker positions) and ``--plot``."""
     if trajectory:
-        df = res.to_pandas().join(res.marker_positions())
+        df = res.to_pandas().join(res.marker_positions()) if markers else res.to_pandas()
         Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
         df.to_csv(trajectory)
     if plot:
@@ -76,7 +77,7 @@ def takeoff(sets, effects, t_end, method, json_path, plot, trajectory) -> None:
                    f"qW = {_fmt(out['latch_angle_deg'])} deg (max qW {res.qW_max_deg:.2f} deg, "
                    f"stopped: {res.stop_reason})")
     write_json(out, json_path)
-    _write_planar(res, trajectory, plot, "figures_models", "takeoff_figure")
+    _write_outputs(res, trajectory, plot, "figures_models", "takeoff_figure")
 
 
 def righting_summary(res: Any, trajectory: bool = False) -> dict[str, Any]:
@@ -124,7 +125,7 @@ def righting(sets, effects, start, t_end, method, json_path, plot, trajectory, w
                    f"(start {start}: y = {out['initial_state']['y_m']:.7f} m, qW = "
                    f"{out['initial_state']['qW_deg']:.4f} deg, qB = {out['initial_state']['qB_deg']:.4f} deg)")
     write_json(out, json_path)
-    _write_planar(res, trajectory, plot, "figures_righting", "righting_figure")
+    _write_outputs(res, trajectory, plot, "figures_righting", "righting_figure")
 
 
 def impact_summary(res: Any) -> dict[str, Any]:
@@ -165,13 +166,7 @@ def impact(velocity, geometry, sets, effects, t_end, method, json_path, plot, tr
                    f"{res.t_C_s:.4f} s; root stress {out['root_stress_pa'] / 1e3:.1f} kPa "
                    f"(safety factor {out['safety_factor']:.2f})")
     write_json(out, json_path)
-    if trajectory:
-        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
-        res.to_pandas().to_csv(trajectory)
-    if plot:
-        from ..report.figures_models import impact_figure
-
-        save_figure(impact_figure(res), plot)
+    _write_outputs(res, trajectory, plot, "figures_models", "impact_figure", markers=False)
 
 
 @command.command("thrust")
@@ -199,10 +194,4 @@ def thrust(sets, effects, t_end, json_path, plot, trajectory) -> None:
         click.echo(f"thrust: T_ss {v['T_ss']:.4g} N, tau {v['tau']:.4g} s, onset {v['t0']:.4g} s; "
                    f"T({t_end:g} s) = {T[-1]:.4g} N")
     write_json(out, json_path)
-    if trajectory:
-        Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
-        res.to_pandas().to_csv(trajectory)
-    if plot:
-        from ..report.figures_models import thrust_figure
-
-        save_figure(thrust_figure(res), plot)
+    _write_outputs(res, trajectory, plot, "figures_models", "thrust_figure", markers=False)

@@ -138,23 +138,8 @@ class RightingResult(TakeoffResult):
     qW_min_deg: float = math.nan
     y_min_m: float = math.nan
     start_latched: bool = False
-
-    def signal(self, name: str) -> np.ndarray:
-        """A state (``STATE_NAMES``) or derived signal (``_righting_kernels.RT_AUX_NAMES``) by name."""
-        if name in STATE_NAMES:
-            return self.states[:, STATE_NAMES.index(name)]
-        if name in R.RT_AUX_NAMES:
-            return self.aux[:, R.RT_AUX_NAMES.index(name)]
-        raise ModelError(f"no righting signal {name!r}; expected one of {', '.join(STATE_NAMES + R.RT_AUX_NAMES)}")
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """``{column name with unit: array}`` of the states and every derived signal (for ``to_pandas``)."""
-        units = {"x": "m", "y": "m", "qW": "rad", "qB": "rad", "s": "m", "xd": "mps", "yd": "mps",
-                 "qWd": "radps", "qBd": "radps", "sd": "mps"}
-        cols = {f"{n}_{units[n]}": self.states[:, i] for i, n in enumerate(STATE_NAMES)
-                if n not in ("s", "sd") or "slosh" in self.effects}
-        cols.update({n: self.aux[:, i] for i, n in enumerate(R.RT_AUX_NAMES)})
-        return cols
+    aux_names: ClassVar[tuple[str, ...]] = R.RT_AUX_NAMES
+    what: ClassVar[str] = "righting"
 
     def initial_state(self) -> dict[str, float]:
         """{y_m, qW_deg, qB_deg} of the start state."""

@@ -206,6 +206,9 @@ class TakeoffResult(SimulationResult):
     effects: tuple = ()
     method: str = "fast"
     n_steps: int = 0
+    #: the derived signals' names (the columns of ``aux``) and the result's name in messages
+    aux_names: ClassVar[tuple[str, ...]] = K.AUX_NAMES
+    what: ClassVar[str] = "takeoff"
 
     def replace(self, **changes: Any) -> "TakeoffResult":
         """A copy with some fields changed (``dataclasses.replace``)."""
@@ -242,19 +245,20 @@ class TakeoffResult(SimulationResult):
         return math.isfinite(self.latch_time_s)
 
     def signal(self, name: str) -> np.ndarray:
-        """A state (``STATE_NAMES``) or derived signal (``AUX_NAMES``) by name."""
+        """A state (``STATE_NAMES``) or derived signal (:attr:`aux_names`) by name."""
         if name in STATE_NAMES:
             return self.states[:, STATE_NAMES.index(name)]
-        if name in K.AUX_NAMES:
-            return self.aux[:, K.AUX_NAMES.index(name)]
-        raise ModelError(f"no takeoff signal {name!r}; expected one of {', '.join(STATE_NAMES + K.AUX_NAMES)}")
+        if name in self.aux_names:
+            return self.aux[:, self.aux_names.index(name)]
+        raise ModelError(f"no {self.what} signal {name!r}; expected one of {', '.join(STATE_NAMES + self.aux_names)}")
 
     def columns(self) -> dict[str, np.ndarray]:
+        """``{column name with unit: array}`` of the states and every derived signal (for ``to_pandas``)."""
         units = {"x": "m", "y": "m", "qW": "rad", "qB": "rad", "s": "m", "xd": "mps", "yd": "mps",
                  "qWd": "radps", "qBd": "radps", "sd": "mps"}
         cols = {f"{n}_{units[n]}": self.states[:, i] for i, n in enumerate(STATE_NAMES)
                 if n not in ("s", "sd") or "slosh" in self.effects}
-        cols.update({n: self.aux[:, i] for i, n in enumerate(K.AUX_NAMES)})
+        cols.update({n: self.aux[:, i] for i, n in enumerate(self.aux_names)})
         return cols
 
     def summary(self) -> dict[str, Any]:

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from .canvas import new_figure
+from .canvas import new_figure, outcome_sweep
 
 __all__ = ["takeoff_figure", "takeoff_sweep_figure", "impact_figure", "impact_sweep_figure", "thrust_figure"]
 
@@ -58,18 +58,9 @@ def takeoff_figure(result: Any) -> Figure:
 
 def takeoff_sweep_figure(sweep: Mapping[str, Any]) -> Figure:
     """Latch angle and outcome against the swept parameter (the paper's Fig. 8/9)."""
-    table: pd.DataFrame = sweep["table"]
     name = sweep["param"]
-    deg = f"{name}_deg" in table.columns
-    xcol = f"{name}_deg" if deg else name
-    fig = new_figure(7.0, 4.2)
-    ax = fig.subplots()
-    ax.plot(table[xcol], table["latch_angle_deg"], color="0.5", lw=0.8)
-    for outcome, grp in table.groupby("outcome"):
-        ax.scatter(grp[xcol], grp["latch_angle_deg"].fillna(180.0), s=12,
-                   color=_OUTCOME_COLOURS.get(outcome, "k"), label=outcome, zorder=3)
+    fig, ax, deg, rng = outcome_sweep(sweep, "latch_angle_deg", 180.0, _OUTCOME_COLOURS, 12, line=True)
     ax.axhspan(40, 60, color="tab:green", alpha=0.12)
-    rng = sweep.get("acceptable_range_deg") if deg else sweep.get("acceptable_range")
     if rng:
         ax.axvspan(rng[0], rng[1], color="tab:green", alpha=0.15,
                    label=f"acceptable [{rng[0]:.2f}, {rng[1]:.2f}]{'°' if deg else ''}")

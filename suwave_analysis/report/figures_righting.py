@@ -11,20 +11,14 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-import pandas as pd
 from matplotlib import colormaps
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from .canvas import new_figure, outcome_sweep
 
 __all__ = ["righting_figure", "righting_sweep_figure"]
 
 OUTCOME_COLOURS = {"righted": "tab:green", "not_righted": "tab:red", "tumble": "tab:purple", "dive": "tab:blue"}
-
-
-def _figure(w: float, h: float) -> Figure:
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _snapshot_times(result: Any, interval: float, until: float | None) -> np.ndarray:
@@ -51,7 +45,7 @@ def righting_figure(result: Any, interval: float = 0.1, until: float | None = No
         The figure.
     """
     v = result.params
-    fig = _figure(9.0, 6.4)
+    fig = new_figure(9.0, 6.4)
     top, bottom = fig.subfigures(2, 1, height_ratios=[1.15, 1.0])
     ax = top.subplots()
     times = _snapshot_times(result, interval, until)
@@ -94,16 +88,8 @@ def righting_figure(result: Any, interval: float = 0.1, until: float | None = No
 
 def righting_sweep_figure(sweep: Mapping[str, Any]) -> Figure:
     """Outcome and time to right against the swept parameter, with the acceptable range."""
-    table: pd.DataFrame = sweep["table"]
     name = sweep["param"]
-    deg = f"{name}_deg" in table.columns
-    xcol = f"{name}_deg" if deg else name
-    fig = _figure(7.0, 4.2)
-    ax = fig.subplots()
-    for outcome, grp in table.groupby("outcome"):
-        ax.scatter(grp[xcol], grp["t_righted_s"].fillna(0.0), s=14, color=OUTCOME_COLOURS.get(outcome, "k"),
-                   label=outcome, zorder=3)
-    rng = sweep.get("acceptable_range_deg") if deg else sweep.get("acceptable_range")
+    fig, ax, deg, rng = outcome_sweep(sweep, "t_righted_s", 0.0, OUTCOME_COLOURS, 14)
     if rng:
         ax.axvspan(rng[0], rng[1], color="tab:green", alpha=0.15,
                    label=f"righted [{rng[0]:.4g}, {rng[1]:.4g}] {'deg' if deg else sweep.get('unit', '')}")
