@@ -324,7 +324,7 @@ def _signal(kind: str, model: Any, overrides: Mapping[str, float], speeds: list[
         return np.concatenate(out)
     t = np.arange(0.0, ends[0], 1 / 200)
     res = model.simulate(dict(overrides), t_end=ends[0], t_eval=t)
-    pos = synth_campaign._marker_positions(res, DEFAULT_MARKERS, np.asarray(res.t_s, float))
+    pos = synth_campaign.marker_positions_of(res, DEFAULT_MARKERS, np.asarray(res.t_s, float))
     out = np.full((len(pos), t.size, 3), np.nan)  # a run that stops early leaves NaN
     for j, p in enumerate(pos.values()):
         out[j, : min(t.size, len(p))] = p[: t.size]

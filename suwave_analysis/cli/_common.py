@@ -12,7 +12,7 @@ import click
 import numpy as np
 
 from ..errors import ParameterError
-from ..units import Quantity, UnitError, parse_quantity, read_quantity
+from ..units import Quantity, UnitError, read_quantity
 
 __all__ = ["write_json", "json_option", "parse_set", "QuantityType", "plot_formats", "check_plot_path", "set_option",
            "effect_option", "figure_option", "save_figure",

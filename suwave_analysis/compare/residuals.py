@@ -46,9 +46,11 @@ class LjungBox:
 
     @property
     def white(self) -> bool:
+        """Whether the residual passes as white noise (p-value at or above ``alpha``)."""
         return bool(self.p_value >= self.alpha)
 
     def to_dict(self) -> dict[str, Any]:
+        """The test's result as a JSON-ready dict."""
         return {"test": "ljung_box", "q": self.q, "lags": self.lags, "df": self.df, "p_value": self.p_value,
                 "n": self.n, "alpha": self.alpha, "white": self.white}
 
@@ -98,6 +100,7 @@ class CrossCorrelation:
         return bool(np.isfinite(fb) and self.max_abs_r > fb)
 
     def to_dict(self) -> dict[str, Any]:
+        """The test's result as a JSON-ready dict."""
         return {"test": "cross_correlation", "signal": self.signal, "max_abs_r": self.max_abs_r,
                 "lag_of_max": self.lag_of_max, "band": float(self.band), "family_band": self.family_band,
                 "fraction_outside": self.fraction_outside,
@@ -113,6 +116,7 @@ class SpectralPeak:
     label: str  # "mains", "resonance" or "low_frequency"
 
     def to_dict(self) -> dict[str, Any]:
+        """The peak as a JSON-ready dict."""
         return {"frequency_hz": self.frequency_hz, "power_ratio": self.power_ratio, "label": self.label}
 
 
@@ -146,6 +150,11 @@ def ljung_box(resid: np.ndarray, lags: int | None = None, fitted: int = 0, alpha
         Parameters fitted to produce the residual; the χ² has ``h − fitted`` degrees of freedom (at least 1).
     alpha : float
         Significance level for :attr:`LjungBox.white`.
+
+    Returns
+    -------
+    LjungBox
+        The statistic, its degrees of freedom, p-value and verdict.
     """
     x = np.asarray(resid, dtype=float)
     n = int(np.isfinite(x).sum())
@@ -214,6 +223,8 @@ def spectral_peaks(resid: np.ndarray, fs: float, noise_sigma: float, *, nperseg:
         Welch segment length (default ``min(256, n)``; Hann window, 50 % overlap).
     alpha : float
         Family-wise false-alarm probability over the frequency bins (Bonferroni on the χ² of each bin).
+    max_peaks : int
+        Most peaks reported, strongest first.
 
     Returns
     -------

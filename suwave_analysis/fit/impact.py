@@ -51,6 +51,7 @@ from ..models.params import Parameter
 from ..models.results import error_entry, param_block, parameter_entry, with_schema
 from .bootstrap import BootstrapResult, trial_bootstrap
 from .engine import FitResult, least_squares_fit
+from .procedure import Procedure
 from .impact_checks import first_event_end, fit_flags, fit_warnings
 from .impact_drops import MASS_DEFAULT_SOURCE, Drop, drop_from_arrays, paper_coefficients, prepare_drops
 
@@ -349,6 +350,11 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
         ``nose_radius_m``), e.g. from the command line.
     skip_s : float, optional
         Leave the first ``skip_s`` after each entry out of the global fit (the slamming peak).
+
+    Returns
+    -------
+    ImpactFitReport
+        The drops, the global fit, its bootstrap, the paper procedure's coefficients and the failures.
     """
     skipped: list[tuple[str, str]] = []
     items, failures = as_trials(trials, "impact", overrides, skipped)
@@ -383,3 +389,8 @@ def fit_impact(trials: Iterable[Any] | Any, *, defaults: Mapping[str, Any] | Non
                      "or --mass (C_B and C_V scale with it)")
     return ImpactFitReport(drops, result, boot, paper, failures, warns, skipped, len(items),
                            fit_flags(result, drops, GLOBAL_BOUNDS))
+
+
+#: the model gates (``validate``): the global C_B, C_V against the baseline, the global RMS residual
+PROCEDURE = Procedure(fit_impact, False, "rmse_mps2", "max_rms_impact_mps2",
+                      "global impact fit RMS residual {value:.3f} m/s^2 (limit {limit:g})", "m/s^2")

@@ -112,6 +112,7 @@ class Drop:
         return 0 if self.clipped is None else int(np.count_nonzero(self.clipped))
 
     def model(self) -> ImpactModel:
+        """The impact model of this drop's nose geometry."""
         return ImpactModel(geometry=self.geometry)
 
     def simulate(self, C_B: float, C_V: float, t_s: np.ndarray | None = None, v0: float | None = None):
@@ -122,6 +123,7 @@ class Drop:
                                      t_eval=t)
 
     def to_dict(self) -> dict[str, Any]:
+        """The drop's measured quantities and settings as a JSON-ready dict."""
         return {"file": self.file, "name": self.name, "impact_velocity_mps": self.v0_mps,
                 "velocity_source": self.v_source, "v0_source": self.v_source, "peak_decel_mps2": self.peak_decel_mps2,
                 "t_peak_s": self.t_peak_s, "plateau_mps2": self.plateau_mps2, "max_depth_m": self.x_max_m,
@@ -256,6 +258,32 @@ def _skipped(ts: np.ndarray, skip_s: float, name: str, notes: list[str]) -> np.n
     return excluded
 
 
+def _clip(t: np.ndarray, f: np.ndarray, t_e: float, range_g: Any, series: tuple[np.ndarray, ...],
+          point_c: tuple[float, float, float], pts: dict[str, Any], notes: list[str], name: str) -> tuple[Any, ...]:
+    """End the window at the first sample at the sensor's range limit (its kinematics are wrong from there).
+
+    Returns ``(series, clipped, t_C, a_C, x_C)``: the window's series ``(t, f, a, v, x)`` cut there, the
+    clipped mask (None without a range limit) and point C (NaN once clipped; ``x_C`` the last depth).
+    """
+    ts = series[0]
+    t_Cr, a_C, x_C = point_c
+    clip_level = _clip_level(f, range_g)
+    if clip_level is None:
+        return series, None, t_Cr, a_C, x_C
+    clipped = np.interp(ts + t_e, t, np.abs(f)) >= clip_level
+    if not clipped.any():
+        return series, clipped, t_Cr, a_C, x_C
+    k = int(np.argmax(clipped))
+    if k < MIN_WINDOW_SAMPLES:
+        raise FitError(f"{name}: the accelerometer clips {k} samples after entry (at {clip_level:.4g} m/s²); "
+                       f"expected at least {MIN_WINDOW_SAMPLES} clean samples", trial=name)
+    notes.append(f"{int(clipped.sum())} samples clipped at the sensor range ({clip_level:.4g} m/s²): the "
+                 f"window ends at the first one ({ts[k]:.4g} s after entry); no paper-procedure values")
+    series = tuple(a[:k] for a in series)
+    pts.update(C_B_paper=math.nan, C_V_paper=math.nan, plateau_mps2=None)
+    return series, clipped[:k], math.nan, math.nan, float(series[4][-1])
+
+
 def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, file: str = "",
                      magnitude_mps2: np.ndarray | None = None, config: Mapping[str, Any] | None = None,
                      defaults: Mapping[str, Any] | None = None, max_depth_m: float | None = None,
@@ -299,6 +327,11 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
     recording : Recording, optional
         The drop's recording on the clock of ``t_s``: a flight log's EKF velocity and barometer give the entry
         speed when the config has none (step 5 of :mod:`suwave_analysis.kinds.impact`).
+
+    Returns
+    -------
+    Drop
+        The prepared drop (entry, point C, peak, plateau, kinematics).
     """
     settings = {k: v for k, v in (settings or {}).items() if v is not None}
     cfg = dict(defaults or {})
@@ -353,23 +386,8 @@ def drop_from_arrays(t_s: np.ndarray, f_axis_mps2: np.ndarray, *, name: str, fil
                        f"{MIN_WINDOW_SAMPLES}", trial=name)
     pts = _points(geometry, vals, ts, ad, vs, xs, v0, t_Cr, a_C, x_C, notes)
     # samples at the sensor's range limit: the kinematics through them are wrong, the fit leaves them out
-    clip_level = _clip_level(f, cfg.get("accel_range_g"))
-    clipped = None
-    if clip_level is not None:
-        clipped = np.interp(ts + t_e, t, np.abs(f)) >= clip_level
-        if clipped.any():
-            # the integrated kinematics are wrong from the first clipped sample on: the window ends there
-            k = int(np.argmax(clipped))
-            if k < MIN_WINDOW_SAMPLES:
-                raise FitError(f"{name}: the accelerometer clips {k} samples after entry (at {clip_level:.4g} m/s²); "
-                               f"expected at least {MIN_WINDOW_SAMPLES} clean samples", trial=name)
-            notes.append(f"{int(clipped.sum())} samples clipped at the sensor range ({clip_level:.4g} m/s²): the "
-                         f"window ends at the first one ({ts[k]:.4g} s after entry); no paper-procedure values")
-            ts, fs_, ad, vs, xs = ts[:k], fs_[:k], ad[:k], vs[:k], xs[:k]
-            clipped = clipped[:k]
-            pts.update(C_B_paper=math.nan, C_V_paper=math.nan, plateau_mps2=None)
-            t_Cr = a_C = math.nan
-            x_C = float(xs[-1])
+    (ts, fs_, ad, vs, xs), clipped, t_Cr, a_C, x_C = _clip(t, f, t_e, cfg.get("accel_range_g"), (ts, fs_, ad, vs, xs),
+                                                           (t_Cr, a_C, x_C), pts, notes, name)
     excluded = _skipped(ts, skip_s, name, notes) if skip_s else None
     return Drop(file=file or name, name=name, geometry=geometry, values=vals, t_entry_s=float(t_e), v0_mps=float(v0),
                 v_source=speed.source, bias_mps2=ff.bias_mps2, t_s=ts, f_mps2=fs_, a_dec_mps2=ad, v_mps=vs, x_m=xs,

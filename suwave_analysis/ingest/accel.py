@@ -328,6 +328,13 @@ def read_accel_csv(path: Path, *, sample_rate_hz: float | None = None, accel_ran
         it is the nominal rate checked against the time stamps.
     accel_range_g : float, optional
         Accelerometer full scale [g] for the clipping check (else ``acc_range`` from the comments).
+    fmt : str
+        The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording
+        Table ``accel`` (SI) with the file's metadata and defects.
     """
     path = Path(path)
     comments, header, offset, header_line, encoding, delim = _scan_head(path)
@@ -456,6 +463,7 @@ class AccelCsvIngester:
     extensions = (".csv", ".txt")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an accelerometer CSV."""
         lines = head_text(head)
         if not lines:
             return 0.0
@@ -485,6 +493,7 @@ class AccelCsvIngester:
 
     def read(self, path: Path, *, sample_rate_hz: float | None = None,
              accel_range_g: float | None = None) -> Recording:
+        """Read an accelerometer CSV (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_accel_csv(path, sample_rate_hz=sample_rate_hz, accel_range_g=accel_range_g, fmt=self.name)
 
 

@@ -193,6 +193,11 @@ def resolve_config(
     require_kind : bool
         Raise when no kind can be determined (``suwave ingest`` passes False).
 
+    Returns
+    -------
+    ResolvedConfig
+        The kind, settings, vehicle values and where each came from.
+
     Raises
     ------
     SchemaError
@@ -414,6 +419,11 @@ def segment_trials(path: str | PathLike[str], overrides: Mapping[str, Any] | Non
     loaded : tuple, optional
         :func:`find_log_segments` of this log, when already read.
 
+    Returns
+    -------
+    list of Trial
+        One per chosen segment, cropped to it.
+
     Raises
     ------
     InputError
@@ -470,6 +480,7 @@ def _streamable(path: Path, config: Mapping[str, Any]) -> bool:
 
 
 def is_flight_log(path: Path) -> bool:
+    """Whether ``path`` is read by a flight-log ingester (autopilot or ROS logs need no trial kind)."""
     try:
         return registry.detect(path).name in FLIGHT_FORMATS
     except SuwaveError:

@@ -370,6 +370,11 @@ def read_dataflash(path: str | Path, *, engine: str = "auto", tables: Callable[[
         ``tables(type_name) -> bool``: the columnar decoder makes tables of these message types only
         (a quick look at a large log: less memory and time); every type is still counted in
         ``Recording.messages``. The pymavlink paths decode everything.
+
+    Returns
+    -------
+    Recording
+        One table per message type (SI), with the log's metadata and defects.
     """
     path = Path(path)
     if tables is not None and path.is_file() and path.stat().st_size > 0:
@@ -425,6 +430,7 @@ class DataFlashIngester:
     extensions = (".bin", ".log")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an ArduPilot DataFlash log."""
         if head[:3] == b"\xa3\x95\x80":
             return 1.0
         if is_text_log(head):
@@ -436,6 +442,7 @@ class DataFlashIngester:
 
     def read(self, path: Path, *, engine: str = "auto", tables: Callable[[str], bool] | None = None) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read an ArduPilot DataFlash log (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_dataflash(path, engine=engine, tables=tables)
 
 

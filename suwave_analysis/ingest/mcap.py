@@ -334,6 +334,11 @@ def read_mcap(path: str | Path, *, fast_cdr: bool = True) -> Recording:
     fast_cdr : bool
         Use the built-in CDR decoders for Imu/JointState/PoseStamped/Odometry (same values as
         mcap-ros2-support, faster); False decodes every channel through the decoder factories.
+
+    Returns
+    -------
+    Recording
+        One table per topic (SI), with the file's metadata and defects.
     """
     path = Path(path)
     try:
@@ -483,6 +488,7 @@ class McapIngester:
     extensions = (".mcap",)
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is an MCAP recording."""
         if head.startswith(MAGIC):
             return 1.0
         if head.startswith(MAGIC[:-1] + b"\r\n") or head.startswith(MAGIC_LF):
@@ -491,6 +497,7 @@ class McapIngester:
 
     def read(self, path: Path, *, fast_cdr: bool = True) -> Recording:
         # explicit keywords: campaign.read_recording passes only the sidecar options a reader accepts
+        """Read an MCAP recording (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_mcap(path, fast_cdr=fast_cdr)
 
 

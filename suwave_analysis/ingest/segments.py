@@ -94,6 +94,7 @@ class Segment:
         return f"{self.log}#{self.label}"
 
     def to_dict(self) -> dict[str, Any]:
+        """The segment as a JSON-ready dict (its detector's details included)."""
         return {"name": self.name, "kind": self.kind, "n": self.n, "t0_s": self.t0_s, "t1_s": self.t1_s,
                 "t_event_s": self.t_event_s, **{k: v for k, v in self.info.items()}}
 
@@ -114,6 +115,11 @@ def find_dives(t_s: np.ndarray, mag_mps2: np.ndarray) -> list[tuple[float, float
         Sample times [s], increasing.
     mag_mps2 : ndarray
         Specific-force magnitude [m/s^2] (0 in free fall, g at rest).
+
+    Returns
+    -------
+    list of (float, float)
+        Release and entry times [s] of each dive, in time order.
     """
     t = np.asarray(t_s, float)
     m = np.asarray(mag_mps2, float)

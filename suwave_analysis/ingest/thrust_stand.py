@@ -113,10 +113,14 @@ def read_thrust_csv(path: Path, *, thrust_capacity_N: float | None = None, fmt: 
 
     Parameters
     ----------
-    path : Path
-        The file (opened read-only).
+    path : Path  The file (opened read-only).
     thrust_capacity_N : float, optional
         Load-cell capacity [N]; samples at 99.9 % of it or beyond are a ``"clipping"`` defect.
+    fmt : str  The format name recorded in the :class:`Recording`.
+
+    Returns
+    -------
+    Recording  Table ``thrust`` (SI) with the file's metadata and defects.
     """
     path = Path(path)
     text = read_text(path)
@@ -240,6 +244,7 @@ class ThrustStandIngester:
     extensions = (".csv", ".txt")
 
     def sniff(self, head: bytes, path: Path) -> float:
+        """Confidence in [0, 1] that ``head`` (the file's first bytes) is a thrust-stand CSV."""
         lines = head_text(head)
         if not lines:
             return 0.0
@@ -257,6 +262,7 @@ class ThrustStandIngester:
         return 0.0
 
     def read(self, path: Path, *, thrust_capacity_N: float | None = None) -> Recording:
+        """Read a thrust-stand CSV (the ``Ingester`` protocol of ``ingest.registry``; options as the reader's)."""
         return read_thrust_csv(path, thrust_capacity_N=thrust_capacity_N, fmt=self.name)
 
 

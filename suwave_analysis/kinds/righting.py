@@ -20,7 +20,7 @@ from ..ingest.campaign import Trial
 from ..models.righting import RightingModel
 from .base import Measurement, Phase, event_error
 from .registry import TrialKind
-from .takeoff import TakeoffMeasurement, marker_tracks
+from .takeoff import DATA as MOCAP_DATA, TakeoffMeasurement, marker_tracks
 
 __all__ = ["RightingMeasurement", "first_crossing_down"]
 
@@ -98,4 +98,5 @@ def _build(trial: Trial, model: Any, options: Mapping[str, Any]) -> list[Measure
 
 
 KIND = TrialKind("righting", RightingModel, _build, CONFIG_PARAMS, fitted=(), results=(), order=3,
+                 data=MOCAP_DATA, colour="tab:olive",
                  doc="a motion-capture righting: a capsized vehicle turning over onto its upright side")

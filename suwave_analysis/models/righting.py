@@ -66,6 +66,11 @@ def capsized_state(kind: str = "hanging", model: Any = None, params: Any = None,
         Compute the linear stability report.
 
     See :func:`~.righting_equilibria.solve_capsized`.
+
+    Returns
+    -------
+    CapsizedState
+        The equilibrium state, its residual and the linear stability report.
     """
     return solve_capsized(kind, RightingModel() if model is None else model, params, stability=stability)
 
@@ -133,23 +138,8 @@ class RightingResult(TakeoffResult):
     qW_min_deg: float = math.nan
     y_min_m: float = math.nan
     start_latched: bool = False
-
-    def signal(self, name: str) -> np.ndarray:
-        """A state (``STATE_NAMES``) or derived signal (``_righting_kernels.RT_AUX_NAMES``) by name."""
-        if name in STATE_NAMES:
-            return self.states[:, STATE_NAMES.index(name)]
-        if name in R.RT_AUX_NAMES:
-            return self.aux[:, R.RT_AUX_NAMES.index(name)]
-        raise ModelError(f"no righting signal {name!r}; expected one of {', '.join(STATE_NAMES + R.RT_AUX_NAMES)}")
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """``{column name with unit: array}`` of the states and every derived signal (for ``to_pandas``)."""
-        units = {"x": "m", "y": "m", "qW": "rad", "qB": "rad", "s": "m", "xd": "mps", "yd": "mps",
-                 "qWd": "radps", "qBd": "radps", "sd": "mps"}
-        cols = {f"{n}_{units[n]}": self.states[:, i] for i, n in enumerate(STATE_NAMES)
-                if n not in ("s", "sd") or "slosh" in self.effects}
-        cols.update({n: self.aux[:, i] for i, n in enumerate(R.RT_AUX_NAMES)})
-        return cols
+    aux_names: ClassVar[tuple[str, ...]] = R.RT_AUX_NAMES
+    what: ClassVar[str] = "righting"
 
     def initial_state(self) -> dict[str, float]:
         """{y_m, qW_deg, qB_deg} of the start state."""
@@ -261,6 +251,11 @@ class RightingModel(Model):
             Compiled Dormand–Prince (fast) or scipy ``solve_ivp`` RK45 with a Python right-hand side.
         rtol, atol, max_step : float
             Integrator settings (docs/model.md §8.7 defaults).
+
+        Returns
+        -------
+        RightingResult
+            The trajectory, derived signals, events and outcome.
         """
         from .righting_run import run_fast, run_reference
 
@@ -320,5 +315,10 @@ class RightingModel(Model):
         params : Parameters, mapping of overrides, or None
         **kwargs
             Passed to :meth:`simulate`.
+
+        Returns
+        -------
+        str
+            ``righted``, ``dive``, ``stuck`` ... (docs/model.md §8.6).
         """
         return self.simulate(params, **kwargs).outcome

@@ -16,13 +16,20 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+from matplotlib.colors import to_hex
 
+from ..kinds.registry import get_kind, kind_names
 from .specs import figure_spec, panel, series
 
-__all__ = ["log_overview", "segment_timeline_spec", "envelope", "KIND_COLOURS", "REFUSED_COLOUR"]
+__all__ = ["log_overview", "segment_timeline_spec", "envelope", "kind_colour", "REFUSED_COLOUR"]
 
-KIND_COLOURS = {"impact": "#1f77b4", "thrust": "#ff7f0e", "takeoff": "#2ca02c"}
 REFUSED_COLOUR = "#9e9e9e"  #: a segment found but not analysed
+
+
+def kind_colour(kind: str) -> str:
+    """The hex colour a kind declares (:attr:`~suwave_analysis.kinds.registry.TrialKind.colour`); grey if unknown."""
+    return to_hex(get_kind(kind).colour if kind in kind_names() else "tab:gray")
+
 _ALTITUDE = (("BARO", "Alt"), ("BARO[0]", "Alt"), ("VFR_HUD", "alt"))
 
 
@@ -98,7 +105,7 @@ def segment_timeline_spec(log: str, overview: Mapping[str, Any], segments: Seque
     for seg in sorted(segments, key=lambda s: s["t0_s"]):
         used, reason = _status(seg, status)
         n_used += used
-        colour = KIND_COLOURS.get(seg["kind"], "#7f7f7f") if used else REFUSED_COLOUR
+        colour = kind_colour(seg["kind"]) if used else REFUSED_COLOUR
         a, b = float(seg["t0_s"]) - t0, float(seg["t1_s"]) - t0
         hover = (f"{seg['name']}: {seg['kind']}, {seg['t0_s']:.3f}..{seg['t1_s']:.3f} s"
                  + (" (used)" if used else f" (refused: {reason})"))

@@ -23,27 +23,25 @@ import math
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from ..errors import ModelError
+from ..kinds.registry import get_kind, make_model
 from ..ingest.sidecar import DEFAULT_MARKERS  # docs/model.md §6 default marker set, defined once
-from . import sensors, writers, writers_mcap
+from . import sensors, writers
 from .sensors import Noise
+from .takeoff_mcap import MCAP_START_NS, THROTTLE_TOPIC, marker_positions_of, write_takeoff_mcap
 
 __all__ = ["make_campaign", "CampaignManifest", "TrialTruth", "resolve_effect", "effect_truth",
            "DEFAULT_MARKERS", "KINDS", "marker_positions_of"]
 
-KINDS = ("takeoff", "impact", "thrust")
-_KIND_CODE = {"takeoff": 1, "impact": 2, "thrust": 3}
+#: kind -> (seed code, trial generator, its campaign.toml entries or None), each set by :func:`_generator`
+GENERATORS: dict[str, tuple[int, Callable[..., Any], Callable[[Mapping[str, Any]], dict] | None]] = {}
 G_N = 9.81  #: gravity of the models [m/s^2] (docs/model.md)
-MCAP_START_NS = 1_700_000_000_000_000_000  #: log time of the first message of a synthetic MCAP [ns]
-THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (std_msgs/Float64, 0..1)
 
-# --------------------------------------------------------------------------------------------------------------
-# manifest
-# --------------------------------------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------------- manifest
 @dataclass(frozen=True)
 class TrialTruth:
     """One generated trial and the truth behind it.
@@ -141,9 +139,7 @@ def _jsonable(obj: Any) -> Any:
     return obj
 
 
-# --------------------------------------------------------------------------------------------------------------
-# effects
-# --------------------------------------------------------------------------------------------------------------
+# ---------------------------------------------------------------------------------------------------------- effects
 def resolve_effect(spec: Any, kind: str) -> Any:
     """An Effect instance from a specification, for a model of ``kind``.
 
@@ -193,21 +189,23 @@ def effect_truth(effect: Any, kind: str) -> dict[str, Any]:
 
 
 def kind_model(kind: str, effect: Any) -> Any:
-    if kind == "thrust":
-        from ..models.thrust import ThrustModel as M
-    elif kind == "impact":
-        from ..models.impact import ImpactModel as M
-    else:
-        from ..models.takeoff import TakeoffModel as M
-    model = M()
-    return model + effect if effect is not None else model
+    """The kind's model (the registry's factory) with the hidden effect, if any, composed into it."""
+    return make_model(kind, [effect] if effect is not None else ())
 
 
-# --------------------------------------------------------------------------------------------------------------
-# the generator
-# --------------------------------------------------------------------------------------------------------------
+def _generator(kind: str, code: int, campaign: Callable[[Mapping[str, Any]], dict] | None = None) -> Callable:
+    """Register a trial generator of a registered kind (``code``, in every trial's seed, never changes)."""
+    get_kind(kind, where="synth generator")
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        GENERATORS[kind] = (code, fn, campaign)
+        return fn
+    return deco
+
+
+# ---------------------------------------------------------------------------------------------------------- the generator
 def _trial_seed(seed: int, kind: str, i: int) -> int:
-    return int(np.random.SeedSequence([int(seed), _KIND_CODE[kind], i]).generate_state(1, dtype=np.uint32)[0])
+    return int(np.random.SeedSequence([int(seed), GENERATORS[kind][0], i]).generate_state(1, dtype=np.uint32)[0])
 
 
 def make_campaign(
@@ -308,7 +306,7 @@ def make_campaign(
         if eff is not None:
             hidden[k] = effect_truth(eff, k)
         model = kind_model(k, eff)
-        gen = {"takeoff": _takeoff_trial, "impact": _impact_trial, "thrust": _thrust_trial}[k]
+        gen = GENERATORS[k][1]
         for i in range(int(n)):
             s = _trial_seed(seed, k, i)
             trials.append(gen(out / k, i, int(n), model, hidden.get(k), np.random.default_rng(s), s, nz,
@@ -316,10 +314,9 @@ def make_campaign(
     camp: dict[str, Any] = {"name": name or out.name, "description":
                             "synthetic campaign written by suwave_analysis.synth.make_campaign "
                             f"(seed {seed}, noise {noise if isinstance(noise, str) else 'custom'})"}
-    if "takeoff" in counts:
-        tk = {**common, **per_kind["takeoff"]}
-        camp["subject"] = tk.get("subject", "SUWAVE")
-        camp["water_level_mm"] = float(tk.get("water_level_mm", 0.0))
+    for k in KINDS:
+        if k in counts and GENERATORS[k][2] is not None:
+            camp.update(GENERATORS[k][2]({**common, **per_kind[k]}))
     campaign_file = writers.write_campaign_toml(out, camp)
     manifest = CampaignManifest(out, campaign_file, trials, hidden, int(seed), nz.to_dict(),
                                 _jsonable({k: v for k, v in variation.items() if k != "markers"}))
@@ -370,6 +367,7 @@ def trial_values(model: Any, overrides: Mapping[str, float]) -> dict[str, float]
 
 
 # ---------------------------------------------------------------------------------------------------------- thrust
+@_generator("thrust", 3)
 def _thrust_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                   seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     fmt = var.get("thrust_format", "mixed")
@@ -420,10 +418,11 @@ def _velocities(n: int, rng: np.random.Generator, given: Any) -> np.ndarray:
     return np.clip(base + rng.uniform(-0.25, 0.25, n) * min(step, 1.0), 2.0, 10.0)
 
 
+@_generator("impact", 2)
 def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                   seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     # the velocities of the whole series come from a generator of their own, so trial i is reproducible alone
-    vs = _velocities(n, np.random.default_rng([campaign_seed, _KIND_CODE["impact"], n, 7]), var.get("velocities"))
+    vs = _velocities(n, np.random.default_rng([campaign_seed, GENERATORS["impact"][0], n, 7]), var.get("velocities"))
     v0 = float(vs[i])
     overrides = dict(var.get("vehicle", {}))
     if "mass_kg" in var:
@@ -475,23 +474,8 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
 
 
 # ---------------------------------------------------------------------------------------------------------- takeoff
-def marker_positions_of(result: Any, marker_set: Mapping[str, Mapping[str, Any]], t: np.ndarray) -> dict[str, np.ndarray]:
-    """``{name: (n, 3)}`` N-frame positions [m] from the takeoff result's ``marker_positions``."""
-    pos = result.marker_positions(marker_set, t)
-    out: dict[str, np.ndarray] = {}
-    if isinstance(pos, Mapping):
-        for name in marker_set:
-            out[name] = np.asarray(pos[name], dtype=float).reshape(-1, 3)
-        return out
-    cols = list(pos.columns)  # a DataFrame: "<name>.x" ... or "<name>.x_m" ...
-    for name in marker_set:
-        sel = [c for c in cols if str(c).startswith(f"{name}.") or str(c).startswith(f"{name}_")]
-        if len(sel) != 3:
-            raise ModelError(f"marker_positions: columns of {name!r} not found among {cols[:8]}")
-        out[name] = np.asarray(pos[sel].to_numpy(), dtype=float)
-    return out
-
-
+@_generator("takeoff", 1, lambda s: {"subject": s.get("subject", "SUWAVE"),  # campaign.toml entries
+                                     "water_level_mm": float(s.get("water_level_mm", 0.0))})
 def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None, rng: np.random.Generator,
                    seed: int, noise: Noise, var: Mapping[str, Any], campaign_seed: int) -> TrialTruth:
     rate = float(var.get("rate_hz", 200.0))
@@ -532,7 +516,8 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     else:
         path = folder / f"takeoff_{i + 1:02d}.mcap"
         thr = sensors.throttle_step(t_file[0], t_file[-1], t_cmd) if var.get("throttle_topic") else None
-        doc.update(_write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng, thr))
+        doc.update(write_takeoff_mcap(path, res, t_sim, idx, t_file, sub, markers, seen, subject, water, noise, rng, thr,
+                                      g=G_N))
         if thr is not None:  # the autopilot's throttle, declared: the log's takeoff segment comes from its step
             doc["channels"] = {"throttle": f"{THROTTLE_TOPIC}.data"}
         if "t_command_s" in doc:  # the MCAP clock is the log time, ns since the UNIX epoch
@@ -547,54 +532,12 @@ def _takeoff_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None
     return TrialTruth(path, side, "takeoff", seed, values, truth)
 
 
-def _write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray, t_file: np.ndarray, sub: int,
-                        markers: Mapping[str, Mapping[str, Any]], seen: Mapping[str, np.ndarray], subject: str,
-                        water: float, noise: Noise, rng: np.random.Generator, throttle: Any = None) -> dict[str, str]:
-    """A ROS 2 recording of the takeoff: PoseStamped of wing and body from a motion-capture bridge (published
-    only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate, and the
-    throttle command ``(t, value)`` when given (std_msgs/Float64 on :data:`THROTTLE_TOPIC`)."""
-    # pivot and unit-axis points of each body give positions and angles without relying on state names
-    probe = {"_Wo": {"body": "W", "u_mm": 0.0, "v_mm": 0.0, "z_mm": 0.0},
-             "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
-             "_Bx": {"body": "B", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},
-             "_IMU": {"body": "B", "u_mm": 15.0, "v_mm": 0.0, "z_mm": 0.0}}
-    pr = {k: v[idx] for k, v in marker_positions_of(res, probe, t_sim).items()}
-    q_w = np.arctan2(pr["_Wx"][:, 1] - pr["_Wo"][:, 1], pr["_Wx"][:, 0] - pr["_Wo"][:, 0])
-    th_b = np.unwrap(np.arctan2(pr["_Bx"][:, 1] - pr["_Wo"][:, 1], pr["_Bx"][:, 0] - pr["_Wo"][:, 0]))
-    th_b_cap = th_b[::sub]
-    q_w_cap = np.unwrap(q_w)[::sub]
-    t_cap = t_file[::sub]
-
-    def quat(angle: np.ndarray) -> np.ndarray:  # rotation by angle about ẑN = -Y (Vicon), as x, y, z, w
-        return np.column_stack([np.zeros_like(angle), -np.sin(angle / 2), np.zeros_like(angle), np.cos(angle / 2)])
-
-    wo = sensors.vicon_from_newtonian(pr["_Wo"][::sub], water)
-    poses = {}
-    topics = {"wing_topic": f"/vicon/{subject}_wing/pose", "body_topic": f"/vicon/{subject}_body/pose"}
-    for body, angle, topic in (("W", q_w_cap, topics["wing_topic"]), ("B", th_b_cap, topics["body_topic"])):
-        names = [f"{subject}:{m}" for m, d in markers.items() if d["body"] == body]
-        n_seen = np.sum([~np.isnan(seen[m][:, 0]) for m in names], axis=0)
-        ok = n_seen >= 3
-        p = wo + (rng.normal(0.0, noise.mocap_m * 0.6, wo.shape) if noise.mocap_m else 0.0)
-        a = angle + (rng.normal(0.0, noise.mocap_m * 4.0, angle.shape) if noise.mocap_m else 0.0)
-        poses[topic] = (t_cap[ok], p[ok], quat(a[ok]))
-    dt = float(t_file[1] - t_file[0])  # the IMU period
-    acc_n = np.gradient(np.gradient(pr["_IMU"], dt, axis=0), dt, axis=0)
-    f_n = acc_n + np.array([0.0, G_N, 0.0])
-    f_b = np.column_stack([f_n[:, 0] * np.cos(th_b) + f_n[:, 1] * np.sin(th_b),
-                           -f_n[:, 0] * np.sin(th_b) + f_n[:, 1] * np.cos(th_b), np.zeros_like(th_b)])
-    gyro = np.column_stack([np.zeros_like(th_b), np.zeros_like(th_b), np.gradient(th_b, dt)])
-    if noise.accel_g:
-        f_b = f_b + rng.normal(0.0, noise.accel_g * 9.80665, f_b.shape)
-        gyro = gyro + rng.normal(0.0, 0.005, gyro.shape)
-    writers_mcap.write_mcap_ros2(path, poses, (f"/{subject.lower()}/imu", t_file, quat(th_b), gyro, f_b),
-                            start_ns=MCAP_START_NS, scalars={THROTTLE_TOPIC: throttle} if throttle else None)
-    return topics
-
-
 def optional_float(x: Any) -> float | None:
     """``float(x)``, or None for None or a value that is not a number."""
     try:
         return None if x is None else float(x)
     except (TypeError, ValueError):
         return None
+
+
+KINDS = tuple(sorted(GENERATORS, key=lambda k: GENERATORS[k][0]))  #: the kinds it writes, in seed-code order

@@ -102,6 +102,18 @@ def make_dive_log(path: str | PathLike[str], fmt: str = "dataflash", n_dives: in
     state : tuple of {"ekf", "baro"}
         The vehicle state the log holds: the EKF velocity (every format) and the barometer (DataFlash,
         MCAP).
+    path : str or PathLike
+        The log to write.
+    n_dives : int
+        Number of dives.
+    seed : int
+        Everything is deterministic from it.
+    hidden_effect : optional
+        Effect composed into the impact model (:func:`~.campaign.resolve_effect`).
+    noise : str or Noise
+        Sensor noise preset or a :class:`Noise`.
+    accel_range_g : float, optional
+        Accelerometer range [g] (clipping); None: no clipping.
 
     Returns
     -------

@@ -141,10 +141,12 @@ class HypothesisFit:
         return self.rms * self.scale
 
     def bic(self, n_eff: float | None = None) -> float:
+        """Bayesian information criterion, on ``n_eff`` effective samples (default: the fit's own)."""
         ne = self.n_eff if n_eff is None else n_eff
         return ne * math.log(self.rss / self.n) + self.k * math.log(ne)
 
     def aicc(self, n_eff: float | None = None) -> float:
+        """Small-sample corrected Akaike criterion, on ``n_eff`` effective samples (default: the fit's own)."""
         ne = self.n_eff if n_eff is None else n_eff
         k = self.k
         corr = 2.0 * k * (k + 1) / (ne - k - 1) if ne - k - 1 > 0 else float("inf")
@@ -199,6 +201,13 @@ def fit_hypothesis(problem: Any, label: str, *, start: Mapping[str, float] | Non
     tol : float
         ``ftol`` and ``xtol`` of the solver (candidate refits use 1e-6: their RSS matters to a few
         digits only, and each iteration costs simulations).
+    max_nfev : int
+        Most residual evaluations of the fit.
+
+    Returns
+    -------
+    HypothesisFit
+        The fitted values, residual sum of squares, criteria and standard errors.
     """
     t0 = time.perf_counter()
     spec = problem_params(problem)

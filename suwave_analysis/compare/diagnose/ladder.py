@@ -41,9 +41,11 @@ class LadderStep:
 
     @property
     def model(self) -> str:
+        """The rung's model in words: ``base + effect + ...``."""
         return "base" + "".join(f" + {e}" for e in self.effects)
 
     def to_dict(self) -> dict[str, Any]:
+        """The rung as a JSON-ready dict (model, effects, errors, criteria, parameters)."""
         return {"model": self.model, "effects": list(self.effects), "rmse": self.rmse,
                 "rms_over_noise": self.rms_over_noise, "bic": self.bic, "aicc": self.aicc,
                 "delta_bic": self.delta_bic, "n_eff": self.n_eff, "params": self.params}
@@ -57,10 +59,12 @@ class Ladder:
     stopped: str = ""
 
     def to_list(self) -> list[dict[str, Any]]:
+        """Every rung as a JSON-ready dict, base first."""
         return [s.to_dict() for s in self.steps]
 
     @property
     def best(self) -> LadderStep:
+        """The last rung: the best model the ladder reached."""
         return self.steps[-1]
 
 
@@ -107,6 +111,21 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
     strength_z : callable, optional
         ``strength_z(fit, candidate) -> z``: the added effect's strength in standard errors from its
         no-effect value; a rung pays only when ``z >= min_z`` (the candidates' significance rule).
+    problems : dict of str to problem
+        The candidates' comparison problems, by effect name (reused for the refits).
+    delta_bic : float
+        A rung is kept when it lowers the BIC by at least ``|delta_bic|``.
+    min_gain : float
+        ... and the residual mean square by at least this many noise variances per sample.
+    depth : int
+        Most rungs above the base.
+    min_z : float
+        ... and its strength is at least this many standard errors from zero.
+
+    Returns
+    -------
+    Ladder
+        The rungs, base first; the last is the best model reached.
     """
     ladder = Ladder()
     rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]] = [((), base, list(base.free), ())]
