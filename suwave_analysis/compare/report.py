@@ -313,10 +313,25 @@ def analyse(problem: ComparisonProblem, values: Mapping[str, float] | None = Non
 
 
 def clock_blocks(m: Any, nuisance: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    """``{companion: {"value", "unit", "stderr", "ci95", "source", "reference", "correlation", "refined"}}`` of
-    a trial's clock offsets (``t_trial = t_companion + value``; ``stderr`` None for a declared
-    ``clock_offset_s``). ``refined``: when the command time came from that companion's throttle step and was
-    fitted, the offset the fitted command time gives (its stderr the fit's), else None."""
+    """A trial's clock offsets onto its companions, as report blocks (``t_trial = t_companion + value``).
+
+    Parameters
+    ----------
+    m : trial member of a comparison problem
+        Its ``trial`` (whose ``clocks`` and ``sources`` are read) and ``t_ref_s`` (file time of the model's
+        zero [s]).
+    nuisance : mapping
+        The trial's nuisance blocks (``{name: {"value", "stderr", "free", ...}}``); ``t_cmd`` is the command
+        time relative to ``t_ref_s`` [s].
+
+    Returns
+    -------
+    dict
+        ``{companion: {"value", "unit", "stderr", "ci95", "source", "reference", "correlation", "vary",
+        "refined"}}`` [s]; ``stderr`` and ``ci95`` None for a declared ``clock_offset_s``. ``refined``: when the
+        command time came from that companion's throttle step and was fitted, the offset the fitted command
+        time gives (its stderr the fit's), else None.
+    """
     out = {}
     trial = m.trial
     tc = nuisance.get("t_cmd", {})

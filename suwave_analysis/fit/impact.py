@@ -104,7 +104,19 @@ class ImpactFitReport:
         return 0.0 if self.result is None else float(self.result.values.get(f"dt[{i}]", 0.0))
 
     def fitted_speed_mps(self, i: int) -> float:
-        """Drop ``i``'s entry speed as the global fit has it (its estimate when neither refined nor carried) [m/s]."""
+        """Drop ``i``'s entry speed as the global fit has it (its estimate when neither refined nor carried).
+
+        Parameters
+        ----------
+        i : int
+            Index of the drop in :attr:`drops`.
+
+        Returns
+        -------
+        float
+            The entry speed [m/s]: the drop's ``v0_mps``, carried by ``g dt[i]`` and scaled by ``1 + dv[i]``
+            at the fit's values where the fit has them.
+        """
         return _speed(self.drops[i], {} if self.result is None else self.result.values, i)
 
     def fitted_deceleration(self, i: int, n: int = 400) -> tuple[np.ndarray, np.ndarray]:

@@ -91,8 +91,19 @@ def iter_data_files(paths: Iterable[str | PathLike[str]] | str | PathLike[str]) 
 
 
 def companion_files(files: Iterable[Path]) -> set[Path]:
-    """The files (resolved) that a file of ``files`` names in its ``companions`` key: recordings of another
-    file's trial, aligned onto it by the comparison, not trials of their own."""
+    """The files that a file of ``files`` names in its ``companions`` key: recordings of another file's trial,
+    aligned onto it by the comparison, not trials of their own.
+
+    Parameters
+    ----------
+    files : iterable of Path
+        Measurement files (``LOG#SELECTOR`` accepted); one whose configuration cannot be resolved is skipped.
+
+    Returns
+    -------
+    set of Path
+        The named companions, resolved (relative to the naming file's folder), not the naming files themselves.
+    """
     out: set[Path] = set()
     for f in files:
         base = split_selector(f)[0]
@@ -376,6 +387,20 @@ def split_selector(path: str | PathLike[str]) -> tuple[Path, str | None]:
 def find_log_segments(path: Path, overrides: Mapping[str, Any] | None = None, name: str | None = None
                       ) -> tuple[ResolvedConfig, Recording, list[Any]]:
     """A flight log's resolved keys, its recording (standard tables) and every segment found in it.
+
+    Parameters
+    ----------
+    path : Path
+        The flight log (DataFlash, tlog, MCAP or ULog); a large binary DataFlash log is cut chunk by chunk.
+    overrides : mapping, optional
+        Command-line keys, same as a sidecar's; they win over sidecar and campaign values.
+    name : str, optional
+        Prefix of the segments' names (default: the log's stem).
+
+    Returns
+    -------
+    tuple of (ResolvedConfig, Recording, list of Segment)
+        The resolved configuration, the recording and the segments found.
 
     Raises
     ------

@@ -267,7 +267,18 @@ P_ISA_PA = 101325.0  #: ISA sea-level pressure [Pa]
 
 
 def pressure_altitude(p_pa: np.ndarray) -> np.ndarray:
-    """ISA pressure altitude [m] of an absolute pressure [Pa] (troposphere: 44330.8 (1 - (p/p0)^0.190263))."""
+    """ISA pressure altitude of an absolute pressure (troposphere: 44330.8 (1 - (p/p0)^0.190263)).
+
+    Parameters
+    ----------
+    p_pa : array_like
+        Absolute pressure [Pa].
+
+    Returns
+    -------
+    ndarray
+        Pressure altitude above the ISA sea-level pressure ``P_ISA_PA`` [m].
+    """
     return 44330.8 * (1.0 - np.power(np.asarray(p_pa, float) / P_ISA_PA, 0.190263))
 
 

@@ -198,8 +198,21 @@ _SKIPPED = re.compile(r"Skipped (\d+) bad bytes in log at offset (\d+)")
 
 
 def record_times(dec: col.DataFlashColumns, t_before: float | None = None) -> dict[str, np.ndarray]:
-    """``t_s`` per type, forward-filled in file order for types without a time column (records before
-    the first time stamp take ``t_before``, the time of the record before the buffer, when given)."""
+    """``t_s`` per type, forward-filled in file order for types without a time column.
+
+    Parameters
+    ----------
+    dec : DataFlashColumns
+        The decoded log (its ``columns`` and byte ``offsets`` per type).
+    t_before : float, optional
+        Time of the record before the buffer [s]: records before the first time stamp take it (default: the
+        first time stamp of the buffer, or 0 when there is none).
+
+    Returns
+    -------
+    dict
+        Type name -> time of each record [s] (``TimeUS``/``TimeMS``/legacy GPS time, else forward-filled).
+    """
     stamps = {}
     for name, cols in dec.columns.items():
         if "TimeUS" in cols:
@@ -323,8 +336,21 @@ def build_recording(path: Path, dec: col.DataFlashColumns, *, fmt_name: str, dec
 
 
 def log_defects(backward: dict[str, tuple[int, float]], dec: col.DataFlashColumns) -> list[Defect]:
-    """The defects of a decoded log: backward time steps (table -> (count, time of the first)), skipped
-    bytes, undecodable types, text lines not read and a cut last record."""
+    """The defects of a decoded log: backward time steps, skipped bytes, undecodable types, text lines not
+    read and a cut last record.
+
+    Parameters
+    ----------
+    backward : dict
+        Table name -> (number of backward time steps, time of the first [s]).
+    dec : DataFlashColumns
+        The decoded log (or any object with its ``skipped``, ``undecodable``, ``text_losses`` and
+        ``truncated_at`` fields, as the chunked reader's merged gaps).
+
+    Returns
+    -------
+    list of Defect
+    """
     defects = [Defect("non_monotonic", f"{n} backward time steps", channel=tname, t_start_s=t, count=n)
                for tname, (n, t) in backward.items()]
     for off, nbytes in dec.skipped:
@@ -347,7 +373,18 @@ _TEXT_FMT = re.compile(rb"(?:^|\n)\s*FMT,\s*\d+,\s*\d+,")
 
 
 def is_text_log(head: bytes) -> bool:
-    """Whether the first bytes of a file are a DataFlash text log (FMT lines, almost only printable)."""
+    """Whether the first bytes of a file are a DataFlash text log (FMT lines, almost only printable).
+
+    Parameters
+    ----------
+    head : bytes
+        The file's first bytes (its first 4096 bytes are checked for printable characters).
+
+    Returns
+    -------
+    bool
+        True when ``head`` holds an ``FMT`` line and at least 97 % of its first 4096 bytes are printable.
+    """
     if not _TEXT_FMT.search(head):
         return False
     sample = head[:4096]

@@ -47,7 +47,22 @@ Reduce = Callable[[str, "Table | None", Table], Table]
 
 
 def concat_tables(name: str, kept: Table | None, new: Table) -> Table:
-    """The default ``reduce``: ``kept`` followed by ``new`` (columns of both; units and meta of ``new``)."""
+    """The default ``reduce``: ``kept`` followed by ``new``.
+
+    Parameters
+    ----------
+    name : str
+        The table's name.
+    kept : Table or None
+        The rows kept from the previous chunks (None at the first chunk).
+    new : Table
+        This chunk's rows.
+
+    Returns
+    -------
+    Table
+        The columns present in both, units of ``new``, meta of ``kept`` (``new`` itself when ``kept`` is None).
+    """
     if kept is None:
         return new
     cols = {c: np.concatenate([np.asarray(kept.columns[c]), np.asarray(v)]) for c, v in new.columns.items()
@@ -355,8 +370,23 @@ def read_dataflash_chunked(path: str | Path, *, tables: Callable[[str], bool] | 
 def read_chunked(path: str | Path, *, tables: Callable[[str], bool] | None = None, reduce: Reduce | None = None
                  ) -> Recording:
     """A binary log through :func:`read_dataflash_chunked`; a text log, or a binary one the chunked reader
-    cannot follow (a type redefined mid-log), read whole and each table reduced once. Either way
-    ``meta["rates_hz"]`` holds the tables' median rates as logged."""
+    cannot follow (a type redefined mid-log), read whole and each table reduced once.
+
+    Parameters
+    ----------
+    path : str or Path
+        The DataFlash log (binary ``.bin`` or text ``.log``).
+    tables : callable, optional
+        ``tables(name) -> bool``: which message types to keep (default: all).
+    reduce : callable, optional
+        ``reduce(name, kept, new) -> Table`` merging each chunk's rows into those kept (default: the rows are
+        concatenated, :func:`concat_tables`).
+
+    Returns
+    -------
+    Recording
+        Its ``meta["rates_hz"]`` holds the tables' median rates as logged [Hz], before any reduction.
+    """
     path = Path(path)
     with open(path, "rb") as fh:
         head = fh.read(65536)

@@ -219,6 +219,21 @@ def impact_info(rec: Recording, t_release: float, t_entry: float) -> dict[str, A
 
     Without a velocity table the source says what the impact kind will use instead (its step 5): the
     barometer, differentiated before the entry, or the free fall.
+
+    Parameters
+    ----------
+    rec : Recording
+        The flight log's standard tables.
+    t_release : float
+        Release time of the dive [s], log clock.
+    t_entry : float
+        Water-entry time [s], log clock.
+
+    Returns
+    -------
+    dict
+        ``t_entry_s`` and ``fall_s`` [s]; ``entry_speed_mps`` [m/s] when the EKF velocity gives it; always
+        ``entry_speed_source``.
     """
     info: dict[str, Any] = {"t_entry_s": t_entry, "fall_s": t_entry - t_release}
     sp = entry_speed(rec, t_release, t_entry)

@@ -149,6 +149,11 @@ def companion_offset(rec: Recording, config: Mapping[str, Any], comp: Recording,
     names : (str, str)
         The companion's and the trial's names (``source``, ``reference`` of the result).
 
+    Returns
+    -------
+    ClockOffset
+        ``t_trial = t_companion + offset_s`` [s], with its standard error, the method and the correlation.
+
     Raises
     ------
     ParameterError
@@ -229,6 +234,17 @@ def align_trial(trial: Trial) -> Trial:
 
     A trial without ``companions`` is returned as it is.
 
+    Parameters
+    ----------
+    trial : Trial
+        A loaded trial; its ``companions`` key names the other recordings of it (relative to its file).
+
+    Returns
+    -------
+    Trial
+        A copy with ``clocks`` (one :class:`ClockOffset` per companion) and, for a takeoff or an impact
+        without them, ``t_command_s`` / ``impact_velocity_mps`` taken from a companion (their sources say so).
+
     Raises
     ------
     InputError
@@ -270,8 +286,21 @@ def align_trial(trial: Trial) -> Trial:
 
 
 def align_trials(trials: Sequence[Trial], failures: list[tuple[str, SuwaveError]] | None = None) -> list[Trial]:
-    """:func:`align_trial` of every trial with companions not aligned yet; with a ``failures`` list a trial
-    that cannot be aligned is appended to it as ``(file, error)`` and left out, else the error is raised."""
+    """:func:`align_trial` of every trial with companions not aligned yet.
+
+    Parameters
+    ----------
+    trials : sequence of Trial
+        Loaded trials; one without ``companions``, or already aligned, is kept as it is.
+    failures : list, optional
+        When given, a trial that cannot be aligned is appended to it as ``(file, error)`` and left out;
+        without it the error is raised.
+
+    Returns
+    -------
+    list of Trial
+        The trials, in their order, aligned onto their companions.
+    """
     out = []
     for t in trials:
         if not getattr(t, "clocks", ()) and hasattr(t, "config") and t.get("companions"):

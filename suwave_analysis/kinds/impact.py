@@ -210,7 +210,24 @@ def log_state(rec: Any, t: np.ndarray, f: np.ndarray, ff: FreeFall | None, t_ent
               g: float = G) -> list[tuple[str, float, str]]:
     """The flight log's own entry speeds, in step 5's order: ``[("ekf", v, label), ("baro", v, label)]``.
 
-    ``t``, ``f`` are the dive-axis reading in the recording's clock; a source the log lacks is left out.
+    Parameters
+    ----------
+    rec : Recording
+        The trial's recording (its velocity and ``altitude`` tables, log clock).
+    t, f : ndarray
+        The dive-axis specific force [m/s²] (reads +g at rest) and its times [s] on the recording's clock.
+    ff : FreeFall or None
+        The detected free fall (its start and bias); None gives no speed.
+    t_entry : float or None
+        Water entry [s]; None gives no speed.
+    g : float
+        Gravitational acceleration [m/s²].
+
+    Returns
+    -------
+    list of (str, float, str)
+        ``(source, speed [m/s], label)`` of each source the log has with a finite positive speed; a source
+        the log lacks is left out.
     """
     if ff is None or t_entry is None:
         return []

@@ -69,8 +69,21 @@ def sidecars_of(path: Path, root: Path) -> list[Path]:
 
 
 def companions_of(path: Path) -> list[Path]:
-    """The ``companions`` of a data file that exist (other recordings of its trial: their content is part of
-    the trial's cache key, since the comparison aligns them)."""
+    """The ``companions`` of a data file that exist.
+
+    They are other recordings of its trial: their content is part of the trial's cache key, since the
+    comparison aligns them.
+
+    Parameters
+    ----------
+    path : Path
+        The data file; relative companion names are taken against its folder.
+
+    Returns
+    -------
+    list of Path
+        The named companions that are files (none when the file's configuration cannot be resolved).
+    """
     from ..ingest.campaign import resolve_config
 
     try:

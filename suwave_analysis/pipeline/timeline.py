@@ -21,7 +21,30 @@ __all__ = ["log_entry", "timeline_results", "timeline_figures"]
 
 def log_entry(path: Path, rec: Any, found: Sequence[Any], chosen: Sequence[str], selector: str | None,
               kind: str | None, refusal: str | None = None) -> dict[str, Any]:
-    """What the report needs of one log: overview, segments found, the labels chosen and why others were not."""
+    """What the report needs of one log: overview, segments found, the labels chosen and why others were not.
+
+    Parameters
+    ----------
+    path : Path
+        The log file.
+    rec : Recording
+        Its recording (standard tables), summarised by :func:`log_overview`.
+    found : sequence of Segment
+        Every segment found in the log.
+    chosen : sequence of str
+        Labels (``"impact2"``) of the segments made into trials.
+    selector : str or None
+        The segment selector in force, if any.
+    kind : str or None
+        The declared kind, if any.
+    refusal : str, optional
+        Why no segment was found, when none was.
+
+    Returns
+    -------
+    dict
+        ``file``, ``overview``, ``segments`` (their dicts), ``chosen``, ``not_chosen`` (why) and ``refusal``.
+    """
     why = []
     if selector:
         why.append(f"not chosen by the selector {selector!r}")
@@ -35,8 +58,18 @@ def timeline_results(logs: Mapping[str, Mapping[str, Any]], trials: Sequence[Map
                      ) -> list[dict[str, Any]]:
     """The ``"logs"`` records: each log's segments with ``status`` (used/refused) and ``reason``.
 
-    ``logs`` maps the log's name (the prefix of its trials' names) to its :func:`log_entry`; ``trials`` are
-    the run's trial rows (name, status, error).
+    Parameters
+    ----------
+    logs : mapping
+        The log's name (the prefix of its trials' names) -> its :func:`log_entry`.
+    trials : sequence of mapping
+        The run's trial rows (``name``, ``status``, ``error``).
+
+    Returns
+    -------
+    list of dict
+        Per log: ``log``, ``file``, ``refusal`` and ``segments`` (name, kind, n, ``t0_s``, ``t1_s``,
+        ``t_event_s`` [s], ``status`` "used" or "refused", ``reason``).
     """
     rows = {t["name"]: t for t in trials}
     out = []
@@ -60,7 +93,21 @@ def timeline_results(logs: Mapping[str, Mapping[str, Any]], trials: Sequence[Map
 
 def timeline_figures(logs: Mapping[str, Mapping[str, Any]], records: Sequence[Mapping[str, Any]]
                      ) -> list[dict[str, Any]]:
-    """One timeline figure spec per log (``kind "log"``, ``step "segments"``), every segment labelled."""
+    """One timeline figure spec per log (``kind "log"``, ``step "segments"``), every segment labelled.
+
+    Parameters
+    ----------
+    logs : mapping
+        Log name -> its :func:`log_entry` (its ``overview`` is drawn).
+    records : sequence of mapping
+        The ``"logs"`` records of :func:`timeline_results` (segments with ``status`` and ``reason``).
+
+    Returns
+    -------
+    list of dict
+        One :func:`~suwave_analysis.report.specs_segments.segment_timeline_spec` per record, with ``kind``,
+        ``step``, ``scope`` and the ``trials`` it shows.
+    """
     out = []
     for rec in records:
         lg = logs[rec["log"]]

@@ -31,7 +31,24 @@ Keys = Callable[[str, Table], Sequence[str]]
 
 def bucket_extremes(tab: Table, keys: Sequence[str], origin: float, width: float) -> Table:
     """The rows of ``tab`` that are first, last, or the minimum or maximum of a ``keys`` column in their
-    bucket ``floor((t - origin) / width)``, in their original order."""
+    bucket ``floor((t - origin) / width)``, in their original order.
+
+    Parameters
+    ----------
+    tab : Table
+        The table to thin.
+    keys : sequence of str
+        Columns whose minimum and maximum per bucket are kept (NaN never chosen while a number is there).
+    origin : float
+        Time where bucket 0 starts [s].
+    width : float
+        Bucket width [s].
+
+    Returns
+    -------
+    Table
+        The kept rows, every column, with ``tab``'s units and meta (``tab`` itself when it is empty).
+    """
     t = np.asarray(tab.t_s, float)
     if not t.size:
         return tab

@@ -314,8 +314,23 @@ def wanted_tables(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS
 
 
 def display_keys(channels: Sequence[str] = (), plots: Sequence[PlotDef] = PLOTS) -> Any:
-    """``keys(table_name, table) -> columns`` the panels and ``channels`` draw from that table (the
-    columns :class:`~.decimate.BucketExtremes` keeps the extremes of); none for the event tables."""
+    """``keys(table_name, table) -> columns`` the panels and ``channels`` draw from that table.
+
+    Those are the columns :class:`~.decimate.BucketExtremes` keeps the extremes of; none for the event tables.
+
+    Parameters
+    ----------
+    channels : sequence of str
+        Extra channels asked for, as ``table.column`` or ``table/column``.
+    plots : sequence of PlotDef
+        The panel definitions whose ``sources`` (table and column patterns) are matched.
+
+    Returns
+    -------
+    callable
+        ``keys(name, table) -> list of str``: the table's numeric columns that a panel or ``channels`` draws
+        (memoised per table name and column set).
+    """
     pats = [(re.compile(t), re.compile(c)) for pd in plots for t, c in pd.sources]
     events = {name for name, _, _ in EVENTS}
     known: dict[tuple[str, tuple[str, ...]], list[str]] = {}  # asked again for every chunk of a table

@@ -27,14 +27,38 @@ REFUSED_COLOUR = "#9e9e9e"  #: a segment found but not analysed
 
 
 def kind_colour(kind: str) -> str:
-    """The hex colour a kind declares (:attr:`~suwave_analysis.kinds.registry.TrialKind.colour`); grey if unknown."""
+    """The hex colour a kind declares (:attr:`~suwave_analysis.kinds.registry.TrialKind.colour`); grey if unknown.
+
+    Parameters
+    ----------
+    kind : str
+        A trial kind's name (``"impact"``, ``"takeoff"``, ...).
+
+    Returns
+    -------
+    str
+        ``"#rrggbb"``.
+    """
     return to_hex(get_kind(kind).colour if kind in kind_names() else "tab:gray")
 
 _ALTITUDE = (("BARO", "Alt"), ("BARO[0]", "Alt"), ("VFR_HUD", "alt"))
 
 
 def envelope(t: np.ndarray, y: np.ndarray, max_points: int) -> tuple[np.ndarray, np.ndarray]:
-    """Min and max per bucket of a long series (at most ``max_points`` points), so that short peaks survive."""
+    """Min and max per bucket of a long series (at most ``max_points`` points), so that short peaks survive.
+
+    Parameters
+    ----------
+    t, y : ndarray
+        Times [s] and values of the series.
+    max_points : int
+        Most points returned; a series no longer is returned as it is.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Each bucket's first time twice, and its minimum then maximum (a trailing partial bucket is dropped).
+    """
     t, y = np.asarray(t, float), np.asarray(y, float)
     if t.size <= max_points:
         return t, y
@@ -46,8 +70,21 @@ def envelope(t: np.ndarray, y: np.ndarray, max_points: int) -> tuple[np.ndarray,
 
 
 def log_overview(rec: Any, max_points: int = 20000) -> dict[str, Any]:
-    """``{"t0_s", "channels": [{"name", "unit", "t", "y"}]}``: the log's overview channels (module docstring),
-    times from the log's first sample ``t0_s`` (in the log's clock)."""
+    """The log's overview channels (module docstring), times from the log's first sample.
+
+    Parameters
+    ----------
+    rec : Recording
+        The log's standard tables (``accel``, ``throttle``, ``thrust``, an altitude; those present are drawn).
+    max_points : int
+        Most points per channel (longer ones are reduced to their :func:`envelope`).
+
+    Returns
+    -------
+    dict
+        ``{"t0_s", "channels": [{"name", "unit", "t", "y"}]}``: ``t0_s`` the first sample in the log's
+        clock [s], ``t`` [s] from it, as lists.
+    """
     chans: list[tuple[str, str, np.ndarray, np.ndarray]] = []
     if "accel" in rec.tables:
         acc = rec.tables["accel"]
@@ -98,6 +135,14 @@ def segment_timeline_spec(log: str, overview: Mapping[str, Any], segments: Seque
         or its trial failed); segments not in it count as used.
     refusal : str, optional
         Why the whole log gave no segment (a note on the figure).
+    title : str, optional
+        The figure's title (default: the log's name and its counts of segments used and refused).
+
+    Returns
+    -------
+    dict
+        A figure spec (one panel per overview channel, each segment a shaded span) with a ``table`` of the
+        segments (window [s], status, reason).
     """
     t0 = float(overview.get("t0_s", 0.0))
     spans, rows = [], []

@@ -64,13 +64,35 @@ def make_takeoff_with_log(folder: str | PathLike[str], name: str = "takeoff", *,
 
     Parameters
     ----------
+    folder : str or PathLike
+        Where the files are written (created if missing).
+    name : str
+        Stem of the files (``<name>.csv``, ``<name>_ap.bin``, ``<name>.toml``).
+    seed : int
+        Seed of every random draw (the command time, the boot clock, the rotation, the noise).
     boot_s : float, optional
         The log's clock at the capture's first frame [s] (default: uniform in 5..800 s).
+    vicon_rate_hz, imu_rate_hz, rcou_rate_hz : float
+        Rates of the capture, of the log's ``IMU`` and of its ``RCOU`` [Hz].
+    imu_marker : str
+        The marker whose point's specific force the IMU reads (the sidecar's ``clock_marker``).
+    lead_s : float
+        How long the log starts before the capture [s].
+    step_us : float
+        RCOU channel 3 from the command on [µs] (1000 µs before).
+    t_end_s : float
+        Model time simulated after the command [s].
     pre_s : float
         Capture before the command [s]: the vehicle is set into the water by hand (a rigid translation of
         smooth bumps, over 0.5 s before the command), then still.
     noise : Noise, optional
         Default ``Noise.preset("realistic")``; the IMU noise is its ``accel_g``.
+
+    Returns
+    -------
+    dict
+        ``vicon``, ``log``, ``sidecar`` (paths) and the truth: ``clock_offset_s`` (``-boot_s``),
+        ``t_command_s`` (Vicon clock) [s], ``imu_period_s`` [s], ``imu_marker``, ``seed``.
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

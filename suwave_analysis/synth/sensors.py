@@ -233,6 +233,10 @@ def drop_timeline(
         Time floating at rest after the impact [s].
     settle_s : float
         Time constant of the relaxation to 1 g [s].
+    fall_s : float, optional
+        Free-fall time before the entry [s] (default, and at most, ``v_impact_mps / g``).
+    descent_accel_mps2 : float
+        Downward acceleration of the powered dive before the free fall [m/s^2].
 
     Returns
     -------
@@ -329,8 +333,23 @@ def _rotor(T: np.ndarray, t: np.ndarray, T_full: float, rotor_hz_full: float) ->
 
 def throttle_step(t_start_s: float, t_end_s: float, t_step_s: float, rate_hz: float = 50.0
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """An autopilot's logged throttle command: 0 before ``t_step_s``, 1 from it, at ``rate_hz`` from ``t_start_s``
-    to ``t_end_s`` [s], plus one sample at the step itself (the loop tick that changed it)."""
+    """An autopilot's logged throttle command: 0 before ``t_step_s``, 1 from it, plus one sample at the step
+    itself (the loop tick that changed it).
+
+    Parameters
+    ----------
+    t_start_s, t_end_s : float
+        First sample, and the end (excluded) of the regular samples [s].
+    t_step_s : float
+        Time of the step [s].
+    rate_hz : float
+        Logging rate [Hz].
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Sample times [s] and the command (0 or 1).
+    """
     t = np.union1d(np.arange(float(t_start_s), float(t_end_s), 1.0 / rate_hz), [float(t_step_s)])
     return t, (t >= t_step_s).astype(float)
 

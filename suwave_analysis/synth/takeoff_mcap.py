@@ -20,7 +20,27 @@ THROTTLE_TOPIC = "/throttle"  #: topic of the takeoff MCAP's throttle command (s
 
 
 def marker_positions_of(result: Any, marker_set: Mapping[str, Mapping[str, Any]], t: np.ndarray) -> dict[str, np.ndarray]:
-    """``{name: (n, 3)}`` N-frame positions [m] from the takeoff result's ``marker_positions``."""
+    """``{name: (n, 3)}`` N-frame positions [m] from the takeoff result's ``marker_positions``.
+
+    Parameters
+    ----------
+    result : takeoff result
+        A simulation result with ``marker_positions(marker_set, t)`` (a mapping or a DataFrame).
+    marker_set : mapping
+        ``name -> {body, u_mm, v_mm, z_mm}`` of the markers wanted.
+    t : ndarray
+        Times [s] of the result's clock.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Each marker's positions, shape ``(len(t), 3)`` [m].
+
+    Raises
+    ------
+    ModelError
+        A marker's three columns are not in the result's table.
+    """
     pos = result.marker_positions(marker_set, t)
     out: dict[str, np.ndarray] = {}
     if isinstance(pos, Mapping):
@@ -42,8 +62,44 @@ def write_takeoff_mcap(path: Path, res: Any, t_sim: np.ndarray, idx: np.ndarray,
                        g: float = 9.81) -> dict[str, str]:
     """A ROS 2 recording of the takeoff: PoseStamped of wing and body from a motion-capture bridge (published
     only while >= 3 markers of the body are seen), the body IMU (sensor_msgs/Imu) at twice the rate, and the
-    throttle command ``(t, value)`` when given (std_msgs/Float64 on :data:`THROTTLE_TOPIC`); ``g`` [m/s²] is
-    the model's gravity (the IMU reads the specific force)."""
+    throttle command when given (std_msgs/Float64 on :data:`THROTTLE_TOPIC`).
+
+    Parameters
+    ----------
+    path : Path
+        The MCAP file to write.
+    res : takeoff result
+        The simulation (its ``marker_positions``).
+    t_sim : ndarray
+        The simulation's times [s].
+    idx : ndarray
+        Index into ``t_sim`` of each IMU sample.
+    t_file : ndarray
+        File time of each IMU sample [s] (from ``MCAP_START_NS``).
+    sub : int
+        IMU samples per capture frame (a pose every ``sub``-th IMU sample).
+    markers : mapping
+        The marker set, ``name -> {body, u_mm, v_mm, z_mm}``.
+    seen : mapping
+        ``"<subject>:<marker>" -> (n_frames, 3)`` captured positions, NaN where the marker is unseen.
+    subject : str
+        The Vicon subject (names the topics).
+    water : float
+        Lab height of the water surface [m].
+    noise : Noise
+        Its ``mocap_m`` [m] perturbs the poses, its ``accel_g`` [g] the IMU.
+    rng : numpy.random.Generator
+        Source of the noise.
+    throttle : (ndarray, ndarray), optional
+        ``(t [s], value)`` of the throttle command, file clock.
+    g : float
+        The model's gravity [m/s²] (the IMU reads the specific force).
+
+    Returns
+    -------
+    dict
+        ``{"wing_topic", "body_topic"}``: the pose topics written.
+    """
     # pivot and unit-axis points of each body give positions and angles without relying on state names
     probe = {"_Wo": {"body": "W", "u_mm": 0.0, "v_mm": 0.0, "z_mm": 0.0},
              "_Wx": {"body": "W", "u_mm": 1000.0, "v_mm": 0.0, "z_mm": 0.0},

@@ -131,6 +131,17 @@ def capture_yaw(pos: Mapping[str, np.ndarray]) -> float:
     offset z plus the frame offset), so ψ minimises its variance over time, pooled over the markers: a
     sinusoid in 2ψ, minimised exactly within the kinds' bound ±:data:`~suwave_analysis.kinds.takeoff.YAW_BOUND`
     (without horizontal motion it is flat, and any ψ in the bound is as good).
+
+    Parameters
+    ----------
+    pos : mapping
+        Marker name -> ``(n, 3)`` lab positions (X, Y horizontal, Z up) [m], NaN where unseen; a marker seen
+        in fewer than two frames is ignored.
+
+    Returns
+    -------
+    float
+        ψ [rad], within ±``YAW_BOUND`` (the smallest |ψ| among equally good ones).
     """
     sxx = sxy = syy = 0.0
     for p in pos.values():
