@@ -389,8 +389,13 @@ class _TrialModel:
         return getattr(self._m, name)
 
 
-def write_campaign(out: Path, kind: str, drawn: Drawn | None, seed: int) -> dict[str, Any]:
-    """Write one campaign of ``kind`` (real formats, realistic noise, trial-to-trial variation)."""
+def write_campaign(out: Path, kind: str, drawn: Drawn | None, seed: int, tilt_deg: float = 0.0) -> dict[str, Any]:
+    """Write one campaign of ``kind`` (real formats, realistic noise, trial-to-trial variation).
+
+    ``tilt_deg``: each drop enters with its sensing axis tilted by U(0, tilt_deg) from the vertical (the
+    entry attitude, docs/model.md §6), in a random direction (drawn from a generator of its own, so the
+    other draws do not change).
+    """
     from suwave_analysis.kinds.registry import make_model as resolve_model
 
     rng = np.random.default_rng([seed, 77])
@@ -406,6 +411,8 @@ def write_campaign(out: Path, kind: str, drawn: Drawn | None, seed: int) -> dict
     truth = []
     speeds = list(np.clip(np.linspace(2.5, 9.0, n) + rng.uniform(-0.3, 0.3, n), 2.0, 10.0))
     v_true = [v * (1 + rng.uniform(-0.01, 0.01)) for v in speeds]  # ±1 % drop speed
+    trng = np.random.default_rng([seed, 78])  # entry attitude: tilt and its direction per drop [deg]
+    tilts = [(float(a), float(b)) for a, b in zip(trng.uniform(0.0, tilt_deg, n), trng.uniform(0.0, 360.0, n))]
     if kind == "takeoff":
         var["takeoff_format"] = str(rng.choice(["vicon", "mcap"]))
     for i in range(n):
@@ -422,7 +429,9 @@ def write_campaign(out: Path, kind: str, drawn: Drawn | None, seed: int) -> dict
             var = dict(var, t_command_s=float(rng.uniform(0.3, 1.0)), thrust_format="rcbenchmark" if i % 4 == 3 else "plain")
             tt = synth_campaign._thrust_trial(out / kind, i, n, tm, hidden, r, s, NOISE, var, seed)
         elif kind == "impact":
-            tt = synth_campaign._impact_trial(out / kind, i, n, tm, hidden, r, s, NOISE, dict(var, velocities=v_true), seed)
+            ov["_tilt_deg"] = tilts[i][0]
+            tt = synth_campaign._impact_trial(out / kind, i, n, tm, hidden, r, s, NOISE,
+                                              dict(var, velocities=v_true, tilts_deg=tilts), seed)
             _set_sidecar(tt.sidecar, "impact_velocity_mps", round(speeds[i], 2))  # the nominal speed
         else:
             tt = synth_campaign._takeoff_trial(out / kind, i, n, tm, hidden, r, s, NOISE, var, seed)

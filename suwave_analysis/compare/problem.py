@@ -137,6 +137,7 @@ class ComparisonProblem:
             params.add(replace(p, vary=name in fit))
         if fit:
             self._hold_degenerate(fit)
+        self._hold_one()
         self._nuis: list[dict[str, str]] = []
         for m in self.measurements:
             names = {}
@@ -207,6 +208,25 @@ class ComparisonProblem:
             _, m, n = min(found, key=lambda f: f[0])
             m.nuisance.replace(replace(m.nuisance[n], vary=False))
             m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: same effect as fitted {k}"
+
+    def _hold_one(self) -> None:
+        """Hold, in one trial, a nuisance that is free in every trial and together trades with a shared gain.
+
+        A drop's entry attitude (``tilt``: the dive axis reads ``cos(tilt)`` of the specific force) free in
+        every drop would absorb any gain common to all of them (a mounting tilt, a sensor gain) and leave it
+        unidentifiable. The kind lists such nuisances (``Measurement.hold_one``); when one is free in every
+        trial it is held at its estimate in the trial with the smallest one (where a cosine is flattest:
+        the estimate's error matters least), and its source says why.
+        """
+        names = {n for m in self.measurements for n in getattr(m, "hold_one", ())}
+        for n in sorted(names):
+            has = [m for m in self.measurements if n in m.nuisance]
+            if len(has) < 2 or not all(m.nuisance[n].vary for m in has):
+                continue
+            m = min(has, key=lambda m: abs(m.nuisance[n].value))
+            m.nuisance.replace(replace(m.nuisance[n], vary=False))
+            m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: free in every trial it would trade " \
+                                   "with a gain they share"
 
     # ------------------------------------------------------------------ values
     def initial_values(self) -> dict[str, float]:

@@ -217,6 +217,9 @@ class Measurement:
     kind: ClassVar[str] = ""
     #: sidecar key -> (model parameter, conversion to SI)
     config_params: ClassVar[dict[str, tuple[str, Callable[[float], float]]]] = {}
+    #: nuisances that, free in every trial, together trade with a gain the trials share: the comparison
+    #: holds each in one trial (:meth:`~suwave_analysis.compare.problem.ComparisonProblem._hold_one`)
+    hold_one: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, trial: Trial, model: Any, name: str, table: str | None = None,
                  options: Mapping[str, Any] | None = None) -> None:

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any, ClassVar, Iterable, Mapping
 
 import numpy as np
 
@@ -56,8 +56,9 @@ from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
-           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "CONFIG_PARAMS",
-           "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
+           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "entry_tilt",
+           "CONFIG_PARAMS", "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S",
+           "TILT_TOL_DEG"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
 CONFIG_PARAMS = {
@@ -75,6 +76,10 @@ AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
 BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall bias
 _AXES = ("a_x", "a_y", "a_z")
+#: the entry attitude is fitted within this of its three-axis estimate, and held at 0 below it: the
+#: apparent tilt a cross-axis coupling of 8 % on both transverse axes gives (atan(0.08 sqrt 2) = 6.5 deg) [deg]
+TILT_TOL_DEG = 7.0
+TILT_MAX_DEG = 60.0  #: largest entry tilt fitted [deg]
 _SPEED_TOL = {"sidecar": 0.10, "drop_height": 0.10, "free_fall": 0.15}  #: relative bounds of the fitted v0
 
 
@@ -259,6 +264,35 @@ def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.nda
     return v, x
 
 
+def entry_tilt(trial: Trial, tab: Any, t: np.ndarray, ff: FreeFall | None, window: tuple[float, float]
+               ) -> float | None:
+    """The drop's entry attitude from its three axes: the tilt of the dive axis from the specific force [rad].
+
+    In the water the specific force points along the motion (the vertical, docs/model.md §6), so the
+    direction of the summed, bias-corrected three-axis reading over the comparison ``window`` (file's
+    clock, rebased as ``t``) is the vertical in the sensor's frame; the tilt is its angle from the
+    ``decel_axis``. The per-axis biases are the means over the free fall ``ff`` (zero without one). None
+    when the table lacks one of ``a_x``, ``a_y``, ``a_z`` or the window has no finite sample.
+    """
+    if not set(_AXES) <= set(tab.columns):
+        return None
+    axis = str(trial.get("decel_axis", "+x") or "+x").strip().lower()
+    sign = -1.0 if axis.startswith("-") else 1.0
+    a = np.stack([np.asarray(tab.columns[c], float) for c in _AXES], axis=1)
+    if ff is not None:
+        quiet = (t >= ff.t_start_s + TRIM_S) & (t <= ff.t_end_s - TRIM_S) & np.isfinite(a).all(axis=1)
+        if quiet.sum() >= 5:
+            a = a - a[quiet].mean(axis=0)
+    sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(a).all(axis=1)
+    if not sel.any():
+        return None
+    s = a[sel].sum(axis=0)
+    k = _AXES.index(f"a_{axis[-1]}")
+    along = sign * s[k]
+    across = math.hypot(*(s[j] for j in range(3) if j != k))
+    return float(math.atan2(across, along)) if along > 0 else None
+
+
 class ImpactMeasurement(Measurement):
     """One drop (see the module docstring).
 
@@ -274,6 +308,8 @@ class ImpactMeasurement(Measurement):
 
     kind = "impact"
     config_params = CONFIG_PARAMS
+    #: free in every drop, the tilts would absorb any gain the drops share: held in one (compare.problem)
+    hold_one: ClassVar[tuple[str, ...]] = ("tilt",)
 
     def __init__(self, trial: Trial, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
                  references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> None:
@@ -328,12 +364,31 @@ class ImpactMeasurement(Measurement):
                            "estimated")
         self._add_nuisance("v0", v0, v0 * (1 - vtol), v0 * (1 + vtol), "m/s", "entry speed", self.speed.label)
         self.window = (t_entry, t_entry + t_C + after_C)
+        self._add_tilt(entry_tilt(trial, trial.recording.tables[table], t, ff, self.window))
         lead = LEAD_S if ff is None else min(LEAD_S, max(0.0, t_entry - ff.t_start_s))
         sel = (t >= self.window[0] - lead) & (t <= self.window[1])
         self.t_s = t[sel]
         self._add_channel("specific_force", f[sel], "m/s^2", source=f)
         self._fill_sigmas(0.05 * G)
         self.window_s = max(8.0 * dt, t_C / 10.0)
+
+    def _add_tilt(self, tilt: float | None) -> None:
+        """The entry attitude ``tilt`` (the dive axis reads ``cos(tilt)`` of the specific force), from the
+        three-axis estimate: fitted within ±:data:`TILT_TOL_DEG` of it when it exceeds that (what a
+        cross-axis coupling alone can fake), else held at 0 (its cosine is within 1 - cos(TILT_TOL_DEG)
+        of 1, and free it would trade with a shared gain)."""
+        tol = math.radians(TILT_TOL_DEG)
+        if tilt is None:
+            self._add_nuisance("tilt", 0.0, 0.0, 0.0, "rad", "entry attitude: tilt of the dive axis",
+                               "no three-axis reading: held at 0", vary=False)
+        elif tilt <= tol:
+            self._add_nuisance("tilt", 0.0, 0.0, tol, "rad", "entry attitude: tilt of the dive axis",
+                               f"three-axis estimate {math.degrees(tilt):.1f} deg, within {TILT_TOL_DEG:g} deg: "
+                               "held at 0", vary=False)
+        else:
+            self._add_nuisance("tilt", tilt, tilt - tol, min(tilt + tol, math.radians(TILT_MAX_DEG)), "rad",
+                               "entry attitude: tilt of the dive axis",
+                               f"three-axis estimate {math.degrees(tilt):.1f} deg")
 
     @staticmethod
     def _coarse_entry(t: np.ndarray, f: np.ndarray, i_peak: int, level: float) -> float:
@@ -360,7 +415,7 @@ class ImpactMeasurement(Measurement):
 
     def predict(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_entry"]
-        return {"specific_force": nvals["bias"] + self._sf(mvals, nvals["v0"], tau)}
+        return {"specific_force": nvals["bias"] + math.cos(nvals.get("tilt", 0.0)) * self._sf(mvals, nvals["v0"], tau)}
 
     def signals(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         r = self.simulate(mvals, nvals["v0"])
@@ -376,7 +431,8 @@ class ImpactMeasurement(Measurement):
         v = np.where(tau < 0, nvals["v0"], at(r.v_mps, nvals["v0"]))
         a_dec = np.where(tau < 0, -G, at(r.a_dec_mps2, -G))
         return {"t_since_entry_s": tau, "x": x, "v": v, "a_dec": a_dec,
-                "specific_force": self._sf(mvals, nvals["v0"], tau), "immersed": (tau >= 0).astype(float)}
+                "specific_force": math.cos(nvals.get("tilt", 0.0)) * self._sf(mvals, nvals["v0"], tau),
+                "immersed": (tau >= 0).astype(float)}
 
     def events(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[dict[str, Any]]:
         r = self.simulate(mvals, nvals["v0"])
@@ -384,7 +440,7 @@ class ImpactMeasurement(Measurement):
         y = self.channels["specific_force"].y
         sel = self.in_window & np.isfinite(y)
         t = self.t_s[sel]
-        a = y[sel] - bias - G
+        a = (y[sel] - bias) / math.cos(nvals.get("tilt", 0.0)) - G  # the deceleration along the motion
         pk_m = tp_m = xmax_m = tC_m = float("nan")
         if t.size >= 3:
             i = int(np.argmax(a))

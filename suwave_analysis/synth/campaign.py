@@ -448,7 +448,10 @@ def _impact_trial(folder: Path, i: int, n: int, model: Any, hidden: dict | None,
                                          rest_after_s=float(rng.uniform(0.5, 0.8)), t_phase=float(rng.random()))
     axis = var.get("decel_axis", "+x")
     rng_g = var.get("accel_range_g", 16.0)
-    a, sens = sensors.accelerometer(f, decel_axis=axis, noise=noise, rng=rng, range_g=rng_g)
+    tilt = var.get("tilts_deg")  # per drop: (tilt, azimuth) of the entry attitude [deg]
+    tilt = (0.0, 0.0) if tilt is None else tuple(map(math.radians, tilt[i]))
+    a, sens = sensors.accelerometer(f, decel_axis=axis, noise=noise, rng=rng, range_g=rng_g, tilt_rad=tilt[0],
+                                    tilt_azimuth_rad=tilt[1])
     path = folder / f"drop_{i + 1:02d}.csv"
     writers.write_accel_csv(path, t, a, sample_rate_hz=rate,
                             metadata={"device": "synthetic 3-axis MEMS logger",

@@ -15,6 +15,7 @@ Conventions (docs/model.md §6):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import Callable, Mapping
 
@@ -249,12 +250,17 @@ def accelerometer(
     noise: Noise,
     rng: np.random.Generator,
     range_g: float | None = 16.0,
+    tilt_rad: float = 0.0,
+    tilt_azimuth_rad: float = 0.0,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Three-axis accelerometer samples [m/s^2] from the specific force along the dive axis.
 
     The dive-axis signal goes on ``decel_axis`` (``"+x"``, ``"-z"``, ...: the axis that reads positive while
-    the wing decelerates); the other two axes see a fixed cross-axis fraction of it. Then per-axis bias,
-    white noise, clipping at ±``range_g`` and quantisation to ``noise.accel_bits`` over the full range.
+    the wing decelerates); the other two axes see a fixed cross-axis fraction of it. A drop's entry
+    attitude (docs/model.md §6) tilts the sensing axis by ``tilt_rad`` from the direction of the specific
+    force (the vertical, at rest and in the water): that axis reads ``f cos(tilt)`` and the other two share
+    ``f sin(tilt)`` by ``tilt_azimuth_rad``. Then per-axis bias, white noise, clipping at ±``range_g`` and
+    quantisation to ``noise.accel_bits`` over the full range.
 
     Returns
     -------
@@ -269,7 +275,10 @@ def accelerometer(
     sign = 1.0 if decel_axis[0] == "+" else -1.0
     k = AXES[decel_axis[1]]
     cross = rng.uniform(-noise.accel_cross_axis, noise.accel_cross_axis, 3) if noise.accel_cross_axis else np.zeros(3)
-    cross[k] = sign
+    cross[k] = sign * math.cos(tilt_rad)
+    others = [j for j in range(3) if j != k]
+    cross[others[0]] += math.sin(tilt_rad) * math.cos(tilt_azimuth_rad)
+    cross[others[1]] += math.sin(tilt_rad) * math.sin(tilt_azimuth_rad)
     a = f[:, None] * cross[None, :]
     bias = rng.uniform(-noise.accel_bias_g, noise.accel_bias_g, 3) * G0 if noise.accel_bias_g else np.zeros(3)
     a = a + bias
