@@ -397,6 +397,11 @@ class ComparisonProblem:
             out[m.name] = rec
         return out
 
+    def alternative_starts(self) -> dict[str, float]:
+        """The measurements' data-only second starts of free nuisances, ``{"<trial>:<name>": value}``."""
+        return {names[k]: float(v) for m, names in zip(self.measurements, self._nuis)
+                for k, v in getattr(m, "alternative_starts", {}).items() if k in names and self.params[names[k]].vary}
+
     def n_fitted(self, trial: str) -> int:
         """Free parameters that shape one trial's residual (its nuisance plus the shared fitted ones)."""
         i = [m.name for m in self.measurements].index(trial)

@@ -205,6 +205,8 @@ class Measurement:
         Per-measurement nuisance parameters (plain names such as ``"t_cmd"``).
     nuisance_source : dict of str to str
         Where each nuisance start value came from (``"sidecar"``, ``"command column"``, ``"estimated"``).
+    alternative_starts : dict of str to float
+        A second, data-only start of some nuisances (used by the diagnosis's cold restarts).
     window : tuple of float
         Comparison window (start, end) in the file's clock [s].
     window_s : float
@@ -234,6 +236,9 @@ class Measurement:
         self.channels: dict[str, ChannelData] = {}
         self.nuisance = Parameters()
         self.nuisance_source: dict[str, str] = {}
+        #: a second start of some nuisances, from the data alone (impact: the detected entry), for refits
+        #: whose model moved the first (a grid search against the base model) into another basin
+        self.alternative_starts: dict[str, float] = {}
         self.window = (0.0, 0.0)
         self.window_s = 0.1
         self.t_ref_s = 0.0

@@ -56,7 +56,7 @@ from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
-           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "entry_tilt",
+           "find_free_fall", "find_entry", "entry_speed", "drop_entry_speed", "integrate_depth", "entry_tilt", "measured_stop", "unclipped",
            "CONFIG_PARAMS", "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S",
            "TILT_TOL_DEG"]
 
@@ -75,6 +75,8 @@ TRIM_S = 0.02  #: the bias is the mean over the free fall less this at each end 
 AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
 BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall bias
+ENTRY_TOL_S = 0.02  #: the entry time is fitted within this of its estimates [s]
+CLIP_FRACTION = 0.999  #: a reading at this fraction of the declared full scale is on the rail (a gap)
 _AXES = ("a_x", "a_y", "a_z")
 #: the entry attitude is fitted within this of its three-axis estimate, and held at 0 below it: the
 #: apparent tilt a cross-axis coupling of 8 % on both transverse axes gives (atan(0.08 sqrt 2) = 6.5 deg) [deg]
@@ -264,6 +266,33 @@ def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.nda
     return v, x
 
 
+def unclipped(tab: Any, f: np.ndarray) -> np.ndarray:
+    """``f`` with the samples at the table's declared accelerometer full scale (``meta["full_scale"]``, the
+    ingest's ``accel_range_g``) made gaps: a reading on the rail is not a measurement of the force."""
+    rail = (tab.meta.get("full_scale") or {}).get("accel") if isinstance(tab.meta, Mapping) else None
+    if not rail:
+        return f
+    return np.where(np.abs(f) >= CLIP_FRACTION * float(rail), np.nan, f)
+
+
+def measured_stop(t: np.ndarray, f: np.ndarray, t_entry: float, bias: float, v0: float, tilt: float = 0.0,
+                  g: float = G) -> float | None:
+    """Point C of the measured drop: when the deceleration ``(f - bias) / cos(tilt) - g`` integrated from
+    ``v0`` at ``t_entry`` brings the speed to zero [s after entry]; None when it never does."""
+    sel = (t > t_entry) & np.isfinite(f)
+    if sel.sum() < 3:
+        return None
+    tt = np.concatenate(([t_entry], t[sel]))
+    a = np.concatenate(([0.0], (f[sel] - bias) / math.cos(tilt) - g))
+    v, _ = integrate_depth(tt, a, v0)
+    stop = np.flatnonzero(v <= 0.0)
+    if not stop.size or stop[0] == 0:
+        return None
+    k = int(stop[0])
+    w = v[k - 1] / (v[k - 1] - v[k])
+    return float(tt[k - 1] + w * (tt[k] - tt[k - 1]) - t_entry)
+
+
 def entry_tilt(trial: Trial, tab: Any, t: np.ndarray, ff: FreeFall | None, window: tuple[float, float]
                ) -> float | None:
     """The drop's entry attitude from its three axes: the tilt of the dive axis from the specific force [rad].
@@ -319,6 +348,7 @@ class ImpactMeasurement(Measurement):
         super().__init__(trial, model, name, table, options)
         after_C = float(self.options.get("after_C_s", AFTER_C_S))
         t, f, mag = dive_axis(trial, trial.recording.tables[table], name)
+        f = unclipped(trial.recording.tables[table], f)
         t = self._rebase(t)
         refs = [(n, self._rebase(tr), m) for n, tr, m in references]
         self._t_all, self._f_all = t, f
@@ -360,11 +390,22 @@ class ImpactMeasurement(Measurement):
         self._add_nuisance("bias", bias0, bias0 - bias_tol, bias0 + bias_tol, "m/s^2",
                            "accelerometer bias along the dive axis",
                            "free-fall mean" if ff is not None else "zero (no free fall)")
-        self._add_nuisance("t_entry", t_entry, t_entry - 0.02, t_entry + 0.02, "s", "water entry in the file's clock",
-                           "estimated")
+        # within 20 ms of the grid search's entry, and of the detected one: a model that misses an effect
+        # moves the grid search's (a strong drag or lag shifts the best match), never the reading's rise
+        t_lo = min(t_entry, t_detected if t_detected is not None else t_entry)
+        t_hi = max(t_entry, t_detected if t_detected is not None else t_entry)
+        self._add_nuisance("t_entry", t_entry, t_lo - ENTRY_TOL_S, t_hi + ENTRY_TOL_S, "s",
+                           "water entry in the file's clock", "estimated")
+        if t_detected is not None:
+            self.alternative_starts["t_entry"] = float(t_detected)
         self._add_nuisance("v0", v0, v0 * (1 - vtol), v0 * (1 + vtol), "m/s", "entry speed", self.speed.label)
         self.window = (t_entry, t_entry + t_C + after_C)
         self._add_tilt(entry_tilt(trial, trial.recording.tables[table], t, ff, self.window))
+        # the window ends after point C, the model's or the measured one, whichever comes first: past the
+        # vehicle's stop the one-dimensional model of docs/model.md §3 is not compared (it rises again)
+        t_stop = measured_stop(t, f, t_entry, bias0, v0, self.nuisance["tilt"].value, g)
+        if t_stop is not None and t_stop < t_C:
+            self.window = (t_entry, t_entry + t_stop + after_C)
         lead = LEAD_S if ff is None else min(LEAD_S, max(0.0, t_entry - ff.t_start_s))
         sel = (t >= self.window[0] - lead) & (t <= self.window[1])
         self.t_s = t[sel]

@@ -61,6 +61,10 @@ class ProblemView:
     def residual(self, values: Mapping[str, float]) -> np.ndarray:
         return self.problem.residual(values)
 
+    def alternative_starts(self) -> dict[str, float]:
+        """Data-only second starts of nuisances (:meth:`ComparisonProblem.alternative_starts`)."""
+        return self.problem.alternative_starts()
+
     def residual_peaks(self, values: Mapping[str, float]) -> list[float]:
         """Spectral peaks [Hz] the trials' residuals share (starts for frequency parameters)."""
         series = [(np.asarray(t, float), -np.asarray(r, float), None, sigma)

@@ -16,7 +16,7 @@ from ...errors import FitError, SuwaveError
 from .catalogue import Candidate
 from .hypothesis import HypothesisFit, Thresholds, problem_params, fit_hypothesis
 
-__all__ = ["MULTISTART_NFEV", "CONTINUATION"]
+__all__ = ["MULTISTART_NFEV", "CONTINUATION", "COLD_SHORT", "fit_candidate"]
 
 #: function evaluations of the short fit from each extra start of a resonance-like candidate
 MULTISTART_NFEV = 12
@@ -71,7 +71,46 @@ def fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free: 
         if short:
             again = attempt(min(short, key=lambda f: f.rss).values, max_nfev)
             fit = again if again is not None and again.rss < fit.rss else min(short, key=lambda f: f.rss)
+    if not slow and fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
+        fit = _cold_starts(prob, cand, spec, free, fit, attempt, max_nfev)
     return fit
+
+
+#: cold starts short-fitted (the best by their residual)
+COLD_SHORT = 2
+
+
+def _cold_starts(prob: Any, cand: Candidate, spec: Mapping[str, tuple[float, float, float, bool]],
+                 free: list[str], fit: HypothesisFit, attempt: Any, max_nfev: int) -> HypothesisFit:
+    """Restart a refit that still leaves more than the "explained" error from the data's own estimates.
+
+    The warm start (the baseline optimum) can sit in the wrong basin for a strong effect: the
+    baseline bent the model's parameters and moved the nuisances (entry time, bias, speed) to
+    compensate. Cold starts take every free parameter from its start estimate (the model's
+    defaults, the nuisances from the data) with the strength at the warm refit's value and spread
+    over its physical range (null to each bound: :data:`CONTINUATION` and the bound itself). Each is
+    screened by one residual evaluation; the :data:`COLD_SHORT` best get a short fit, and the best of
+    those is continued to convergence; it replaces the warm refit when it fits better.
+    """
+    cold = {k: spec[k][0] for k in free if k in spec and k not in cand.free}
+    alt_of = getattr(prob, "alternative_starts", None)
+    alt = {k: v for k, v in (alt_of() if callable(alt_of) else {}).items() if k in cold}
+    origins = [cold] + ([{**cold, **alt}] if alt else [])
+    strengths = [{k: fit.values[k] for k in cand.free if k in fit.values}]
+    strengths += _strength_starts(cand, spec, {}, fractions=CONTINUATION + (1.0,))
+    scored = []
+    for at in ({**fit.values, **o, **e} for o in origins for e in strengths):
+        r = np.asarray(prob.residual(at), float)
+        if np.isfinite(r).all():
+            scored.append((float(np.dot(r, r)), at))
+    scored.sort(key=lambda s: s[0])
+    short = [f for f in (attempt(at, MULTISTART_NFEV) for _, at in scored[:COLD_SHORT]) if f is not None]
+    if not short:
+        return fit
+    best = min(short, key=lambda f: f.rss)
+    again = attempt(best.values, max_nfev)
+    best = again if again is not None and again.rss < best.rss else best
+    return best if best.rss < fit.rss else fit
 
 
 #: fractions of the way from an effect's null to each bound of its strength tried by the continuation
@@ -79,9 +118,10 @@ CONTINUATION = (0.05, 0.2, 0.6)
 
 
 def _strength_starts(cand: Candidate, spec: Mapping[str, tuple[float, float, float, bool]],
-                     at: Mapping[str, float]) -> list[dict[str, float]]:
-    """Strengths spread over the physical range (bounds) from the null, on the side the refit moved to,
-    one parameter at a time."""
+                     at: Mapping[str, float], fractions: Sequence[float] = CONTINUATION) -> list[dict[str, float]]:
+    """Strengths spread over the physical range (bounds) from the null (``fractions`` of the way to each
+    bound), on the side the refit moved to (both when it did not move or ``at`` lacks it), one parameter
+    at a time."""
     out = []
     for k in cand.free:
         null = cand.null.get(k)
@@ -92,7 +132,7 @@ def _strength_starts(cand: Candidate, spec: Mapping[str, tuple[float, float, flo
         for bound in (lo, hi):
             if not math.isfinite(bound) or bound == null or side * (bound - null) < 0:
                 continue
-            out += [{k: null + f * (bound - null)} for f in CONTINUATION
+            out += [{k: null + f * (bound - null)} for f in fractions
                     if abs(null + f * (bound - null) - at.get(k, null)) > 1e-12]
     return out
 
