@@ -47,3 +47,44 @@ def test_clean_campaign_with_trial_variation_gets_no_verdict(tmp_path, seed):
     d = diagnose(load_trials_for([tmp_path], kind), model=kind).to_dict()
     assert d["status"] == "clean" and d["verdict"]["missing_effect"] is None
     assert d["baseline"]["rms_over_noise"] == pytest.approx(1.0, abs=0.1)
+
+
+def test_drops_entering_tilted_get_their_entry_attitude(tmp_path):
+    """Tilts of up to 25°: without the nuisance the baseline is 1.5-2.3x the noise (a gain of cos(tilt) per
+    drop); with it the campaign is at the noise floor and each free tilt is the drop's truth within 3°."""
+    import math
+
+    truth = write_campaign(tmp_path, "impact", None, 2004, tilt_deg=25.0)["trials"]
+    rep = compare(load_trials_for([tmp_path], "impact"), "impact", fit=["C_B", "C_V"])
+    assert rep.fit_summary["weighted_rmse"] == pytest.approx(1.0, abs=0.06)
+    tilts = [tr.nuisance["tilt"] for tr in rep.trials]
+    assert sum(not t["free"] for t in tilts) == 1  # free in every drop it would trade with a shared gain
+    for t, true in zip(tilts, truth):
+        if t["free"]:
+            assert math.degrees(t["value"]) == pytest.approx(true["_tilt_deg"], abs=3.0)
+
+
+@pytest.mark.slow
+def test_clean_drops_with_a_few_degrees_of_tilt_get_no_verdict(tmp_path):
+    from suwave_analysis.compare.diagnose import diagnose
+
+    write_campaign(tmp_path, "impact", None, 2004, tilt_deg=5.0)
+    d = diagnose(load_trials_for([tmp_path], "impact"), model="impact").to_dict()
+    assert d["status"] == "clean" and d["verdict"]["missing_effect"] is None
+    assert d["baseline"]["rms_over_noise"] == pytest.approx(1.0, abs=0.1)
+
+
+@pytest.mark.slow
+def test_a_hidden_gain_is_still_found_on_tilted_drops(tmp_path):
+    """A mounting tilt shared by every drop (``entry_angle``, 0.5 rad) on drops that enter tilted by up to
+    15° (every drop's tilt above 7°, so free): the tilt held in one drop keeps the shared gain identifiable."""
+    from _families import Drawn
+
+    from suwave_analysis.compare.diagnose import diagnose
+    from suwave_analysis.models.effects import catalogue
+
+    cls = catalogue("impact", plugins=False)["entry_angle"]
+    write_campaign(tmp_path, "impact", Drawn("catalogue", "impact", cls, {"beta": 0.5}, ("entry_angle",)), 2004,
+                   tilt_deg=15.0)
+    d = diagnose(load_trials_for([tmp_path], "impact"), model="impact").to_dict()
+    assert d["verdict"]["missing_effect"] == "entry_angle" and d["status"] == "explained"
