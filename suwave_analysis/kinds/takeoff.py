@@ -197,12 +197,23 @@ class TakeoffMeasurement(Measurement):
         else:
             t_cmd, src = self._estimate_command(base, end_rel), "estimated"
         X0, Y0, dZ = self._frame_offsets(base, t_cmd, 0.0, end_rel)
-        self._add_nuisance("t_cmd", t_cmd, t_cmd - 0.1, t_cmd + 0.1, "s", "command time in the file's clock", src,
-                           vary=not known)
-        self._add_nuisance("dZ", dZ, dZ - 0.05, dZ + 0.05, "m", "water-level offset (added to water_level_mm)",
-                           "still-frame mean")
-        self._add_nuisance("X0", X0, X0 - 0.1, X0 + 0.1, "m", "capture-frame origin, lab X", "still-frame mean")
-        self._add_nuisance("Y0", Y0, Y0 - 0.1, Y0 + 0.1, "m", "capture-frame origin, lab Y", "still-frame mean")
+        # a second, data-only start (the diagnosis's cold restarts): the command at the motion onset and the
+        # frame offsets from the still frames alone; the first is a fit of the whole window against the base
+        # model, which a missing effect biases; the bounds cover both
+        alt = {"t_cmd": t_cmd}
+        if not known and math.isfinite(getattr(self, "_onset_guess", math.nan)):
+            alt["t_cmd"] = self._onset_guess
+        alt["X0"], alt["Y0"], alt["dZ"] = self._frame_offsets(base, alt["t_cmd"], 0.0, 0.0)
+        self.alternative_starts = {k: float(v) for k, v in alt.items() if math.isfinite(v)}
+
+        def add(name: str, value: float, tol: float, unit: str, doc: str, source: str, vary: bool = True) -> None:
+            other = self.alternative_starts.get(name, value)
+            self._add_nuisance(name, value, min(value, other) - tol, max(value, other) + tol, unit, doc, source, vary)
+
+        add("t_cmd", t_cmd, 0.1, "s", "command time in the file's clock", src, vary=not known)
+        add("dZ", dZ, 0.05, "m", "water-level offset (added to water_level_mm)", "still-frame mean")
+        add("X0", X0, 0.1, "m", "capture-frame origin, lab X", "still-frame mean")
+        add("Y0", Y0, 0.1, "m", "capture-frame origin, lab Y", "still-frame mean")
         self._add_nuisance("yaw", 0.0, -0.2, 0.2, "rad", "capture-frame yaw about the vertical", "zero")
         self.command_known = known
         self.window = (t_cmd, t_cmd + end_rel)
@@ -333,6 +344,7 @@ class TakeoffMeasurement(Measurement):
             raise FitError(f"{self.trial.path}: trial {self.name!r}: cannot find the motion onset to estimate the "
                            "command time; give t_command_s in the sidecar", trial=self.name)
         guess = min(onset_file) - min(onset_model)
+        self._onset_guess = float(guess)
 
         def misfit(tc: float) -> float:
             X0, Y0, dZ = self._frame_offsets(mvals, tc, 0.0, end_rel)

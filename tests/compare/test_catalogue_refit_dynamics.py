@@ -81,16 +81,13 @@ KNOWN = {
     ("impact", "bias_drift", "lower edge"): "a drift of -500 m/s^3 keeps the reading below 1 g through the "
                                             "impact: the drop's free fall and entry are not found",
 }
-#: takeoff points whose refit still leaves more than 1.05x the noise floor: the takeoff effects are slow
-#: candidates (plain-Python dynamics), which get neither the strength continuation nor the cold restarts
+#: takeoff points whose refit still leaves more than 1.05x the noise floor (docs/diagnose.md, "Refit tests")
 _TAKEOFF_FAILING = {
-    "body_drag_air": ("upper edge", "interior"), "hinge_coulomb": ("upper edge", "interior"),
-    "hinge_spring": ("upper edge", "lower edge", "interior"), "hinge_viscous": ("upper edge", "lower edge", "interior"),
-    "slosh": ("lower edge",), "surface_drag": ("upper edge", "lower edge", "interior"),
-    "thrust_near_water": ("upper edge", "interior"), "water_inertia": ("upper edge",),
+    "body_drag_air": ("upper edge",), "hinge_spring": ("interior",), "slosh": ("lower edge",),
+    "surface_drag": ("upper edge", "lower edge"), "thrust_near_water": ("interior",),
     "wing_suction": ("upper edge", "lower edge", "interior"),
 }
-KNOWN.update({("takeoff", n, lab): "slow takeoff candidate: no continuation or cold restart (docs/diagnose.md)"
+KNOWN.update({("takeoff", n, lab): "the takeoff refit stops short of the noise floor (docs/diagnose.md)"
               for n, labs in _TAKEOFF_FAILING.items() for lab in labs})
 
 

@@ -71,7 +71,7 @@ def fit_candidate(prob: Any, cand: Candidate, start: Mapping[str, float], free: 
         if short:
             again = attempt(min(short, key=lambda f: f.rss).values, max_nfev)
             fit = again if again is not None and again.rss < fit.rss else min(short, key=lambda f: f.rss)
-    if not slow and fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
+    if fit.rms > th.explained_ratio and base.rms > th.baseline_excess:
         fit = _cold_starts(prob, cand, spec, free, fit, attempt, max_nfev)
     return fit
 
