@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any, ClassVar, Iterable, Mapping
 
 import numpy as np
 
@@ -57,14 +57,15 @@ from ..data import sampling_rate
 from ..signals.offset import grid_offset
 from ..units import G
 from . import basis
+from ._impact_reading import AXES as _AXES, TRIM_S, entry_tilt, integrate_depth, measured_stop, unclipped
 from ._impact_state import baro_speed, ekf_speed
 from .base import DirectLibrary, Measurement, Phase, event_error
 from .registry import DataLayout, TrialKind
 
 __all__ = ["ImpactMeasurement", "FreeFall", "EntrySpeed", "accel_tables", "reference_tables", "dive_axis",
            "find_free_fall", "find_entry", "entry_speed", "log_state", "drop_entry_speed", "V0_SOURCES",
-           "SPEED_TOLERANCE", "integrate_depth", "CONFIG_PARAMS",
-           "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S"]
+           "SPEED_TOLERANCE", "integrate_depth", "entry_tilt", "measured_stop", "unclipped", "CONFIG_PARAMS",
+           "FREE_FALL_THRESHOLD", "FREE_FALL_MIN_S", "MIN_FREE_FALL_FOR_SPEED_S", "TRIM_S", "TILT_TOL_DEG"]
 
 #: sidecar key -> (model parameter, conversion to SI): the one mapping of a drop's keys (docs/model.md §6)
 CONFIG_PARAMS = {
@@ -77,14 +78,17 @@ CONFIG_PARAMS = {
 FREE_FALL_THRESHOLD = 2.0  #: |specific force| (all axes) below this is free fall [m/s^2]
 FREE_FALL_MIN_S = 0.03  #: shortest free-fall segment [s]
 MIN_FREE_FALL_FOR_SPEED_S = 0.2  #: shortest free fall from which the entry speed is estimated [s]
-TRIM_S = 0.02  #: the bias is the mean over the free fall less this at each end [s]
 AFTER_C_S = 0.03  #: the comparison window ends this long after point C [s]
 LEAD_S = 0.1  #: free fall before entry used by the fit [s]
 BIAS_TOL_G = 0.05  #: the bias is fitted within this (in g) of a measured free-fall bias
-_AXES = ("a_x", "a_y", "a_z")
+ENTRY_TOL_S = 0.02  #: the entry time is fitted within this of its estimates [s]
 #: relative bounds of the fitted v0, by source (step 5)
 SPEED_TOLERANCE = {"sidecar": 0.10, "ekf": 0.10, "baro": 0.15, "drop_height": 0.10, "free_fall": 0.15}
 V0_SOURCES = tuple(SPEED_TOLERANCE)  #: the values of ``EntrySpeed.source`` (``v0_source`` in results)
+#: the entry attitude is fitted within this of its three-axis estimate, and held at 0 below it: the
+#: apparent tilt a cross-axis coupling of 8 % on both transverse axes gives (atan(0.08 sqrt 2) = 6.5 deg) [deg]
+TILT_TOL_DEG = 7.0
+TILT_MAX_DEG = 60.0  #: largest entry tilt fitted [deg]
 
 
 @dataclass(frozen=True)
@@ -309,18 +313,6 @@ def _shifted(ff: FreeFall, dt: float) -> FreeFall:
     return FreeFall(ff.t_start_s + dt, ff.t_end_s + dt, ff.bias_mps2, ff.noise_mps2, ff.table)
 
 
-def integrate_depth(t: np.ndarray, a_dec: np.ndarray, v0: float) -> tuple[np.ndarray, np.ndarray]:
-    """Velocity and depth from a deceleration record starting at entry (trapezoidal, gaps interpolated)."""
-    a = np.asarray(a_dec, dtype=float)
-    ok = np.isfinite(a)
-    if not ok.all() and ok.any():
-        a = np.interp(t, t[ok], a[ok])
-    dt = np.diff(t)
-    v = v0 - np.concatenate(([0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * dt)))
-    x = np.concatenate(([0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)))
-    return v, x
-
-
 class ImpactMeasurement(Measurement):
     """One drop (see the module docstring).
 
@@ -336,6 +328,8 @@ class ImpactMeasurement(Measurement):
 
     kind = "impact"
     config_params = CONFIG_PARAMS
+    #: free in every drop, the tilts would absorb any gain the drops share: held in one (compare.problem)
+    hold_one: ClassVar[tuple[str, ...]] = ("tilt",)
 
     def __init__(self, trial: Trial, model: Any, name: str, table: str, options: Mapping[str, Any] | None = None,
                  references: Iterable[tuple[str, np.ndarray, np.ndarray]] = ()) -> None:
@@ -345,6 +339,7 @@ class ImpactMeasurement(Measurement):
         super().__init__(trial, model, name, table, options)
         after_C = float(self.options.get("after_C_s", AFTER_C_S))
         t, f, mag = dive_axis(trial, trial.recording.tables[table], name)
+        f = unclipped(trial.recording.tables[table], f)
         t = self._rebase(t)
         refs = [(n, self._rebase(tr), m) for n, tr, m in references]
         self._t_all, self._f_all = t, f
@@ -388,10 +383,22 @@ class ImpactMeasurement(Measurement):
         self._add_nuisance("bias", bias0, bias0 - bias_tol, bias0 + bias_tol, "m/s^2",
                            "accelerometer bias along the dive axis",
                            "free-fall mean" if ff is not None else "zero (no free fall)")
-        self._add_nuisance("t_entry", t_entry, t_entry - 0.02, t_entry + 0.02, "s", "water entry in the file's clock",
-                           "estimated")
+        # within 20 ms of the grid search's entry, and of the detected one: a model that misses an effect
+        # moves the grid search's (a strong drag or lag shifts the best match), never the reading's rise
+        t_lo = min(t_entry, t_detected if t_detected is not None else t_entry)
+        t_hi = max(t_entry, t_detected if t_detected is not None else t_entry)
+        self._add_nuisance("t_entry", t_entry, t_lo - ENTRY_TOL_S, t_hi + ENTRY_TOL_S, "s",
+                           "water entry in the file's clock", "estimated")
+        if t_detected is not None:
+            self.alternative_starts["t_entry"] = float(t_detected)
         self._add_nuisance("v0", v0, v0 * (1 - vtol), v0 * (1 + vtol), "m/s", "entry speed", self.speed.label)
         self.window = (t_entry, t_entry + t_C + after_C)
+        self._add_tilt(entry_tilt(trial, trial.recording.tables[table], t, ff, self.window))
+        # the window ends after point C, the model's or the measured one, whichever comes first: past the
+        # vehicle's stop the one-dimensional model of docs/model.md §3 is not compared (it rises again)
+        t_stop = measured_stop(t, f, t_entry, bias0, v0, self.nuisance["tilt"].value, g)
+        if t_stop is not None and t_stop < t_C:
+            self.window = (t_entry, t_entry + t_stop + after_C)
         lead = LEAD_S if ff is None else min(LEAD_S, max(0.0, t_entry - ff.t_start_s))
         sel = (t >= self.window[0] - lead) & (t <= self.window[1])
         self.t_s = t[sel]
@@ -403,6 +410,24 @@ class ImpactMeasurement(Measurement):
     def info(self) -> dict[str, str]:
         """``v0_source`` (step 5: sidecar, ekf, baro, free_fall, drop_height) and ``v0_label`` (in words)."""
         return {"v0_source": self.speed.source, "v0_label": self.speed.label}
+
+    def _add_tilt(self, tilt: float | None) -> None:
+        """The entry attitude ``tilt`` (the dive axis reads ``cos(tilt)`` of the specific force), from the
+        three-axis estimate: fitted within ±:data:`TILT_TOL_DEG` of it when it exceeds that (what a
+        cross-axis coupling alone can fake), else held at 0 (its cosine is within 1 - cos(TILT_TOL_DEG)
+        of 1, and free it would trade with a shared gain)."""
+        tol = math.radians(TILT_TOL_DEG)
+        if tilt is None:
+            self._add_nuisance("tilt", 0.0, 0.0, 0.0, "rad", "entry attitude: tilt of the dive axis",
+                               "no three-axis reading: held at 0", vary=False)
+        elif tilt <= tol:
+            self._add_nuisance("tilt", 0.0, 0.0, tol, "rad", "entry attitude: tilt of the dive axis",
+                               f"three-axis estimate {math.degrees(tilt):.1f} deg, within {TILT_TOL_DEG:g} deg: "
+                               "held at 0", vary=False)
+        else:
+            self._add_nuisance("tilt", tilt, tilt - tol, min(tilt + tol, math.radians(TILT_MAX_DEG)), "rad",
+                               "entry attitude: tilt of the dive axis",
+                               f"three-axis estimate {math.degrees(tilt):.1f} deg")
 
     @staticmethod
     def _coarse_entry(t: np.ndarray, f: np.ndarray, i_peak: int, level: float) -> float:
@@ -429,7 +454,7 @@ class ImpactMeasurement(Measurement):
 
     def predict(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         tau = self.t_s - nvals["t_entry"]
-        return {"specific_force": nvals["bias"] + self._sf(mvals, nvals["v0"], tau)}
+        return {"specific_force": nvals["bias"] + math.cos(nvals.get("tilt", 0.0)) * self._sf(mvals, nvals["v0"], tau)}
 
     def signals(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> dict[str, np.ndarray]:
         r = self.simulate(mvals, nvals["v0"])
@@ -445,7 +470,8 @@ class ImpactMeasurement(Measurement):
         v = np.where(tau < 0, nvals["v0"], at(r.v_mps, nvals["v0"]))
         a_dec = np.where(tau < 0, -G, at(r.a_dec_mps2, -G))
         return {"t_since_entry_s": tau, "x": x, "v": v, "a_dec": a_dec,
-                "specific_force": self._sf(mvals, nvals["v0"], tau), "immersed": (tau >= 0).astype(float)}
+                "specific_force": math.cos(nvals.get("tilt", 0.0)) * self._sf(mvals, nvals["v0"], tau),
+                "immersed": (tau >= 0).astype(float)}
 
     def events(self, mvals: Mapping[str, float], nvals: Mapping[str, float]) -> list[dict[str, Any]]:
         r = self.simulate(mvals, nvals["v0"])
@@ -453,7 +479,7 @@ class ImpactMeasurement(Measurement):
         y = self.channels["specific_force"].y
         sel = self.in_window & np.isfinite(y)
         t = self.t_s[sel]
-        a = y[sel] - bias - G
+        a = (y[sel] - bias) / math.cos(nvals.get("tilt", 0.0)) - G  # the deceleration along the motion
         pk_m = tp_m = xmax_m = tC_m = float("nan")
         if t.size >= 3:
             i = int(np.argmax(a))

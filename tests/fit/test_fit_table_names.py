@@ -50,7 +50,7 @@ def test_impact_table_shows_long_drop_names_whole(long_named, capsys) -> None:
     # a name longer than the widest column stands on its own line, its numbers on the next
     i = lines.index(very_long.stem)
     assert len(very_long.stem) > NAME_MAX_WIDTH
-    assert lines[i + 1].startswith(" " * len(drop.stem)) and len(lines[i + 1].split()) == 6
+    assert lines[i + 1].startswith(" " * len(drop.stem)) and len(lines[i + 1].split()) == 7  # v0, its source, five results
     assert not any("…" in ln for ln in lines)
 
 
