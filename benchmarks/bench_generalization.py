@@ -43,6 +43,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import resource
 import sys
 import tempfile
 import time
@@ -75,6 +76,13 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (a shared machine's load inflates wall time,
+    not CPU time)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def run_one(seed: int, clean: bool, workdir: Path) -> dict[str, Any]:
     """Write, diagnose and score one campaign."""
     from suwave_analysis.compare.diagnose import diagnose
@@ -92,14 +100,15 @@ def run_one(seed: int, clean: bool, workdir: Path) -> dict[str, Any]:
                            "values": {} if drawn is None else drawn.values,
                            "info": {} if drawn is None else drawn.info,
                            "ratio": None if drawn is None else drawn.ratio, "write_s": t_write}
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu_s()
     try:
         d = diagnose(load_trials_for([out], kind), model=kind).to_dict()
     except Exception as exc:  # noqa: BLE001 - a crash is a miss, recorded with its reason
-        row.update(error=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t0, hit=False,
-                   false_positive=clean, status=None, remaining_over_noise=None)
+        row.update(error=f"{type(exc).__name__}: {exc}", seconds=time.perf_counter() - t0, cpu_s=_cpu_s() - c0,
+                   hit=False, false_positive=clean, status=None, remaining_over_noise=None)
         return row
     row["seconds"] = time.perf_counter() - t0
+    row["cpu_s"] = _cpu_s() - c0
     v = d["verdict"]
     best = d["ladder"][-1]["effects"] if d["ladder"] else []
     row.update(verdict=v["missing_effect"], status=d.get("status"), remaining_over_noise=d.get("remaining_over_noise"),
@@ -131,6 +140,14 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
     rem = np.array([r["remaining_over_noise"] for r in hidden if r.get("remaining_over_noise") is not None], float)
     secs = np.array([r["seconds"] for r in rows if "seconds" in r], float)
+
+    def timing(rs: list[dict[str, Any]]) -> dict[str, float]:
+        wall = np.array([r["seconds"] for r in rs if "seconds" in r], float)
+        cpu = np.array([r["cpu_s"] for r in rs if r.get("cpu_s") is not None], float)
+        return {"median": float(np.median(wall)) if wall.size else math.nan,
+                "max": float(wall.max()) if wall.size else math.nan,
+                "cpu_median": float(np.median(cpu)) if cpu.size else math.nan,
+                "cpu_max": float(cpu.max()) if cpu.size else math.nan}
     return {
         "overall": rate(hidden),
         "by_kind": {k: rate([r for r in hidden if r["kind"] == k]) for k in KINDS if any(r["kind"] == k for r in hidden)},
@@ -146,6 +163,10 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "hidden_at_noise_floor": [r["seed"] for r in hidden if (r.get("baseline_over_noise") or 0.0) <= 1.1],
         "seconds": {"median": float(np.median(secs)) if secs.size else math.nan,
                     "max": float(secs.max()) if secs.size else math.nan},
+        # wall and CPU seconds per kind (CPU: this process and its pool workers; the load of a shared
+        # machine inflates the wall time only)
+        "seconds_by_kind": {k: timing([r for r in rows if r["kind"] == k]) for k in KINDS
+                            if any(r["kind"] == k for r in rows)},
         "errors": [(r["seed"], r["error"]) for r in rows if r.get("error")],
     }
 
@@ -192,6 +213,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{seed} {row['kind']:<8} {row['family']:<12} names={','.join(row['names']) or '-':<30} "
               f"verdict={row.get('verdict')} status={row.get('status')} rem={row.get('remaining_over_noise')} "
               f"hit={row.get('hit')} fp={row.get('false_positive')} {row.get('seconds', 0):.1f}s"
+              f" (cpu {row.get('cpu_s', 0):.1f}s)"
               + (f" ERROR {row['error']}" if row.get("error") else ""), flush=True)
         if a.rows:
             with a.rows.open("a", encoding="utf-8") as fh:

@@ -24,6 +24,15 @@ _stack: list[str] = []
 _live = threading.Event()
 
 
+def _after_fork_in_child() -> None:
+    """A forked worker (``compare.diagnose.pool``) gets a fresh lock: the heartbeat thread may have held it."""
+    global _lock
+    _lock = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 @contextlib.contextmanager
 def step(text: str) -> Iterator[None]:
     """Mark ``text`` as the running step for the duration of the block (steps nest; the innermost shows)."""

@@ -178,6 +178,7 @@ class ComparisonProblem:
                 continue
             nv0 = m.nuisance.valuesdict()
             mv0 = m.values_for({k: defaults[k] for k in fit})
+            a = m.predict(mv0, nv0)  # every column steps from this prediction
 
             def column(mv: dict, nv: dict, name: str, p: Parameter, is_model: bool) -> np.ndarray:
                 # a step relative to the parameter's scale (capped by its range), not to a wide bound range
@@ -187,7 +188,7 @@ class ComparisonProblem:
                 v2 = v + h if v + h <= p.upper else v - h
                 mv2, nv2 = dict(mv), dict(nv)
                 (mv2 if is_model else nv2)[name] = v2
-                a, b = m.predict(mv, nv), m.predict(mv2, nv2)
+                b = m.predict(mv2, nv2)
                 return np.concatenate([(np.asarray(b[c]) - np.asarray(a[c]))[ch.mask] for c, ch in m.channels.items()])
 
             cols_m = {k: column(mv0, nv0, k, self.model_params[k], True) for k in fit}

@@ -163,7 +163,7 @@ class Model:
             values = base.valuesdict()
             values.update(params.valuesdict())
         elif isinstance(params, Mapping):
-            values = base.update_values(dict(params)).valuesdict()  # Quantity values: dimension checked
+            values = base.valuesdict_with(dict(params))  # Quantity values: dimension checked
         else:
             raise ParameterError(f"params must be Parameters, a mapping or None, found {type(params).__name__}")
         for name, val in values.items():

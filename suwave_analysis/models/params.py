@@ -213,6 +213,20 @@ class Parameters(Mapping[str, Parameter]):
         self._p.update(new)
         return self
 
+    def valuesdict_with(self, values: Mapping[str, float]) -> dict[str, float]:
+        """:meth:`valuesdict` with ``values`` set, checked as :meth:`update_values` checks them.
+
+        The same values and the same errors (unknown names, units, bounds) as
+        ``self.copy().update_values(values).valuesdict()``, without building new records: a float inside
+        its bounds is taken as it is, anything else goes through :meth:`Parameter.with_value`. The
+        simulations' hot path (``Model.resolve``, thousands of calls per diagnosis).
+        """
+        out = self.valuesdict()
+        for name, v in values.items():
+            p = self[name]  # raises when unknown
+            out[name] = float(v) if isinstance(v, float) and p.lower <= v <= p.upper else p.with_value(v).value
+        return out
+
     def set_vary(self, **vary: bool) -> "Parameters":
         """Set vary flags by name; returns self."""
         for name, flag in vary.items():

@@ -29,7 +29,7 @@ def diagnose(trials: Sequence[Any], model: str = "takeoff", **options: Any) -> "
     model : str
         The trial kind's model (``"takeoff"``, ``"impact"``, ``"thrust"``, ...).
     **options
-        ``effects``, ``fit``, ``candidates``, ``thresholds``, ``ladder_depth``: see
+        ``effects``, ``fit``, ``candidates``, ``thresholds``, ``ladder_depth``, ``workers``: see
         :func:`suwave_analysis.compare.diagnose.core.diagnose` (the engine, imported on this first call).
 
     Returns

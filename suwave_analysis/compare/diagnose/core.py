@@ -47,7 +47,9 @@ from .hypothesis import (HypothesisFit, Thresholds, problem_params, effective_sa
                          fit_hypothesis)
 from .ladder import Ladder, build_ladder
 from .report import CandidateResult, DiagnosisReport
+from .refits import refit_candidates
 from .starts import MULTISTART_NFEV, fit_candidate  # noqa: F401  (MULTISTART_NFEV: part of the API)
+from .threads import one_blas_thread
 from .verdict import honest_status
 
 __all__ = ["Thresholds", "HypothesisFit", "CandidateResult", "DiagnosisReport", "effective_sample_size",
@@ -266,7 +268,8 @@ def _discover(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: 
               results: list[CandidateResult], sig: list[CandidateResult],
               discover: Callable[[HypothesisFit, Any], DiscoveryResult | None] | None, th: Thresholds,
               max_nfev: int, unit: str, noise: float, verdict: str | None, words: str, conf: float,
-              tied: list[str]) -> tuple[DiscoveryResult | None, str | None, str | None, str, float, list[str]]:
+              tied: list[str], workers: int | None = None
+              ) -> tuple[DiscoveryResult | None, str | None, str | None, str, float, list[str]]:
     """Discovery when no candidate explains the data: ``(discovery, error, verdict, words, confidence, tied)``.
 
     A discovered term that alone beats every catalogue explanation replaces the verdict.
@@ -277,7 +280,7 @@ def _discover(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: 
         if discover is not None and base.rms > th.baseline_excess:
             try:
                 disc, more, sup = discovered_rungs(build, base, base_problem, ladder, results, discover, th,
-                                                   max_nfev=max_nfev, unit=unit)
+                                                   max_nfev=max_nfev, unit=unit, workers=workers)
             except (SuwaveError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
                 # non-fatal, but visible: the explanation and the JSON's "discovery_error" say why
                 discovery_error = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SuwaveError) else str(exc)
@@ -301,12 +304,13 @@ def _discover(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: 
     return disc, discovery_error, verdict, words, conf, tied
 
 
+@one_blas_thread
 def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate], *, model: str,
                   trials: Sequence[str] = (), thresholds: Thresholds | None = None,
                   discover: Callable[[HypothesisFit, Any], DiscoveryResult | None] | None = None,
                   findings: Callable[[HypothesisFit, Any], list[dict[str, Any]]] | None = None,
                   ladder_depth: int = 3, unit: str = "", max_nfev: int = 200, screen: bool | None = None,
-                  refit_top: int = 3, analytic: bool = False) -> DiagnosisReport:
+                  refit_top: int = 3, analytic: bool = False, workers: int | None = None) -> DiagnosisReport:
     """Diagnose which candidate effect a model is missing.
 
     Parameters
@@ -336,6 +340,9 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
         all refitted when their linearised delta BIC is negative.
     analytic : bool
         The base model is closed-form (the kind's ``analytic``): no candidate is slow.
+    workers : int, optional
+        Worker processes for the independent refits (``compare.diagnose.pool``; default
+        ``$SUWAVE_WORKERS``, else 2); 1 runs everything in this process. The result is the same.
 
     Returns
     -------
@@ -363,36 +370,9 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
 
     # fast candidates first (all refitted when promising), then the slow ones, each group by promise
     plans.sort(key=lambda p: (is_slow(p[0]), p[4]))
-    best_done: CandidateResult | None = None
-    slow_done = 0
-    for cand, prob, free, start, lin_bic, lin_rmse in plans:
-        progress.status(f"diagnose {model}: candidate {cand.name}")
-        slow = is_slow(cand)
-        # refit in order of promise; once a refitted candidate explains the data to the noise floor,
-        # a costly candidate (slow dynamics, or a multi-start resonance) whose linearised evidence is
-        # under a tenth of it is not refitted
-        explained = ((slow or bool(cand.multistart)) and best_done is not None and best_done.fit.rms <= 1.01
-                     and best_done.fit.n_eff >= 0.8 * best_done.fit.n and lin_bic > best_done.delta_bic / 10.0)
-        if screen_on and ((slow and slow_done >= refit_top) or not lin_bic < 0.0 or explained):
-            why = (f"screened out by the score test (linearised delta BIC {lin_bic:.1f}"
-                   + (f"; {best_done.candidate.name} already explains the data)" if explained else ")"))
-            results.append(CandidateResult(cand, None, lin_bic, float("nan"), float("nan"), 0.0, 0.0, False,
-                                           [why], screen_delta_bic=lin_bic, screen_rmse=lin_rmse * base.scale))
-            continue
-        slow_done += int(slow)
-        try:
-            fit = fit_candidate(prob, cand, start, free, base, th, peaks, slow, max_nfev)
-        except SuwaveError as exc:
-            results.append(CandidateResult(cand, None, float("nan"), float("nan"), float("nan"), 0.0, 0.0,
-                                           False, ["could not be fitted"], error=str(exc)))
-            continue
-        problems[cand.name] = prob
-        d_bic, d_aicc, d_raw, z, gain, sig, why = _score(base, fit, cand, th)
-        done = CandidateResult(cand, fit, d_bic, d_aicc, d_raw, z, gain, sig, why,
-                               screen_delta_bic=lin_bic, screen_rmse=lin_rmse * base.scale)
-        results.append(done)
-        if sig and (best_done is None or d_bic < best_done.delta_bic):
-            best_done = done
+    refit_candidates(plans, base, th, peaks=peaks, screen_on=screen_on, refit_top=refit_top, is_slow=is_slow,
+                     max_nfev=max_nfev, score=_score, model=model, results=results, problems=problems,
+                     workers=workers)
     results.sort(key=lambda c: (not c.significant, c.delta_bic if math.isfinite(c.delta_bic) else math.inf))
     if results and results[0].significant and results[0].candidate.name in problems:
         # the selected candidate, refined with all its physically free parameters
@@ -408,9 +388,11 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
     progress.status(f"diagnose {model}: the ladder")
     ladder = build_ladder(build, base, sig, tried, problems, fit_fn=lambda p, lab, start, free: fit_hypothesis(
         p, lab, start=start, free=free, max_nfev=max_nfev, tol=1e-6), delta_bic=th.ladder_delta_bic,
-        min_gain=th.min_gain, depth=ladder_depth, free_of=full_free, strength_z=strength_z, min_z=th.min_z)
+        min_gain=th.min_gain, depth=ladder_depth, free_of=full_free, strength_z=strength_z, min_z=th.min_z,
+        workers=workers)
     disc, discovery_error, verdict, words, conf, tied = _discover(
-        build, base, base_problem, ladder, results, sig, discover, th, max_nfev, unit, noise, verdict, words, conf, tied)
+        build, base, base_problem, ladder, results, sig, discover, th, max_nfev, unit, noise, verdict, words, conf, tied,
+        workers)
     found = findings(base, base_problem) if findings is not None else []
     status = honest_status(base=base, base_problem=base_problem, ladder=ladder, significant=sig, results=results,
                            discovery=disc, build=build, findings=findings, th=th)
@@ -423,9 +405,11 @@ def run_diagnosis(build: Callable[[tuple], Any], candidates: Sequence[Candidate]
                            noise_floors=dict(getattr(base_problem, "noise_floors", {}) or {}))
 
 
+@one_blas_thread
 def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequence[Any] = (),
              fit: Sequence[str] | None = None, candidates: Sequence[str] | None = None,
-             thresholds: Thresholds | None = None, ladder_depth: int = 3) -> DiagnosisReport:
+             thresholds: Thresholds | None = None, ladder_depth: int = 3,
+             workers: int | None = None) -> DiagnosisReport:
     """Diagnose which physical effect ``model`` is missing on ``trials`` (library entry point).
 
     Parameters
@@ -440,6 +424,9 @@ def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequen
         the kind's ``fitted`` names (:class:`~suwave_analysis.kinds.registry.TrialKind`: those a user fits anyway).
     candidates : sequence of str, optional
         Restrict the candidates to these catalogue names.
+    workers : int, optional
+        Worker processes for the independent refits (default ``$SUWAVE_WORKERS``, else 2; 1: none). The
+        result does not depend on it.
 
     Returns
     -------
@@ -455,4 +442,4 @@ def diagnose(trials: Sequence[Trial], model: str = "takeoff", *, effects: Sequen
         raise ModelError(f"diagnose: no candidate effects for model {model!r}")
     return run_diagnosis(build, cands, model=model, trials=names, thresholds=thresholds,
                          discover=discover_fn, findings=findings_fn, ladder_depth=ladder_depth, unit=unit,
-                         analytic=get_kind(model).analytic)
+                         analytic=get_kind(model).analytic, workers=workers)

@@ -19,6 +19,7 @@ from ...errors import SuwaveError
 from ..discover.terms import Discovered, DiscoveryResult
 from .hypothesis import HypothesisFit, Thresholds, problem_params, fit_hypothesis
 from .ladder import Ladder, LadderStep
+from .pool import pool_map
 
 __all__ = ["discovered_rungs"]
 
@@ -54,31 +55,42 @@ def _rung_starts(eff: Any, coefficient: float, bounds: tuple[float, float]) -> l
     return [{"c": c} for c in dict.fromkeys((c0, 0.1 * c0, -0.1 * c0, 0.0))]
 
 
-def _refit(build: Callable[[tuple], Any], values: Mapping[str, float], effects: tuple, prev: LadderStep,
-           term: Discovered, th: Thresholds, max_nfev: int) -> tuple[Discovered, HypothesisFit | None]:
-    """One discovered term refitted on top of the rung ``prev`` (its ``effects``, started at
-    ``values``); the term with its refit numbers."""
+def _refit_plan(build: Callable[[tuple], Any], values: Mapping[str, float], effects: tuple, prev: LadderStep,
+                term: Discovered) -> tuple[Any, str, list[str], list[dict[str, float]]] | None:
+    """The problem of ``term`` on top of the rung ``prev``: ``(problem, strength key, free, starts)``, or None."""
     eff = term.effect
     cname = _strength_key(eff)
     try:
         prob = build(effects + (eff,))
         spec = problem_params(prob)
     except SuwaveError:
-        return term, None
+        return None
     if cname not in spec:
-        return term, None
+        return None
     own = [k for k, p in eff.params().items() if p.vary and k in spec]
     free = [k for k in prev.params if k in spec] + own
+    starts = [{**values, **{f"{eff.name}.{k}": v for k, v in extra.items()}}
+              for extra in _rung_starts(eff, term.coefficient, spec[cname][1:3])]
+    return prob, cname, free, starts
+
+
+def _refit_fit(prob: Any, label: str, starts: Sequence[Mapping[str, float]], free: list[str],
+               max_nfev: int) -> HypothesisFit | None:
+    """The best fit over the start points (None when none could be fitted): the costly part of a refit."""
     fit: HypothesisFit | None = None
-    for extra in _rung_starts(eff, term.coefficient, spec[cname][1:3]):
-        start = {**values, **{f"{eff.name}.{k}": v for k, v in extra.items()}}
+    for start in starts:
         try:
-            again = fit_hypothesis(prob, f"{prev.model} + discovered: {term.term}", start=start, free=free,
-                                   max_nfev=max_nfev, tol=1e-6)
+            again = fit_hypothesis(prob, label, start=start, free=free, max_nfev=max_nfev, tol=1e-6)
         except SuwaveError:
             continue
         if fit is None or again.rss < fit.rss:
             fit = again
+    return fit
+
+
+def _refit_score(term: Discovered, fit: HypothesisFit | None, prev: LadderStep, cname: str,
+                 th: Thresholds) -> tuple[Discovered, HypothesisFit | None]:
+    """The term with its refit numbers (delta BIC against ``prev``, strength, significance)."""
     if fit is None:
         return term, None
     ne = max(fit.n_eff, 1.0)
@@ -92,11 +104,32 @@ def _refit(build: Callable[[tuple], Any], values: Mapping[str, float], effects: 
                    significant=sig), fit
 
 
-def _alone(build: Callable[[tuple], Any], base: HypothesisFit, ladder: Ladder, term: Discovered,
-           th: Thresholds, max_nfev: int) -> tuple[Discovered, HypothesisFit | None]:
-    """The term refitted on the baseline alone, its BIC compared with the ladder's best model (same
-    n_eff): ``delta_bic_alone < 0`` means the term alone explains the data better than the ladder."""
-    alone, fit = _refit(build, base.values, (), ladder.steps[0], term, th, max_nfev)
+def _refits(build: Callable[[tuple], Any], jobs: Sequence[tuple[Mapping[str, float], tuple, LadderStep, Discovered]],
+            th: Thresholds, max_nfev: int, workers: int | None) -> list[tuple[Discovered, HypothesisFit | None]]:
+    """Each discovered term of ``jobs`` ``(values, effects, prev, term)`` refitted on top of the rung ``prev``
+    (its ``effects``, started at ``values``), in order; the fits run on the fit pool (``compare.diagnose.pool``)."""
+    plans = [_refit_plan(build, values, effects, prev, term) for values, effects, prev, term in jobs]
+    tasks = [(lambda p=p, label=f"{prev.model} + discovered: {term.term}": _refit_fit(p[0], label, p[3], p[2], max_nfev))
+             for p, (_, _, prev, term) in zip(plans, jobs) if p is not None]
+    fits = iter(pool_map(tasks, workers))
+    out = []
+    for p, (_, _, prev, term) in zip(plans, jobs):
+        if p is None:
+            out.append((term, None))
+            continue
+        ok, fit = next(fits)
+        if not ok:
+            raise fit
+        out.append(_refit_score(term, fit, prev, p[1], th))
+    return out
+
+
+def _alone(term: Discovered, refit: tuple[Discovered, HypothesisFit | None], ladder: Ladder
+           ) -> tuple[Discovered, HypothesisFit | None]:
+    """The term refitted on the baseline alone (``refit``: :func:`_refits` on the ladder's first rung), its BIC
+    compared with the ladder's best model (same n_eff): ``delta_bic_alone < 0`` means the term alone
+    explains the data better than the ladder."""
+    alone, fit = refit
     if fit is None:
         return term, None
     ne = max(fit.n_eff, 1.0)
@@ -132,7 +165,7 @@ def _superseding(t: Discovered, fit: HypothesisFit, base_step: LadderStep) -> Di
 def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_problem: Any, ladder: Ladder,
                      results: Sequence[Any], discover: Callable[[HypothesisFit, Any], DiscoveryResult], th: Thresholds,
                      *, max_nfev: int = 200, unit: str = "", depth: int = 2,
-                     tries: int = 2) -> tuple[DiscoveryResult, str, Discovered | None]:
+                     tries: int = 2, workers: int | None = None) -> tuple[DiscoveryResult, str, Discovered | None]:
     """Discover what the model misses and add the discovered terms back while they pay.
 
     The first discovery reads the baseline residual (what the data say is missing, before any
@@ -165,6 +198,8 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
     tries : int
         Discovered terms refitted per round (best linear evidence first), with the library terms
         collinear with the first (``DiscoveryResult.alternatives``); the best refit is the rung.
+    workers : int, optional
+        Worker processes for a round's independent refits (``compare.diagnose.pool``; 1: in this process).
 
     Returns
     -------
@@ -207,7 +242,8 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
         candidates = [t for t in disc.terms if t.effect is not None][:tries] + \
             [t for t in disc.alternatives if t.effect is not None]
         if round_ == 0 and prev.effects:
-            alone = [_alone(build, base, ladder, t, th, max_nfev) for t in candidates]
+            refits = _refits(build, [(base.values, (), ladder.steps[0], t) for t in candidates], th, max_nfev, workers)
+            alone = [_alone(t, r, ladder) for t, r in zip(candidates, refits)]
             candidates = [t for t, _ in alone]
             for t in candidates:
                 record(t)
@@ -225,7 +261,7 @@ def discovered_rungs(build: Callable[[tuple], Any], base: HypothesisFit, base_pr
                 if fit.rms <= th.explained_ratio:
                     break
                 continue
-        tried = [_refit(build, point.values, effects, prev, t, th, max_nfev) for t in candidates]
+        tried = _refits(build, [(point.values, effects, prev, t) for t in candidates], th, max_nfev, workers)
         for t, _ in tried:
             record(t)
         fitted = [(t, f) for t, f in tried if f is not None]

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 from ...errors import SuwaveError
+from .pool import pool_map
 
 __all__ = ["LadderStep", "Ladder", "build_ladder"]
 
@@ -79,11 +80,40 @@ def _steps(rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]]) -> list[L
     return out
 
 
+def _rung_fits(build: Callable[[tuple], Any], pool: Sequence[Any], chosen: Sequence[Any], current: Any,
+               fit_fn: Callable[..., Any], free_of: Callable[[Any, Any], Sequence[str]] | None,
+               workers: int | None) -> list[tuple[Any, Any]]:
+    """``(candidate, fit)`` of each candidate of ``pool`` added to the rung ``chosen``, in order; the fits run
+    on the fit pool (``compare.diagnose.pool``); a candidate that cannot be built or fitted is left out."""
+    tasks, cands = [], []
+    for cand in pool:
+        effects = tuple(e for c in list(chosen) + [cand] for e in c.candidate.effects())
+        try:
+            prob = build(effects)
+            extra = free_of(cand.candidate, prob) if free_of is not None else cand.candidate.free
+        except SuwaveError:
+            continue
+        free = list(dict.fromkeys(current.free + list(extra)))
+        start = {**current.values, **cand.candidate.start, **{k: cand.fit.values[k] for k in
+                                                                cand.candidate.free if k in cand.fit.values}}
+        label = "+".join(c.candidate.name for c in list(chosen) + [cand])
+        tasks.append(lambda prob=prob, label=label, start=start, free=free: fit_fn(prob, label, start, free))
+        cands.append(cand)
+    out = []
+    for cand, (ok, value) in zip(cands, pool_map(tasks, workers)):
+        if ok:
+            out.append((cand, value))
+        elif not isinstance(value, SuwaveError):
+            raise value
+    return out
+
+
 def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence[Any], tried: Sequence[Any],
                  problems: dict[str, Any],
                  *, fit_fn: Callable[..., Any], delta_bic: float = -10.0, min_gain: float = 0.05,
                  depth: int = 3, width: int = 4, free_of: Callable[[Any, Any], Sequence[str]] | None = None,
-                 strength_z: Callable[[Any, Any], float] | None = None, min_z: float = 3.0) -> Ladder:
+                 strength_z: Callable[[Any, Any], float] | None = None, min_z: float = 3.0,
+                 workers: int | None = None) -> Ladder:
     """Greedy forward selection over significant candidates (see the module docstring).
 
     Parameters
@@ -107,6 +137,8 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
     strength_z : callable, optional
         ``strength_z(fit, candidate) -> z``: the added effect's strength in standard errors from its
         no-effect value; a rung pays only when ``z >= min_z`` (the candidates' significance rule).
+    workers : int, optional
+        Worker processes for a rung's independent fits (``compare.diagnose.pool``; 1: in this process).
     """
     ladder = Ladder()
     rungs: list[tuple[tuple[str, ...], Any, list[str], tuple]] = [((), base, list(base.free), ())]
@@ -125,17 +157,7 @@ def build_ladder(build: Callable[[tuple], Any], base: Any, significant: Sequence
             ladder.stopped = "the error is at the noise floor"
             break
         best = None
-        for cand in pool:
-            effects = tuple(e for c in chosen + [cand] for e in c.candidate.effects())
-            try:
-                prob = build(effects)
-                extra = free_of(cand.candidate, prob) if free_of is not None else cand.candidate.free
-                free = list(dict.fromkeys(current.free + list(extra)))
-                start = {**current.values, **cand.candidate.start, **{k: cand.fit.values[k] for k in
-                                                                        cand.candidate.free if k in cand.fit.values}}
-                fit = fit_fn(prob, "+".join(c.candidate.name for c in chosen + [cand]), start, free)
-            except SuwaveError:
-                continue
+        for cand, fit in _rung_fits(build, pool, chosen, current, fit_fn, free_of, workers):
             ne = fit.n_eff
             d = ne * math.log(fit.rss / current.rss) + (fit.k - current.k) * math.log(ne)
             gain = (current.rss - fit.rss) / max(fit.n, 1)
