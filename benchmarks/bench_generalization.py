@@ -20,7 +20,8 @@ Scoring (fixed before any tuning):
 
 Printed: hit rate with its 95 % Wilson interval (overall, per kind, per family), false positives,
 the error after (``remaining_over_noise``: median, 90th percentile, fraction <= 1.2) and the time per
-campaign (median, max).
+campaign (median, max; per kind also the CPU seconds of the process and its pool workers, which the load
+of a shared machine does not inflate).
 
 SEED RANGES (fixed before any tuning; the lock-box is evaluated ONCE, at the end, by the coordinator):
 

@@ -217,14 +217,16 @@ class Parameters(Mapping[str, Parameter]):
         """:meth:`valuesdict` with ``values`` set, checked as :meth:`update_values` checks them.
 
         The same values and the same errors (unknown names, units, bounds) as
-        ``self.copy().update_values(values).valuesdict()``, without building new records: a float inside
-        its bounds is taken as it is, anything else goes through :meth:`Parameter.with_value`. The
-        simulations' hot path (``Model.resolve``, thousands of calls per diagnosis).
+        ``self.copy().update_values(values).valuesdict()``, without building new records: a plain float
+        inside its bounds is taken as it is, anything else (a :class:`~suwave_analysis.units.Quantity`, an
+        int, a value out of bounds) goes through :meth:`Parameter.with_value`. The simulations' hot path
+        (``Model.resolve``, thousands of calls per diagnosis).
         """
         out = self.valuesdict()
         for name, v in values.items():
             p = self[name]  # raises when unknown
-            out[name] = float(v) if isinstance(v, float) and p.lower <= v <= p.upper else p.with_value(v).value
+            plain = isinstance(v, float) and not isinstance(v, Quantity)  # a Quantity has its dimension checked
+            out[name] = float(v) if plain and p.lower <= v <= p.upper else p.with_value(v).value
         return out
 
     def set_vary(self, **vary: bool) -> "Parameters":

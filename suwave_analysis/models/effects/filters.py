@@ -12,6 +12,7 @@ back.
 
 from __future__ import annotations
 
+import functools
 from typing import Callable
 
 import numpy as np
@@ -25,9 +26,25 @@ __all__ = ["lowpass1", "resonator2"]
 def _uniform(t: np.ndarray) -> float | None:
     if t.size < 3:
         return None
-    d = np.diff(t)
+    return _uniform_step(np.ascontiguousarray(t, dtype=float).tobytes())
+
+
+# A fit filters the same grid (and, while only nuisance parameters move, with the same coefficients)
+# thousands of times: the grid test and the initial state are cached on their bytes (exact results).
+@functools.lru_cache(maxsize=32)
+def _uniform_step(raw: bytes) -> float | None:
+    """The step of a uniform grid (its values as bytes), None when the grid is not uniform."""
+    d = np.diff(np.frombuffer(raw, dtype=float))
     h = float(np.median(d))
     return h if h > 0 and np.allclose(d, h, rtol=1e-6, atol=1e-12) else None
+
+
+@functools.lru_cache(maxsize=64)
+def _zi(b_raw: bytes, a_raw: bytes) -> np.ndarray:
+    """``lfilter_zi(b, a)`` (coefficients as bytes), read-only."""
+    zi = np.asarray(signal.lfilter_zi(np.frombuffer(b_raw, dtype=float), np.frombuffer(a_raw, dtype=float)), float)
+    zi.setflags(write=False)
+    return zi
 
 
 def _via_uniform(t: np.ndarray, u: np.ndarray, run: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
@@ -42,7 +59,8 @@ def _via_uniform(t: np.ndarray, u: np.ndarray, run: Callable[[np.ndarray, np.nda
 
 
 def _run(b: np.ndarray, a: np.ndarray, u: np.ndarray) -> np.ndarray:
-    y, _ = signal.lfilter(b, a, u, zi=signal.lfilter_zi(b, a) * u[0])
+    zi = _zi(np.ascontiguousarray(b, dtype=float).tobytes(), np.ascontiguousarray(a, dtype=float).tobytes())
+    y, _ = signal.lfilter(b, a, u, zi=zi * u[0])
     return np.asarray(y, float)
 
 
