@@ -295,16 +295,21 @@ def _sparsity(problem: Any, names: Sequence[str]) -> Any:
     n = int(getattr(problem, "residual_sigma", np.zeros(0)).size) or None
     if n is None:
         return None
-    from scipy.sparse import lil_matrix
+    from scipy.sparse import csr_matrix
 
     rows = [rows_of(k) for k in names]
     if all(r is None for r in rows):
         return None
-    mat = lil_matrix((n, len(names)), dtype=np.int8)
+    # the pattern from index arrays (a LIL matrix filled slice by slice cost more than some fits)
+    ii: list[np.ndarray] = []
+    jj: list[np.ndarray] = []
     for j, rr in enumerate(rows):
-        if rr is None:
-            mat[:, j] = 1
-        else:
-            for a, b in rr:
-                mat[a:b, j] = 1
-    return mat.tocsr()
+        for a, b in ([(0, n)] if rr is None else rr):
+            ii.append(np.arange(a, b))
+            jj.append(np.full(b - a, j))
+    i_all = np.concatenate(ii) if ii else np.zeros(0, int)
+    j_all = np.concatenate(jj) if jj else np.zeros(0, int)
+    mat = csr_matrix((np.ones(i_all.size, dtype=np.int8), (i_all, j_all)), shape=(n, len(names)))
+    mat.sum_duplicates()
+    mat.data[:] = 1
+    return mat
