@@ -172,8 +172,11 @@ class ComparisonProblem:
         """
         defaults = self.model_params.valuesdict()
         degenerate: dict[tuple[str, str], list[tuple[float, Any, str]]] = {}
+        # a trial where the nuisance is held already (a sidecar's command time) pins the direction: such a
+        # nuisance is never held elsewhere, so its columns are not computed
+        pinned = {n for m in self.measurements for n, p in m.nuisance.items() if not p.vary}
         for m in self.measurements:
-            free = [n for n, p in m.nuisance.items() if p.vary]
+            free = [n for n, p in m.nuisance.items() if p.vary and n not in pinned]
             if not free:
                 continue
             nv0 = m.nuisance.valuesdict()
@@ -200,11 +203,7 @@ class ComparisonProblem:
                         p = m.nuisance[n]
                         degenerate.setdefault((n, k), []).append((float(p.upper - p.lower), m, n))
                         break
-        # a trial where the nuisance is held already (a sidecar's command time) pins the direction
-        pinned = {n for m in self.measurements for n, p in m.nuisance.items() if not p.vary}
         for (n0, k), found in degenerate.items():
-            if n0 in pinned:
-                continue
             _, m, n = min(found, key=lambda f: f[0])
             m.nuisance.replace(replace(m.nuisance[n], vary=False))
             m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: same effect as fitted {k}"
