@@ -13,14 +13,15 @@ same numbers).
   task whose worker died or whose result cannot be pickled is run again in this process.
 * ``workers`` defaults to the environment variable ``SUWAVE_WORKERS`` (``1`` turns the pool off: in this
   process, for determinism checks and debugging), else 2 (at most the CPU count). The pool is used only
-  where forking is safe: a ``fork`` start method, the main thread of a non-daemon process (never inside
-  a Dask or multiprocessing worker), and a batch of at least two tasks.
+  where forking is safe: Linux, the main thread of a non-daemon process (never inside a Dask or
+  multiprocessing worker), and a batch of at least two tasks; elsewhere the tasks run in this process.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import sys
 import threading
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable, Sequence
@@ -50,8 +51,9 @@ def default_workers() -> int:
 
 
 def _fork_safe() -> bool:
-    return ("fork" in mp.get_all_start_methods() and threading.current_thread() is threading.main_thread()
-            and not mp.current_process().daemon)
+    # Linux only: on macOS a fork after system frameworks are loaded may crash (Python's default is spawn there)
+    return (sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods()
+            and threading.current_thread() is threading.main_thread() and not mp.current_process().daemon)
 
 
 def _run(i: int) -> tuple[bool, Any]:
