@@ -221,6 +221,16 @@ class Parameters(Mapping[str, Parameter]):
         inside its bounds is taken as it is, anything else (a :class:`~suwave_analysis.units.Quantity`, an
         int, a value out of bounds) goes through :meth:`Parameter.with_value`. The simulations' hot path
         (``Model.resolve``, thousands of calls per diagnosis).
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Values by parameter name (a :class:`~suwave_analysis.units.Quantity` has its unit checked).
+
+        Returns
+        -------
+        dict of str to float
+            Every parameter's value, ``values`` applied; this set is unchanged.
         """
         out = self.valuesdict()
         for name, v in values.items():

@@ -77,6 +77,13 @@ class _Done:
 class FitPool:
     """Run a batch of independent tasks (closures without arguments) on forked workers.
 
+    Parameters
+    ----------
+    tasks : sequence of callable
+        Closures without arguments, independent of each other.
+    workers : int, optional
+        Worker processes (default :func:`default_workers`; 1: in this process).
+
     Use as a context manager: ``with FitPool(tasks, workers) as pool: pool.result(i)``. Task ``i`` is
     started in the order of the batch; :meth:`result` waits for it and returns its value or raises its
     exception; :meth:`cancel` drops a task not started yet. With one worker (or where forking is not
@@ -114,12 +121,29 @@ class FitPool:
         _TASKS = []
 
     def cancel(self, i: int) -> None:
-        """Drop task ``i`` if it has not started (its result is not needed)."""
+        """Drop task ``i`` if it has not started (its result is not needed).
+
+        Parameters
+        ----------
+        i : int
+            The task's index in the batch.
+        """
         if self._futures and self._futures[i] is not None:
             self._futures[i].cancel()
 
     def result(self, i: int) -> Any:
-        """Task ``i``'s value (its exception is raised here)."""
+        """Task ``i``'s value (its exception is raised here).
+
+        Parameters
+        ----------
+        i : int
+            The task's index in the batch.
+
+        Returns
+        -------
+        object
+            What the task returned.
+        """
         if self._ex is None or i in self._done:
             if i not in self._done:
                 self._done[i] = _Done(self.tasks[i])
@@ -136,7 +160,20 @@ class FitPool:
 
 
 def pool_map(tasks: Sequence[Callable[[], Any]], workers: int | None = None) -> list[tuple[bool, Any]]:
-    """Every task's ``(True, value)`` or ``(False, exception)``, in order (see :class:`FitPool`)."""
+    """Every task's ``(True, value)`` or ``(False, exception)``, in order (see :class:`FitPool`).
+
+    Parameters
+    ----------
+    tasks : sequence of callable
+        Closures without arguments, independent of each other.
+    workers : int, optional
+        Worker processes (default :func:`default_workers`; 1: in this process).
+
+    Returns
+    -------
+    list of (bool, object)
+        Per task, in order: ``(True, its value)`` or ``(False, the exception it raised)``.
+    """
     out: list[tuple[bool, Any]] = []
     with FitPool(tasks, workers) as pool:
         for i in range(len(tasks)):

@@ -33,9 +33,35 @@ def refit_candidates(plans: Sequence[Plan], base: HypothesisFit, th: Thresholds,
                      problems: dict[str, Any], workers: int | None = None) -> None:
     """Refit the planned candidates (sorted: fast first, each group by promise) that the rules let through.
 
-    Appends a :class:`CandidateResult` per candidate to ``results`` (screened-out ones without a fit)
-    and the problem of every refitted one to ``problems``. ``score(base, fit, cand, th)`` is the
-    significance rule (``core._score``).
+    Parameters
+    ----------
+    plans : sequence of tuple
+        ``(candidate, problem, free, start, linearised delta BIC, linearised rms)`` per candidate, in the
+        order of the decisions.
+    base : HypothesisFit
+        The baseline fit.
+    th : Thresholds
+        The decision thresholds.
+    peaks : sequence of float
+        Spectral peaks of the baseline residual [Hz] (starts of frequency parameters).
+    screen_on : bool
+        The score test's screen is on (more than four candidates).
+    refit_top : int
+        How many slow candidates are refitted at most.
+    is_slow : callable
+        ``is_slow(candidate)``: its dynamics run on the plain-Python reference path.
+    max_nfev : int
+        Most residual evaluations of one refit.
+    score : callable
+        ``score(base, fit, cand, th)``: the significance rule (``core._score``).
+    model : str
+        The model kind (progress messages).
+    results : list of CandidateResult
+        Receives one result per candidate (screened-out ones without a fit).
+    problems : dict
+        Receives the problem of every refitted candidate, by name.
+    workers : int, optional
+        Worker processes (``compare.diagnose.pool``; 1: in this process); the results do not depend on it.
     """
     slow_of = [is_slow(p[0]) for p in plans]
 

@@ -20,7 +20,18 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 
 def one_blas_thread(fn: F) -> F:
-    """Decorator: call ``fn`` with the BLAS libraries (numpy's and scipy's OpenBLAS, MKL ...) on one thread."""
+    """Decorator: call ``fn`` with the BLAS libraries (numpy's and scipy's OpenBLAS, MKL ...) on one thread.
+
+    Parameters
+    ----------
+    fn : callable
+        The function to wrap.
+
+    Returns
+    -------
+    callable
+        ``fn`` with the same signature, run under ``threadpool_limits(1, "blas")``.
+    """
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
