@@ -173,12 +173,16 @@ class ComparisonProblem:
         """
         defaults = self.model_params.valuesdict()
         degenerate: dict[tuple[str, str], list[tuple[float, Any, str]]] = {}
+        # a trial where the nuisance is held already (a sidecar's command time) pins the direction: such a
+        # nuisance is never held elsewhere, so its columns are not computed
+        pinned = {n for m in self.measurements for n, p in m.nuisance.items() if not p.vary}
         for m in self.measurements:
-            free = [n for n, p in m.nuisance.items() if p.vary]
+            free = [n for n, p in m.nuisance.items() if p.vary and n not in pinned]
             if not free:
                 continue
             nv0 = m.nuisance.valuesdict()
             mv0 = m.values_for({k: defaults[k] for k in fit})
+            a = m.predict(mv0, nv0)  # every column steps from this prediction
 
             def column(mv: dict, nv: dict, name: str, p: Parameter, is_model: bool) -> np.ndarray:
                 # a step relative to the parameter's scale (capped by its range), not to a wide bound range
@@ -188,7 +192,7 @@ class ComparisonProblem:
                 v2 = v + h if v + h <= p.upper else v - h
                 mv2, nv2 = dict(mv), dict(nv)
                 (mv2 if is_model else nv2)[name] = v2
-                a, b = m.predict(mv, nv), m.predict(mv2, nv2)
+                b = m.predict(mv2, nv2)
                 return np.concatenate([(np.asarray(b[c]) - np.asarray(a[c]))[ch.mask] for c, ch in m.channels.items()])
 
             cols_m = {k: column(mv0, nv0, k, self.model_params[k], True) for k in fit}
@@ -200,11 +204,7 @@ class ComparisonProblem:
                         p = m.nuisance[n]
                         degenerate.setdefault((n, k), []).append((float(p.upper - p.lower), m, n))
                         break
-        # a trial where the nuisance is held already (a sidecar's command time) pins the direction
-        pinned = {n for m in self.measurements for n, p in m.nuisance.items() if not p.vary}
         for (n0, k), found in degenerate.items():
-            if n0 in pinned:
-                continue
             _, m, n = min(found, key=lambda f: f[0])
             m.nuisance.replace(replace(m.nuisance[n], vary=False))
             m.nuisance_source[n] = f"{m.nuisance_source.get(n, '')}; held: same effect as fitted {k}"

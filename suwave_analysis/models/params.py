@@ -213,6 +213,32 @@ class Parameters(Mapping[str, Parameter]):
         self._p.update(new)
         return self
 
+    def valuesdict_with(self, values: Mapping[str, float]) -> dict[str, float]:
+        """:meth:`valuesdict` with ``values`` set, checked as :meth:`update_values` checks them.
+
+        The same values and the same errors (unknown names, units, bounds) as
+        ``self.copy().update_values(values).valuesdict()``, without building new records: a plain float
+        inside its bounds is taken as it is, anything else (a :class:`~suwave_analysis.units.Quantity`, an
+        int, a value out of bounds) goes through :meth:`Parameter.with_value`. The simulations' hot path
+        (``Model.resolve``, thousands of calls per diagnosis).
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Values by parameter name (a :class:`~suwave_analysis.units.Quantity` has its unit checked).
+
+        Returns
+        -------
+        dict of str to float
+            Every parameter's value, ``values`` applied; this set is unchanged.
+        """
+        out = self.valuesdict()
+        for name, v in values.items():
+            p = self[name]  # raises when unknown
+            plain = isinstance(v, float) and not isinstance(v, Quantity)  # a Quantity has its dimension checked
+            out[name] = float(v) if plain and p.lower <= v <= p.upper else p.with_value(v).value
+        return out
+
     def set_vary(self, **vary: bool) -> "Parameters":
         """Set vary flags by name; returns self."""
         for name, flag in vary.items():
