@@ -22,7 +22,8 @@ lists the committed files and their checksums (a test checks that the files on d
 the last digit of a full-precision float differs between builds of numpy and scipy (libm, SIMD paths), so
 a byte comparison fails on machines that compute correctly. Every number must agree within
 :data:`RTOL` relative (plus :data:`ATOL` absolute, for values that should be 0), and everything that is
-not a number (headers, names, units, separators, the count of rows and columns) must be identical.
+not a number (headers, names, units, separators, the count of rows and columns) must be identical. The
+manifest's event times and angles, which an adaptive integrator locates, have :data:`EVENT_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -51,6 +52,11 @@ N_RIGHTING = 2  #: righting trials (docs/model.md §8): the same vehicle, so the
 HIDDEN = {"takeoff": ("wing_aero", {"A_W": 0.12, "L_AC": 0.17, "C_m0": 0.0})}
 RTOL = 1e-9  #: relative tolerance of a regenerated number against the committed one (a build differs by ~1e-16)
 ATOL = 1e-12  #: absolute tolerance, for numbers that are zero up to rounding
+#: file -> (rtol, atol) where the numbers are events an adaptive integrator locates: the manifest's truth (latch
+#: time and angle, t_righted) comes from the compiled Dormand-Prince run at rtol 1e-8 (docs/model.md), and another
+#: numba/LLVM build moves an event by ~1e-7 (measured between numba 0.59 and 0.68: 2.7e-7 s, 1.2e-6 deg);
+#: 1e-5 s and 1e-5 deg are far below what the data resolve (5 ms frames, 0.5 mm noise)
+EVENT_TOLERANCE = {"manifest.json": (1e-6, 1e-5)}
 SUMS = "sha256.json"  #: {relative path: sha256} of every generated file (a .json, so the loader skips it)
 GENERATED = ("campaign.toml", "manifest.json", "README.md", SUMS, "takeoff", "impact", "thrust", "righting")
 
@@ -80,6 +86,11 @@ def build(out: Path) -> list[Path]:
 
 
 _NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|nan|inf", re.IGNORECASE)
+
+
+def tolerance(name: str) -> tuple[float, float]:
+    """``(rtol, atol)`` of a generated file (relative path): :data:`EVENT_TOLERANCE`, else :data:`RTOL`, :data:`ATOL`."""
+    return EVENT_TOLERANCE.get(name, (RTOL, ATOL))
 
 
 def differences(expected: Path, got: Path, rtol: float = RTOL, atol: float = ATOL, limit: int = 3) -> list[str]:
@@ -224,9 +235,10 @@ def check(out: Path) -> int:
             if n not in made or n not in listed:
                 problems.append(f"  {n}: {'not regenerated' if n not in made else 'regenerated but not committed'}")
             elif (out / n).is_file():
-                problems += [f"  {n}: {d}" for d in differences(out / n, fresh / n)]
+                problems += [f"  {n}: {d}" for d in differences(out / n, fresh / n, *tolerance(n))]
     if not problems:
-        print(f"sample_logs reproduced ({len(listed)} files; numbers within {RTOL:g} relative, {ATOL:g} absolute)")
+        print(f"sample_logs reproduced ({len(listed)} files; numbers within {RTOL:g} relative, {ATOL:g} absolute; "
+              f"integrator events in {', '.join(EVENT_TOLERANCE)} within {EVENT_TOLERANCE['manifest.json'][1]:g})")
         return 0
     print("sample_logs differ from a fresh regeneration:")
     print("\n".join(problems))

@@ -71,7 +71,7 @@ def test_script_reproduces_sample_logs(tmp_path):
     ours = json.loads((tmp_path / "sample_logs" / "sha256.json").read_text())
     assert sorted(ours) == sorted(json.loads((SAMPLE / "sha256.json").read_text()))
     for name in ours:
-        assert mod.differences(SAMPLE / name, tmp_path / "sample_logs" / name) == [], name
+        assert mod.differences(SAMPLE / name, tmp_path / "sample_logs" / name, *mod.tolerance(name)) == [], name
     assert mod.main(["--check", "--out", str(SAMPLE)]) == 0
 
 
