@@ -23,7 +23,8 @@ the last digit of a full-precision float differs between builds of numpy and sci
 a byte comparison fails on machines that compute correctly. Every number must agree within
 :data:`RTOL` relative (plus :data:`ATOL` absolute, for values that should be 0), and everything that is
 not a number (headers, names, units, separators, the count of rows and columns) must be identical. The
-manifest's event times and angles, which an adaptive integrator locates, have :data:`EVENT_TOLERANCE`.
+manifest's event times and angles and the righting tracks, which an adaptive integration through events
+produced, have :data:`EVENT_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -52,11 +53,14 @@ N_RIGHTING = 2  #: righting trials (docs/model.md §8): the same vehicle, so the
 HIDDEN = {"takeoff": ("wing_aero", {"A_W": 0.12, "L_AC": 0.17, "C_m0": 0.0})}
 RTOL = 1e-9  #: relative tolerance of a regenerated number against the committed one (a build differs by ~1e-16)
 ATOL = 1e-12  #: absolute tolerance, for numbers that are zero up to rounding
-#: file -> (rtol, atol) where the numbers are events an adaptive integrator locates: the manifest's truth (latch
-#: time and angle, t_righted) comes from the compiled Dormand-Prince run at rtol 1e-8 (docs/model.md), and another
-#: numba/LLVM build moves an event by ~1e-7 (measured between numba 0.59 and 0.68: 2.7e-7 s, 1.2e-6 deg);
-#: 1e-5 s and 1e-5 deg are far below what the data resolve (5 ms frames, 0.5 mm noise)
-EVENT_TOLERANCE = {"manifest.json": (1e-6, 1e-5)}
+#: file or folder -> (rtol, atol) of numbers that an adaptive integration through events produced: the manifest's
+#: truth (latch time and angle, t_righted) and the righting trials' marker tracks [mm] come from the compiled
+#: Dormand-Prince run at rtol 1e-8 (docs/model.md), and another numba/LLVM build accepts other steps near the
+#: events: measured between numba 0.59 and 0.68, events move by up to 2.7e-7 s and 1.2e-6 deg, righting markers
+#: by up to 3e-4 mm beyond their printed precision. 1e-5 s or deg and 0.01 mm are far below what the data
+#: resolve (5 ms frames, 0.5 mm noise) and far above what a build changes; any change of the generator moves
+#: them by more. The takeoff, drop and stand files reproduce to RTOL.
+EVENT_TOLERANCE = {"manifest.json": (1e-6, 1e-5), "righting/": (1e-6, 0.01)}
 SUMS = "sha256.json"  #: {relative path: sha256} of every generated file (a .json, so the loader skips it)
 GENERATED = ("campaign.toml", "manifest.json", "README.md", SUMS, "takeoff", "impact", "thrust", "righting")
 
@@ -90,14 +94,16 @@ _NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|nan|inf", re.I
 
 def tolerance(name: str) -> tuple[float, float]:
     """``(rtol, atol)`` of a generated file (relative path): :data:`EVENT_TOLERANCE`, else :data:`RTOL`, :data:`ATOL`."""
-    return EVENT_TOLERANCE.get(name, (RTOL, ATOL))
+    return next((tol for key, tol in EVENT_TOLERANCE.items() if name == key or name.startswith(key)), (RTOL, ATOL))
 
 
 def differences(expected: Path, got: Path, rtol: float = RTOL, atol: float = ATOL, limit: int = 3) -> list[str]:
     """How ``got`` differs from ``expected`` (two files), up to ``limit`` lines; empty when they agree.
 
     The files agree when their non-numeric text is identical and every number is within ``rtol`` relative
-    (plus ``atol`` absolute) of the committed one. Numbers are compared token by token, line by line.
+    (plus ``atol`` absolute) of the committed one, or one unit of its last printed digit away (a value
+    rounded to the file's precision flips its last digit when a build moves it across a rounding boundary).
+    Numbers are compared token by token, line by line.
     """
     a, b = expected.read_bytes(), got.read_bytes()
     if a == b:
@@ -114,7 +120,8 @@ def differences(expected: Path, got: Path, rtol: float = RTOL, atol: float = ATO
         else:
             for u, v in zip(_NUMBER.findall(x), _NUMBER.findall(y)):
                 fu, fv = float(u), float(v)
-                same = (math.isnan(fu) and math.isnan(fv)) or fu == fv or abs(fu - fv) <= atol + rtol * abs(fu)
+                same = (math.isnan(fu) and math.isnan(fv)) or fu == fv or \
+                    abs(fu - fv) <= max(atol + rtol * abs(fu), 1.000001 * _last_digit(u))
                 if not same:
                     out.append(f"line {i}: {v.decode()} where {u.decode()} is committed "
                                f"(beyond {rtol:g} relative, {atol:g} absolute)")
@@ -122,6 +129,17 @@ def differences(expected: Path, got: Path, rtol: float = RTOL, atol: float = ATO
         if len(out) >= limit:
             break
     return out
+
+
+def _last_digit(token: bytes) -> float:
+    """One unit of a rounded number's last digit (``b"-35.0426"`` -> 1e-4); 0 for integers (counts must
+    match) and for full-precision floats (15 or more significant digits: :data:`RTOL` covers them)."""
+    mant, _, exp = token.lower().partition(b"e")
+    digits = mant.lstrip(b"+-")
+    if b"." not in digits or len(digits.replace(b".", b"").lstrip(b"0")) >= 15:
+        return 0.0
+    decimals = len(digits.partition(b".")[2])
+    return 10.0 ** (int(exp or 0) - decimals)
 
 
 def _sha(p: Path) -> str:
@@ -238,7 +256,7 @@ def check(out: Path) -> int:
                 problems += [f"  {n}: {d}" for d in differences(out / n, fresh / n, *tolerance(n))]
     if not problems:
         print(f"sample_logs reproduced ({len(listed)} files; numbers within {RTOL:g} relative, {ATOL:g} absolute; "
-              f"integrator events in {', '.join(EVENT_TOLERANCE)} within {EVENT_TOLERANCE['manifest.json'][1]:g})")
+              "integrated events: " + ", ".join(f"{k} within {a:g}" for k, (_, a) in EVENT_TOLERANCE.items()) + ")")
         return 0
     print("sample_logs differ from a fresh regeneration:")
     print("\n".join(problems))

@@ -88,3 +88,21 @@ def test_the_comparison_tolerates_the_last_digit_and_nothing_more(tmp_path):
     assert "text differs" in mod.differences(a, b)[0]
     b.write_text("t_s,thrust_N\n0.1,8.499999999999998\n")
     assert "lines" in mod.differences(a, b)[0]
+
+
+def test_a_rounded_number_may_flip_its_last_digit_and_a_count_may_not(tmp_path):
+    """A value written to 4 decimals that a build moves across a rounding boundary flips its last digit."""
+    mod = _script()
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    a.write_text("frame,x_mm\n902,-35.0426\n")
+    b.write_text("frame,x_mm\n902,-35.0425\n")
+    assert mod.differences(a, b) == []
+    b.write_text("frame,x_mm\n902,-35.0424\n")
+    assert "line 2" in mod.differences(a, b)[0]
+    b.write_text("frame,x_mm\n903,-35.0426\n")
+    assert "line 2" in mod.differences(a, b)[0]
+    # the righting tracks, integrated through events, have 0.01 mm: a build's 3e-4 mm passes, 0.1 mm does not
+    b.write_text("frame,x_mm\n902,-35.0429\n")
+    assert mod.differences(a, b, *mod.tolerance("righting/righting_01.csv")) == []
+    b.write_text("frame,x_mm\n902,-35.1426\n")
+    assert "line 2" in mod.differences(a, b, *mod.tolerance("righting/righting_01.csv"))[0]
